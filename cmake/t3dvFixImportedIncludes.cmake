@@ -1,0 +1,21 @@
+# Debian 12's OpenImageIO CMake config lists /usr/include/opencv4 among its include directories
+# even when OpenCV's headers are not installed, which makes CMake refuse to generate. Keep only
+# the directories that exist.
+function(t3dv_drop_missing_include_dirs target)
+  if(NOT TARGET ${target})
+    return()
+  endif()
+  get_target_property(dirs ${target} INTERFACE_INCLUDE_DIRECTORIES)
+  if(NOT dirs)
+    return()
+  endif()
+  set(kept)
+  foreach(d ${dirs})
+    if(EXISTS "${d}" OR d MATCHES "^\\$<")
+      list(APPEND kept "${d}")
+    endif()
+  endforeach()
+  set_target_properties(${target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${kept}")
+endfunction()
+t3dv_drop_missing_include_dirs(OpenImageIO::OpenImageIO)
+t3dv_drop_missing_include_dirs(OpenImageIO::OpenImageIO_Util)

@@ -1,0 +1,98 @@
+// Reading and writing meshes (OBJ + MTL, PLY), texture images (through OpenImageIO) and
+// capture directories. Every reader is strict: malformed input is an error naming the file and
+// the line (text) or byte offset (binary), never a silently empty or partial mesh.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "t3dv/mesh.h"
+#include "t3dv/status.h"
+
+namespace t3dv {
+
+/// Limits that bound what a reader allocates from untrusted counts.
+struct MeshReadLimits {
+  std::uint64_t max_vertices = 50'000'000;
+  std::uint64_t max_triangles = 100'000'000;
+};
+
+/// Reads an OBJ (with its MTL libraries: `usemtl` ranges become submeshes, `map_Kd` the
+/// material texture) or PLY file, chosen by extension (.obj / .ply, case-insensitive).
+/// Polygons are triangulated as fans. The result passes validate_mesh.
+/// Errors: kNotFound (missing file), kParseError with "path:line:" or "path: byte N:",
+/// kCorrupt (out-of-range indices, non-finite coordinates), kLimitExceeded, and a file with no
+/// faces is a kParseError.
+Result<Mesh> read_mesh(const std::string& path, const MeshReadLimits& limits = {});
+Result<Mesh> read_obj(const std::string& path, const MeshReadLimits& limits = {});
+Result<Mesh> read_ply(const std::string& path, const MeshReadLimits& limits = {});
+
+/// Writes an OBJ. When the mesh has materials, also writes `mtl_path` (default: the OBJ's
+/// path with extension .mtl) and references it with `mtllib`, by file name when it lies in the
+/// OBJ's directory. Texture paths are written as stored in Material::texture.
+/// Writes to a temporary file and renames, so a failure leaves no partial file.
+Status write_obj(const Mesh& mesh, const std::string& path, const std::string& mtl_path = "");
+
+/// Writes only an MTL file with the given materials.
+Status write_mtl(const std::vector<Material>& materials, const std::string& path);
+
+enum class PlyEncoding { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
+
+/// Writes a PLY: vertex x y z (float) [nx ny nz], face vertex_indices (uchar count, uint
+/// indices) and, with UVs, a per-face `texcoord` list of 6 floats (u0 v0 u1 v1 u2 v2); the
+/// texture of the first textured material is named in a `comment TextureFile` line.
+/// Atomic like write_obj.
+Status write_ply(const Mesh& mesh, const std::string& path,
+                 PlyEncoding encoding = PlyEncoding::kBinaryLittleEndian);
+
+/// Writes by extension (.obj or .ply binary little-endian).
+Status write_mesh(const Mesh& mesh, const std::string& path);
+
+/// An 8-bit image, rows top to bottom, channels interleaved.
+struct Image {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  std::vector<std::uint8_t> pixels;
+};
+
+/// Limits on images read from untrusted files.
+struct ImageReadLimits {
+  int max_dimension = 16384;
+};
+
+/// Reads a PNG / JPEG (anything OpenImageIO reads), converted to 8 bits per channel.
+/// Errors: kNotFound, kParseError (unreadable or truncated), kLimitExceeded.
+Result<Image> read_image(const std::string& path, const ImageReadLimits& limits = {});
+/// Decodes an image held in memory (e.g. embedded texture bytes).
+Result<Image> decode_image(const std::vector<std::uint8_t>& bytes, const ImageReadLimits& limits = {});
+/// Writes by extension (.png, .jpg). Atomic.
+Status write_image(const Image& image, const std::string& path);
+/// Encodes to PNG or JPEG bytes (`format` "png" or "jpg").
+Result<std::vector<std::uint8_t>> encode_image(const Image& image, const std::string& format);
+
+/// The frames of a capture, in order.
+struct Capture {
+  std::string source;                    ///< the directory or list file given
+  std::vector<std::string> frame_paths;  ///< absolute or as given, sorted by frame number
+  double fps = 25.0;
+  std::string labels_path;               ///< `labels.json` beside the frames, empty if none
+};
+
+/// Opens a capture: a directory of `frame_<digits>.obj|ply` (any zero padding, sorted
+/// numerically; other files ignored), or a text file listing one frame path per line (relative
+/// paths are relative to the list's directory; blank lines and `#` comments skipped). A single
+/// mesh file is a one-frame capture. fps: `fps` if given, else labels.json's "fps", else 25.
+/// Errors: kNotFound, kParseError (bad list or labels.json), kInvalidArgument (no frames,
+/// fps out of (0, 1000], mixed numbering such as duplicate frame numbers).
+Result<Capture> open_capture(const std::string& path, std::optional<double> fps = std::nullopt);
+
+/// Reads the whole file into memory, refusing files larger than `max_bytes`.
+Result<std::vector<std::uint8_t>> read_file_bytes(const std::string& path,
+                                                  std::uint64_t max_bytes = 1ull << 32);
+/// Writes bytes to `path` through a temporary file in the same directory and a rename.
+Status write_file_atomic(const std::string& path, const void* data, std::size_t size);
+
+}  // namespace t3dv

@@ -1,0 +1,1 @@
+# module container: sources added by its implementation

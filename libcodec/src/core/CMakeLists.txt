@@ -1,0 +1,1 @@
+t3dv_module(core SOURCES status.cpp)

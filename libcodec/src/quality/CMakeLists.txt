@@ -1,0 +1,1 @@
+# module quality: sources added by its implementation

@@ -1,0 +1,1 @@
+# module synth: sources added by its implementation

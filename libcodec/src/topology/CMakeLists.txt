@@ -1,0 +1,1 @@
+# module topology: sources added by its implementation

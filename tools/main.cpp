@@ -1,0 +1,46 @@
+// t3dv: the command-line tool. Each subcommand lives in its own tools/cmd_<name>.cpp and
+// registers itself; this file parses, sets up the shared thread pool and dispatches.
+#include <tbb/global_control.h>
+
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include "cli.h"
+
+int main(int argc, char** argv) {
+  using namespace t3dv::cli;
+  CLI::App app{"t3dv — content-based compression, skimming and description of 3D video"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "t3dv 0.1.0");
+  CommonOptions common;
+  std::map<CLI::App*, CommandRun> runs;
+  for (RegisteredCommand& cmd : command_registry()) {
+    CommandRun run = cmd.setup(app, common);
+    CLI::App* sub = app.get_subcommand(cmd.name);
+    add_common_options(sub, common);
+    runs[sub] = std::move(run);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help (exit 0) or the usage error
+    return code == 0 ? kExitOk : kExitUsage;
+  }
+  std::unique_ptr<tbb::global_control> threads;
+  if (common.threads > 0) {
+    threads = std::make_unique<tbb::global_control>(
+        tbb::global_control::max_allowed_parallelism, std::size_t(common.threads));
+  }
+  for (auto& [sub, run] : runs) {
+    if (sub->parsed()) {
+      try {
+        return run();
+      } catch (const std::exception& e) {
+        std::cerr << "t3dv " << sub->get_name() << ": internal error: " << e.what() << "\n";
+        return kExitFailure;
+      }
+    }
+  }
+  return kExitUsage;
+}
