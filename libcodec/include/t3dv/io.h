@@ -22,6 +22,14 @@ struct MeshReadLimits {
 /// Reads an OBJ (with its MTL libraries: `usemtl` ranges become submeshes, `map_Kd` the
 /// material texture) or PLY file, chosen by extension (.obj / .ply, case-insensitive).
 /// Polygons are triangulated as fans. The result passes validate_mesh.
+/// OBJ: positions, UVs and normals are the v / vt / vn arrays exactly as in the file and the
+/// corner tables index them as the file does; one submesh per run of consecutive faces with the
+/// same `usemtl` (faces are not reordered; faces before the first usemtl form a submesh
+/// without material; no usemtl at all means no submeshes); materials are every material of
+/// the `mtllib` files in definition order. A missing MTL or map_Kd texture is kNotFound.
+/// PLY: vertex x y z [nx ny nz] [s t | u v | texture_u texture_v], face vertex_indices (or
+/// vertex_index) [texcoord: 2 floats per corner, which then give one UV per corner]; a
+/// `comment TextureFile` becomes one material covering all triangles.
 /// Errors: kNotFound (missing file), kParseError with "path:line:" or "path: byte N:",
 /// kCorrupt (out-of-range indices, non-finite coordinates), kLimitExceeded, and a file with no
 /// faces is a kParseError.
@@ -33,6 +41,10 @@ Result<Mesh> read_ply(const std::string& path, const MeshReadLimits& limits = {}
 /// path with extension .mtl) and references it with `mtllib`, by file name when it lies in the
 /// OBJ's directory. Texture paths are written as stored in Material::texture.
 /// Writes to a temporary file and renames, so a failure leaves no partial file.
+/// read_obj(write_obj(m)) == m exactly, except that consecutive submeshes with the same
+/// material merge and a material-less submesh after a material one joins the material before.
+/// Errors: kCorrupt (mesh fails validate_mesh), kInvalidArgument (empty or duplicate material
+/// names, names with surrounding blanks or control bytes), kIoError.
 Status write_obj(const Mesh& mesh, const std::string& path, const std::string& mtl_path = "");
 
 /// Writes only an MTL file with the given materials.
@@ -43,6 +55,11 @@ enum class PlyEncoding { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
 /// Writes a PLY: vertex x y z (float) [nx ny nz], face vertex_indices (uchar count, uint
 /// indices) and, with UVs, a per-face `texcoord` list of 6 floats (u0 v0 u1 v1 u2 v2); the
 /// texture of the first textured material is named in a `comment TextureFile` line.
+/// UVs indexed exactly like the positions are written as vertex properties `s t` instead
+/// (reading back gives the same tables); normals are written only when indexed like the
+/// positions (PLY has no separate normal indexing) and are dropped otherwise. Submeshes are
+/// not representable. Values read back bit-exactly in all three encodings (ascii uses
+/// shortest round-trip formatting).
 /// Atomic like write_obj.
 Status write_ply(const Mesh& mesh, const std::string& path,
                  PlyEncoding encoding = PlyEncoding::kBinaryLittleEndian);
@@ -63,14 +80,27 @@ struct ImageReadLimits {
   int max_dimension = 16384;
 };
 
-/// Reads a PNG / JPEG (anything OpenImageIO reads), converted to 8 bits per channel.
-/// Errors: kNotFound, kParseError (unreadable or truncated), kLimitExceeded.
+/// Header facts of an image file, read without decoding pixels.
+struct ImageInfo {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+};
+/// Errors: kNotFound, kParseError (not an image OpenImageIO can open).
+Result<ImageInfo> read_image_info(const std::string& path);
+
+/// Reads a PNG / JPEG (anything OpenImageIO reads), converted to 8 bits per channel; at most
+/// the first 4 channels are kept. Errors: kNotFound, kParseError (unreadable or truncated),
+/// kLimitExceeded (checked from the header, before pixels are decoded).
 Result<Image> read_image(const std::string& path, const ImageReadLimits& limits = {});
-/// Decodes an image held in memory (e.g. embedded texture bytes).
+/// Decodes an image held in memory (e.g. embedded texture bytes): PNG, JPEG, TIFF or BMP,
+/// recognised by its signature.
 Result<Image> decode_image(const std::vector<std::uint8_t>& bytes, const ImageReadLimits& limits = {});
 /// Writes by extension (.png, .jpg). Atomic.
 Status write_image(const Image& image, const std::string& path);
-/// Encodes to PNG or JPEG bytes (`format` "png" or "jpg").
+/// Encodes to PNG or JPEG bytes (`format` "png" or "jpg"/"jpeg"; JPEG quality 95, alpha dropped).
+/// Errors: kInvalidArgument (unknown format, pixel count not width*height*channels,
+/// channels outside 1..4).
 Result<std::vector<std::uint8_t>> encode_image(const Image& image, const std::string& format);
 
 /// The frames of a capture, in order.
@@ -88,6 +118,10 @@ struct Capture {
 /// Errors: kNotFound, kParseError (bad list or labels.json), kInvalidArgument (no frames,
 /// fps out of (0, 1000], mixed numbering such as duplicate frame numbers).
 Result<Capture> open_capture(const std::string& path, std::optional<double> fps = std::nullopt);
+
+/// A material texture path resolved against the mesh file it came from (Material::texture
+/// paths are relative to the mesh file's directory).
+std::string resolve_texture_path(const std::string& mesh_path, const std::string& texture);
 
 /// Reads the whole file into memory, refusing files larger than `max_bytes`.
 Result<std::vector<std::uint8_t>> read_file_bytes(const std::string& path,

@@ -51,11 +51,15 @@ Status write_file_atomic(const std::string& path, const void* data, std::size_t 
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return not_found(path + ": directory " + dir.string() + " does not exist");
+  if (!fs::is_directory(dir, ec))
+    return not_found(path + ": directory " + dir.string() + " does not exist");
   std::random_device rd;
-  const std::string tmp =
-      (dir / ("." + target.filename().string() + ".tmp" + std::to_string(rd() % 1000000)))
-          .string();
+  // Built by appends: GCC 12 flags `"." + string` with a false -Wrestrict positive.
+  std::string tmp_name = ".";
+  tmp_name += target.filename().string();
+  tmp_name += ".tmp";
+  tmp_name += std::to_string(rd() % 1000000);
+  const std::string tmp = (dir / tmp_name).string();
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) return io_error(path + ": cannot create temporary file: " + std::strerror(errno));
   const auto* p = static_cast<const std::uint8_t*>(data);

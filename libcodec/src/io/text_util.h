@@ -1,0 +1,108 @@
+// Internal helpers of the text readers and writers (OBJ, MTL, ascii PLY, capture lists):
+// exact number parsing and shortest round-trip formatting with <charconv>, line scanning that
+// rejects binary data, and path helpers. Not part of the public API.
+#pragma once
+
+#include <charconv>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <system_error>
+
+namespace t3dv::io_detail {
+
+inline bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+/// True for bytes that never occur in a text file: NUL and C0 controls other than whitespace,
+/// and DEL. (UTF-8 bytes >= 0x80 are allowed: names and comments may use them.)
+inline bool is_binary_byte(unsigned char c) {
+  return (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\v' && c != '\f') || c == 0x7f;
+}
+
+/// Index of the first binary byte in [p, end), or -1.
+inline std::ptrdiff_t find_binary_byte(const char* p, const char* end) {
+  for (const char* q = p; q < end; ++q) {
+    if (is_binary_byte(static_cast<unsigned char>(*q))) return q - p;
+  }
+  return -1;
+}
+
+inline const char* skip_blanks(const char* p, const char* end) {
+  while (p < end && is_blank(*p)) ++p;
+  return p;
+}
+inline const char* token_end(const char* p, const char* end) {
+  while (p < end && !is_blank(*p)) ++p;
+  return p;
+}
+
+inline std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+/// Parses one whole token [p, end) as a number of type T ('+' prefix allowed). std::from_chars
+/// is exact (correctly rounded) and locale-free, so shortest-formatted values round-trip.
+template <typename T>
+inline bool parse_number(const char* p, const char* end, T& out) {
+  if (p < end && *p == '+') {
+    ++p;
+    if (p < end && *p == '-') return false;
+  }
+  if (p == end) return false;
+  const auto r = std::from_chars(p, end, out);
+  return r.ec == std::errc() && r.ptr == end;
+}
+
+/// Appends the shortest decimal that reads back as exactly `v` (std::to_chars).
+inline void append_float(std::string& s, float v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  s.append(buf, r.ptr);
+}
+inline void append_uint(std::string& s, std::uint64_t v) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  s.append(buf, r.ptr);
+}
+
+/// A short printable rendering of a token for error messages.
+inline std::string quote(std::string_view token) {
+  std::string out = "'";
+  for (char c : token.substr(0, 40)) {
+    out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  }
+  if (token.size() > 40) out += "...";
+  return out + "'";
+}
+
+/// Directory of a file path ("." when it has none).
+inline std::filesystem::path parent_dir(const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+}
+
+/// `rel` resolved against `dir` unless it is absolute.
+inline std::filesystem::path resolve(const std::filesystem::path& dir, const std::string& rel) {
+  const std::filesystem::path r(rel);
+  return r.is_absolute() ? r : dir / r;
+}
+
+inline bool regular_file_exists(const std::filesystem::path& p) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(p, ec);
+}
+
+/// Lower-case extension including the dot (".obj").
+inline std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+}  // namespace t3dv::io_detail

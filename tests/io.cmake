@@ -1,0 +1,3 @@
+# Mesh / texture / capture I/O tests (also run under the asan preset).
+t3dv_add_test(test_io SOURCES test_io_obj.cpp
+              MODULES core mesh io LIBS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
