@@ -4,6 +4,8 @@
 #   t3dv::codec    everything (decoder + analysis, encoder, I/O, synth, metric)
 set(T3DV_PUBLIC_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
+# Module object libraries are t3dv_<module>; the aggregates are t3dv_lib_<name> (exported as
+# t3dv::decoder / t3dv::codec).
 # t3dv_module(NAME SOURCES ... [DEPS ...]): DEPS are other t3dv_<module> names or external
 # targets; they give include paths and usage requirements (objects are linked by the aggregate
 # libraries and by t3dv_link_modules()).
@@ -27,14 +29,16 @@ function(t3dv_link_modules target)
 endfunction()
 
 # Modules in dependency order; each src/<m>/CMakeLists.txt calls t3dv_module(<m> ...).
-foreach(m core mesh container io synth quality topology)
+foreach(m core mesh container codec io synth quality topology dictionary)
   add_subdirectory(src/${m})
 endforeach()
 get_property(T3DV_CODEC_MODULES GLOBAL PROPERTY T3DV_MODULES)
 set(T3DV_DECODER_MODULES core mesh)
-if(TARGET t3dv_container)
-  list(APPEND T3DV_DECODER_MODULES container)
-endif()
+foreach(m container dictionary codec)
+  if(TARGET t3dv_${m})
+    list(APPEND T3DV_DECODER_MODULES ${m})
+  endif()
+endforeach()
 set(T3DV_DECODER_MODULES ${T3DV_DECODER_MODULES} PARENT_SCOPE)
 set(T3DV_CODEC_MODULES ${T3DV_CODEC_MODULES} PARENT_SCOPE)
 
@@ -48,23 +52,24 @@ function(t3dv_aggregate target)
   target_compile_features(${target} PUBLIC cxx_std_20)
 endfunction()
 
-t3dv_aggregate(t3dv_decoder ${T3DV_DECODER_MODULES})
-target_link_libraries(t3dv_decoder PUBLIC Eigen3::Eigen)
-set_target_properties(t3dv_decoder PROPERTIES EXPORT_NAME decoder OUTPUT_NAME t3dv_decoder)
+t3dv_aggregate(t3dv_lib_decoder ${T3DV_DECODER_MODULES})
+target_link_libraries(t3dv_lib_decoder PUBLIC Eigen3::Eigen PRIVATE draco::draco zstd::libzstd_shared
+                                   PkgConfig::XXHASH)
+set_target_properties(t3dv_lib_decoder PROPERTIES EXPORT_NAME decoder OUTPUT_NAME t3dv_decoder)
 
-t3dv_aggregate(t3dv_codec ${T3DV_CODEC_MODULES})
-target_link_libraries(t3dv_codec PUBLIC Eigen3::Eigen PRIVATE
+t3dv_aggregate(t3dv_lib_codec ${T3DV_CODEC_MODULES})
+target_link_libraries(t3dv_lib_codec PUBLIC Eigen3::Eigen PRIVATE
   OpenImageIO::OpenImageIO TBB::tbb tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer
   nanoflann::nanoflann draco::draco zstd::libzstd_shared PkgConfig::XXHASH)
-set_target_properties(t3dv_codec PROPERTIES EXPORT_NAME codec OUTPUT_NAME t3dv_codec)
+set_target_properties(t3dv_lib_codec PROPERTIES EXPORT_NAME codec OUTPUT_NAME t3dv_codec)
 
-add_library(t3dv::decoder ALIAS t3dv_decoder)
-add_library(t3dv::codec ALIAS t3dv_codec)
+add_library(t3dv::decoder ALIAS t3dv_lib_decoder)
+add_library(t3dv::codec ALIAS t3dv_lib_codec)
 
 # --- installation: headers, libraries, CMake package, pkg-config -------------------------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/t3dv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS t3dv_decoder t3dv_codec EXPORT t3dvTargets
+install(TARGETS t3dv_lib_decoder t3dv_lib_codec EXPORT t3dvTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT t3dvTargets NAMESPACE t3dv:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/t3dv)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/t3dvConfig.cmake.in

@@ -81,8 +81,7 @@ struct Progress::State {
     } else if (d >= total) {
       std::snprintf(eta, sizeof eta, " %.1fs", elapsed);
     }
-    std::fprintf(stderr, "\r%-12s [%s] %zu/%zu%s\033[K", label.c_str(), bar.c_str(), d, total,
-                 eta);
+    std::fprintf(stderr, "\r%-12s [%s] %zu/%zu%s\033[K", label.c_str(), bar.c_str(), d, total, eta);
     std::fflush(stderr);
   }
 };

@@ -29,8 +29,8 @@ int main(int argc, char** argv) {
   }
   std::unique_ptr<tbb::global_control> threads;
   if (common.threads > 0) {
-    threads = std::make_unique<tbb::global_control>(
-        tbb::global_control::max_allowed_parallelism, std::size_t(common.threads));
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    std::size_t(common.threads));
   }
   for (auto& [sub, run] : runs) {
     if (sub->parsed()) {

@@ -18,7 +18,10 @@ class StrongIndex {
   constexpr value_type value() const { return v_; }
   constexpr bool valid() const { return v_ != kInvalid; }
   static constexpr StrongIndex invalid() { return StrongIndex(kInvalid); }
-  constexpr StrongIndex& operator++() { ++v_; return *this; }
+  constexpr StrongIndex& operator++() {
+    ++v_;
+    return *this;
+  }
   constexpr StrongIndex operator+(value_type d) const { return StrongIndex(v_ + d); }
   constexpr auto operator<=>(const StrongIndex&) const = default;
 

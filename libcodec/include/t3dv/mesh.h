@@ -47,10 +47,10 @@ struct Submesh {
 struct Mesh {
   std::vector<Vec3f> positions;
   std::vector<Triangle> triangles;
-  std::vector<Vec2f> uvs;                 ///< texture coordinates, (0,0) = bottom-left
-  std::vector<Triangle> uv_triangles;     ///< per-corner indices into uvs
-  std::vector<Vec3f> normals;             ///< unit normals
-  std::vector<Triangle> normal_triangles; ///< per-corner indices into normals
+  std::vector<Vec2f> uvs;                  ///< texture coordinates, (0,0) = bottom-left
+  std::vector<Triangle> uv_triangles;      ///< per-corner indices into uvs
+  std::vector<Vec3f> normals;              ///< unit normals
+  std::vector<Triangle> normal_triangles;  ///< per-corner indices into normals
   std::vector<Submesh> submeshes;
   std::vector<Material> materials;
 

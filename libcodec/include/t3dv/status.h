@@ -52,9 +52,10 @@ class [[nodiscard]] Status {
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value) : v_(std::move(value)) {}        // NOLINT(google-explicit-constructor)
   Result(Status status) : v_(std::move(status)) {  // NOLINT(google-explicit-constructor)
-    if (std::get<Status>(v_).ok()) v_ = Status(StatusCode::kInternal, "Result built from ok Status");
+    if (std::get<Status>(v_).ok())
+      v_ = Status(StatusCode::kInternal, "Result built from ok Status");
   }
 
   bool ok() const { return std::holds_alternative<T>(v_); }
@@ -74,14 +75,30 @@ class [[nodiscard]] Result {
 };
 
 // Convenience constructors.
-inline Status invalid_argument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
-inline Status not_found(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
-inline Status io_error(std::string m) { return {StatusCode::kIoError, std::move(m)}; }
-inline Status parse_error(std::string m) { return {StatusCode::kParseError, std::move(m)}; }
-inline Status corrupt(std::string m) { return {StatusCode::kCorrupt, std::move(m)}; }
-inline Status unsupported(std::string m) { return {StatusCode::kUnsupported, std::move(m)}; }
-inline Status limit_exceeded(std::string m) { return {StatusCode::kLimitExceeded, std::move(m)}; }
-inline Status internal_error(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+inline Status invalid_argument(std::string m) {
+  return {StatusCode::kInvalidArgument, std::move(m)};
+}
+inline Status not_found(std::string m) {
+  return {StatusCode::kNotFound, std::move(m)};
+}
+inline Status io_error(std::string m) {
+  return {StatusCode::kIoError, std::move(m)};
+}
+inline Status parse_error(std::string m) {
+  return {StatusCode::kParseError, std::move(m)};
+}
+inline Status corrupt(std::string m) {
+  return {StatusCode::kCorrupt, std::move(m)};
+}
+inline Status unsupported(std::string m) {
+  return {StatusCode::kUnsupported, std::move(m)};
+}
+inline Status limit_exceeded(std::string m) {
+  return {StatusCode::kLimitExceeded, std::move(m)};
+}
+inline Status internal_error(std::string m) {
+  return {StatusCode::kInternal, std::move(m)};
+}
 
 /// "path:line: what" — the conventional position prefix of text-format errors.
 std::string at_line(const std::string& path, std::uint64_t line, const std::string& what);
@@ -94,9 +111,9 @@ std::string at_byte(const std::string& path, std::uint64_t offset, const std::st
 #define T3DV_CONCAT_(a, b) T3DV_CONCAT_INNER_(a, b)
 
 /// Returns the Status of `expr` from the enclosing function when it is not ok.
-#define T3DV_RETURN_IF_ERROR(expr)          \
-  do {                                      \
-    ::t3dv::Status t3dv_status_ = (expr);   \
+#define T3DV_RETURN_IF_ERROR(expr)               \
+  do {                                           \
+    ::t3dv::Status t3dv_status_ = (expr);        \
     if (!t3dv_status_.ok()) return t3dv_status_; \
   } while (0)
 

@@ -16,8 +16,8 @@ Status check_corner_table(const std::vector<Triangle>& corners, std::size_t tria
     for (std::uint32_t i : corners[t]) {
       if (i >= table_size) {
         return corrupt(name + ": triangle " + std::to_string(t) + ": " + what + " index " +
-                       std::to_string(i) + " out of range (" + std::to_string(table_size) +
-                       " " + what + "s)");
+                       std::to_string(i) + " out of range (" + std::to_string(table_size) + " " +
+                       what + "s)");
       }
     }
   }
@@ -39,8 +39,7 @@ Result<MeshValidation> validate_mesh(const Mesh& mesh, const std::string& name) 
     for (std::uint32_t i : tri) {
       if (i >= nv) {
         return corrupt(name + ": triangle " + std::to_string(t) + ": vertex index " +
-                       std::to_string(i) + " out of range (" + std::to_string(nv) +
-                       " vertices)");
+                       std::to_string(i) + " out of range (" + std::to_string(nv) + " vertices)");
       }
     }
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) {

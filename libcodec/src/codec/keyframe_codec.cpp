@@ -1,0 +1,273 @@
+#include "t3dv/keyframe_codec.h"
+
+#include <draco/compression/decode.h>
+#include <draco/compression/expert_encode.h>
+#include <draco/mesh/mesh.h>
+
+#include <algorithm>
+#include <numeric>
+
+namespace t3dv {
+namespace {
+
+// Draco bitstream constants (draco/compression/config/compression_shared.h, version 2.2).
+constexpr std::uint8_t kDracoMajor = 2, kDracoMinor = 2;
+constexpr std::uint8_t kDracoTriangularMesh = 1;
+constexpr std::uint8_t kDracoEdgebreaker = 1;
+constexpr std::uint8_t kTraversalStandard = 0, kTraversalValence = 2;
+constexpr std::size_t kDracoHeaderBytes = 11;  // "DRACO", major, minor, type, method, flags u16
+
+bool read_varint(std::span<const std::uint8_t> bytes, std::size_t& pos, std::uint32_t& out) {
+  std::uint64_t value = 0;
+  for (int shift = 0; shift < 35; shift += 7) {
+    if (pos >= bytes.size()) return false;
+    const std::uint8_t b = bytes[pos++];
+    value |= std::uint64_t(b & 0x7f) << shift;
+    if (!(b & 0x80)) {
+      if (value > 0xffffffffu) return false;
+      out = std::uint32_t(value);
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string at(std::size_t offset, const std::string& what) {
+  return "keyframe bitstream: byte " + std::to_string(offset) + ": " + what;
+}
+
+}  // namespace
+
+Result<DracoPrefix> parse_draco_prefix(std::span<const std::uint8_t> bytes,
+                                       const KeyframeLimits& limits) {
+  if (bytes.size() < kDracoHeaderBytes + 3) {
+    return corrupt(at(0, "truncated Draco header (" + std::to_string(bytes.size()) + " bytes)"));
+  }
+  if (!std::equal(bytes.begin(), bytes.begin() + 5, "DRACO")) {
+    return corrupt(at(0, "missing DRACO magic"));
+  }
+  DracoPrefix p;
+  p.version_major = bytes[5];
+  p.version_minor = bytes[6];
+  if (p.version_major != kDracoMajor || p.version_minor != kDracoMinor) {
+    return unsupported(at(5, "Draco bitstream version " + std::to_string(p.version_major) + "." +
+                                 std::to_string(p.version_minor) + " (2.2 required)"));
+  }
+  if (bytes[7] != kDracoTriangularMesh) return unsupported(at(7, "not a Draco triangle mesh"));
+  if (bytes[8] != kDracoEdgebreaker) return unsupported(at(8, "not Edgebreaker-coded"));
+  const std::uint16_t flags = std::uint16_t(bytes[9] | (bytes[10] << 8));
+  if (flags != 0) return unsupported(at(9, "Draco header flags (metadata) not allowed"));
+  const std::uint8_t traversal = bytes[11];
+  if (traversal != kTraversalStandard && traversal != kTraversalValence) {
+    return unsupported(at(11, "Edgebreaker traversal " + std::to_string(traversal)));
+  }
+  std::size_t pos = 12;
+  if (!read_varint(bytes, pos, p.encoded_vertices)) return corrupt(at(pos, "bad vertex count"));
+  if (!read_varint(bytes, pos, p.faces)) return corrupt(at(pos, "bad face count"));
+  if (p.faces == 0) return corrupt(at(pos, "keyframe has no faces"));
+  if (p.faces > limits.max_triangles) {
+    return limit_exceeded(
+        at(pos, std::to_string(p.faces) + " faces, limit " + std::to_string(limits.max_triangles)));
+  }
+  if (p.encoded_vertices > limits.max_vertices || p.encoded_vertices > 3ull * p.faces) {
+    return limit_exceeded(at(pos, std::to_string(p.encoded_vertices) + " vertices, limit " +
+                                      std::to_string(limits.max_vertices)));
+  }
+  return p;
+}
+
+Result<std::vector<std::uint8_t>> encode_keyframe_mesh(const Mesh& mesh,
+                                                       const KeyframeEncodeOptions& options) {
+  if (mesh.triangles.empty()) return invalid_argument("keyframe mesh has no triangles");
+  if (options.position_bits < 1 || options.position_bits > 30 || options.uv_bits < 10 ||
+      options.uv_bits > 30 || options.compression_level < 0 || options.compression_level > 10) {
+    return invalid_argument("keyframe encode options out of range");
+  }
+  if (mesh.materials.size() > 65535) return invalid_argument("more than 65535 materials");
+  const std::size_t nt = mesh.triangles.size();
+  // Material id of every triangle (0 where the range has none).
+  std::vector<std::uint16_t> face_material(nt, 0);
+  for (const Submesh& s : mesh.submeshes) {
+    const std::uint16_t m = s.material.valid() ? std::uint16_t(s.material.value()) : 0;
+    std::fill(face_material.begin() + s.first_triangle,
+              face_material.begin() + s.first_triangle + s.triangle_count, m);
+  }
+  // One Draco point per distinct (vertex, uv, material) corner.
+  struct Corner {
+    std::uint32_t vertex, uv, material, corner;
+  };
+  std::vector<Corner> corners(nt * 3);
+  for (std::size_t t = 0; t < nt; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      corners[3 * t + k] = {mesh.triangles[t][k], mesh.has_uvs() ? mesh.uv_triangles[t][k] : 0u,
+                            face_material[t], std::uint32_t(3 * t + k)};
+    }
+  }
+  std::sort(corners.begin(), corners.end(), [](const Corner& a, const Corner& b) {
+    return std::tie(a.vertex, a.uv, a.material) < std::tie(b.vertex, b.uv, b.material);
+  });
+  std::vector<std::uint32_t> corner_point(nt * 3);
+  std::vector<Corner> points;
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const Corner& c = corners[i];
+    if (i == 0 || std::tie(c.vertex, c.uv, c.material) !=
+                      std::tie(corners[i - 1].vertex, corners[i - 1].uv, corners[i - 1].material)) {
+      points.push_back(c);
+    }
+    corner_point[c.corner] = std::uint32_t(points.size() - 1);
+  }
+  draco::Mesh dm;
+  dm.set_num_points(std::uint32_t(points.size()));
+  dm.SetNumFaces(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    draco::Mesh::Face f;
+    for (int k = 0; k < 3; ++k) f[k] = draco::PointIndex(corner_point[3 * t + k]);
+    dm.SetFace(draco::FaceIndex(std::uint32_t(t)), f);
+  }
+  auto add = [&](draco::GeometryAttribute::Type type, int comps, draco::DataType dt, int bytes,
+                 std::size_t values) {
+    draco::GeometryAttribute ga;
+    ga.Init(type, nullptr, std::int8_t(comps), dt, false, std::int64_t(bytes) * comps, 0);
+    const int id = dm.AddAttribute(ga, false, std::uint32_t(values));
+    return id;
+  };
+  const int pos_id =
+      add(draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, 4, mesh.positions.size());
+  draco::PointAttribute* pos = dm.attribute(pos_id);
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    pos->SetAttributeValue(draco::AttributeValueIndex(std::uint32_t(v)), mesh.positions[v].data());
+  }
+  int uv_id = -1;
+  if (mesh.has_uvs()) {
+    uv_id = add(draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32, 4, mesh.uvs.size());
+    draco::PointAttribute* uv = dm.attribute(uv_id);
+    for (std::size_t i = 0; i < mesh.uvs.size(); ++i) {
+      uv->SetAttributeValue(draco::AttributeValueIndex(std::uint32_t(i)), mesh.uvs[i].data());
+    }
+  }
+  const std::size_t material_values = std::max<std::size_t>(1, mesh.materials.size());
+  const int mat_id =
+      add(draco::GeometryAttribute::GENERIC, 1, draco::DT_UINT16, 2, material_values);
+  draco::PointAttribute* mat = dm.attribute(mat_id);
+  for (std::size_t i = 0; i < material_values; ++i) {
+    const std::uint16_t m = std::uint16_t(i);
+    mat->SetAttributeValue(draco::AttributeValueIndex(std::uint32_t(i)), &m);
+  }
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    const draco::PointIndex pi{std::uint32_t(p)};
+    pos->SetPointMapEntry(pi, draco::AttributeValueIndex(points[p].vertex));
+    if (uv_id >= 0) {
+      dm.attribute(uv_id)->SetPointMapEntry(pi, draco::AttributeValueIndex(points[p].uv));
+    }
+    mat->SetPointMapEntry(pi, draco::AttributeValueIndex(points[p].material));
+  }
+  draco::ExpertEncoder encoder(dm);
+  encoder.SetAttributeQuantization(pos_id, options.position_bits);
+  if (uv_id >= 0) encoder.SetAttributeQuantization(uv_id, options.uv_bits);
+  const int speed = 10 - options.compression_level;
+  encoder.SetSpeedOptions(speed, speed);
+  encoder.SetEncodingMethod(draco::MESH_EDGEBREAKER_ENCODING);
+  draco::EncoderBuffer buffer;
+  const draco::Status st = encoder.EncodeToBuffer(&buffer);
+  if (!st.ok()) return internal_error(std::string("Draco encode failed: ") + st.error_msg());
+  return std::vector<std::uint8_t>(buffer.data(), buffer.data() + buffer.size());
+}
+
+Result<Mesh> decode_keyframe_mesh(std::span<const std::uint8_t> bytes,
+                                  const KeyframeLimits& limits) {
+  T3DV_ASSIGN_OR_RETURN(const DracoPrefix prefix, parse_draco_prefix(bytes, limits));
+  draco::DecoderBuffer buffer;
+  buffer.Init(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+  if (!decoded.ok()) {
+    return corrupt(std::string("keyframe bitstream: Draco decode failed: ") +
+                   decoded.status().error_msg());
+  }
+  const std::unique_ptr<draco::Mesh> dm = std::move(decoded).value();
+  const std::uint32_t np = dm->num_points();
+  const std::uint32_t nf = dm->num_faces();
+  if (np == 0 || np > limits.max_vertices || nf != prefix.faces) {
+    return corrupt("keyframe bitstream: decoded " + std::to_string(np) + " points and " +
+                   std::to_string(nf) + " faces (header: " + std::to_string(prefix.faces) +
+                   " faces)");
+  }
+  const draco::PointAttribute* pos = nullptr;
+  const draco::PointAttribute* uv = nullptr;
+  const draco::PointAttribute* mat = nullptr;
+  for (int i = 0; i < dm->num_attributes(); ++i) {
+    const draco::PointAttribute* a = dm->attribute(i);
+    const auto type = a->attribute_type();
+    if (type == draco::GeometryAttribute::POSITION && !pos && a->num_components() == 3) {
+      pos = a;
+    } else if (type == draco::GeometryAttribute::TEX_COORD && !uv && a->num_components() == 2) {
+      uv = a;
+    } else if (type == draco::GeometryAttribute::GENERIC && !mat && a->num_components() == 1 &&
+               a->data_type() == draco::DT_UINT16) {
+      mat = a;
+    } else {
+      return corrupt("keyframe bitstream: unexpected Draco attribute " + std::to_string(i));
+    }
+  }
+  if (!pos || !mat) return corrupt("keyframe bitstream: position or material attribute missing");
+  Mesh mesh;
+  mesh.positions.resize(np);
+  if (uv) mesh.uvs.resize(np);
+  std::vector<std::uint16_t> point_material(np);
+  for (std::uint32_t p = 0; p < np; ++p) {
+    const draco::PointIndex pi(p);
+    float xyz[3];
+    if (!pos->ConvertValue<float, 3>(pos->mapped_index(pi), xyz)) {
+      return corrupt("keyframe bitstream: unreadable position of point " + std::to_string(p));
+    }
+    mesh.positions[p] = Vec3f(xyz[0], xyz[1], xyz[2]);
+    if (uv) {
+      float st[2];
+      if (!uv->ConvertValue<float, 2>(uv->mapped_index(pi), st)) {
+        return corrupt("keyframe bitstream: unreadable uv of point " + std::to_string(p));
+      }
+      mesh.uvs[p] = Vec2f(st[0], st[1]);
+    }
+    std::uint16_t m = 0;
+    mat->GetMappedValue(pi, &m);
+    if (m >= limits.material_count) {
+      return corrupt("keyframe bitstream: point " + std::to_string(p) + " has material " +
+                     std::to_string(m) + " of " + std::to_string(limits.material_count));
+    }
+    point_material[p] = m;
+  }
+  std::vector<Triangle> faces(nf);
+  std::vector<std::uint16_t> face_material(nf);
+  for (std::uint32_t f = 0; f < nf; ++f) {
+    const auto& face = dm->face(draco::FaceIndex(f));
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t p = face[k].value();
+      if (p >= np)
+        return corrupt("keyframe bitstream: face " + std::to_string(f) + " out of range");
+      faces[f][k] = p;
+    }
+    face_material[f] = point_material[faces[f][0]];
+  }
+  std::vector<std::uint32_t> order(nf);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return face_material[a] < face_material[b];
+  });
+  mesh.triangles.reserve(nf);
+  for (std::uint32_t i = 0; i < nf; ++i) {
+    const std::uint32_t f = order[i];
+    mesh.triangles.push_back(faces[f]);
+    if (mesh.submeshes.empty() || mesh.submeshes.back().material.value() != face_material[f]) {
+      mesh.submeshes.push_back({i, 0, MaterialIndex(face_material[f])});
+    }
+    ++mesh.submeshes.back().triangle_count;
+  }
+  if (uv) mesh.uv_triangles = mesh.triangles;
+  // Material slots up to the highest id used; names and textures come from the container.
+  mesh.materials.resize(std::size_t(mesh.submeshes.back().material.value()) + 1);
+  auto valid = validate_mesh(mesh, "keyframe bitstream");
+  if (!valid.ok()) return valid.status();
+  return mesh;
+}
+
+}  // namespace t3dv

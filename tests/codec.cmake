@@ -1,0 +1,3 @@
+t3dv_add_test(test_codec_primitives
+  SOURCES test_rigid_transform.cpp test_skinning.cpp test_keyframe_codec.cpp
+  MODULES core mesh codec)
