@@ -30,7 +30,9 @@ endfunction()
 
 # Modules in dependency order; each src/<m>/CMakeLists.txt calls t3dv_module(<m> ...).
 foreach(m core mesh container codec io synth quality topology dictionary)
-  add_subdirectory(src/${m})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
+    add_subdirectory(src/${m})
+  endif()
 endforeach()
 get_property(T3DV_CODEC_MODULES GLOBAL PROPERTY T3DV_MODULES)
 set(T3DV_DECODER_MODULES core mesh)
