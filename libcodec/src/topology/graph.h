@@ -1,0 +1,44 @@
+// Internal: compact weighted graphs (CSR) and Dijkstra for the geodesic computations.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace t3dv::topology_detail {
+
+inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
+
+/// An undirected weighted graph in compressed-sparse-row form.
+struct CsrGraph {
+  std::vector<std::uint32_t> offset;  ///< vertex_count + 1 entries
+  std::vector<std::uint32_t> target;
+  std::vector<float> weight;
+  std::uint32_t vertex_count() const { return std::uint32_t(offset.size() - 1); }
+};
+
+/// Builds a CSR graph from undirected edges (u, v, w); duplicate edges keep the smallest weight.
+CsrGraph make_csr(std::uint32_t vertex_count,
+                  std::vector<std::pair<std::uint64_t, float>>& edges /* key u<<32|v, u<v */);
+
+/// Reusable Dijkstra state (a binary heap with lazy deletion; no allocation after warm-up).
+class Dijkstra {
+ public:
+  /// Single source: fills dist (resized to the vertex count).
+  void run(const CsrGraph& g, std::uint32_t source, std::vector<float>& dist);
+  /// Many sources at distance 0: fills dist and, per vertex, the index (into `sources`) of its
+  /// nearest source (ties: the earlier source wins, deterministically by heap order).
+  void run_multi(const CsrGraph& g, const std::vector<std::uint32_t>& sources,
+                 std::vector<float>& dist, std::vector<std::uint32_t>& label);
+
+ private:
+  struct Item {
+    float d;
+    std::uint32_t v;
+  };
+  std::vector<Item> heap_;
+  void push(float d, std::uint32_t v);
+  Item pop();
+};
+
+}  // namespace t3dv::topology_detail

@@ -1,0 +1,271 @@
+// SIM (spec/topology.md "SIM"): coarse-to-fine matching of topologically consistent node pairs
+// with area/length "capacities", summed over levels, normalised to [0,1] and calibrated.
+#include <algorithm>
+#include <cmath>
+
+#include "t3dv/topology.h"
+
+namespace t3dv {
+namespace {
+
+struct Candidate {
+  float potential;   // the most this pair can contribute
+  float difference;  // attribute difference: smaller wins ties
+  std::uint32_t m, n;
+};
+
+struct Flow {
+  std::uint32_t m, n;
+  float contribution;
+};
+
+// Per-thread scratch space: after warm-up, a comparison allocates nothing.
+struct Workspace {
+  std::vector<Candidate> candidates;
+  std::vector<Flow> previous, current, finest;
+  std::vector<float> cap_a[2], cap_l[2];
+  std::vector<std::uint32_t> stamp[2];
+  std::uint32_t epoch = 0;
+};
+
+Workspace& workspace() {
+  thread_local Workspace ws;
+  return ws;
+}
+
+inline float kappa(const ReebNode& m, const ReebNode& n, const SimWeights& w) {
+  return std::max(0.0f, 1.0f - std::abs(m.cord - n.cord) / w.cord_scale);
+}
+
+inline float topo_difference(const ReebNode& m, const ReebNode& n) {
+  return float(std::abs(int(m.un) - int(n.un)) + std::abs(int(m.dn) - int(n.dn)) +
+               std::abs(int(m.ue) - int(n.ue)) + std::abs(int(m.de) - int(n.de)));
+}
+
+void touch(Workspace& ws, int side, const ReebGraph& g, std::uint32_t i) {
+  if (ws.stamp[side][i] != ws.epoch) {
+    ws.stamp[side][i] = ws.epoch;
+    ws.cap_a[side][i] = g.nodes[i].area;
+    ws.cap_l[side][i] = g.nodes[i].length;
+  }
+}
+
+void add_candidate(Workspace& ws, const ReebGraph& a, const ReebGraph& b, std::uint32_t m,
+                   std::uint32_t n, const SimWeights& w) {
+  const ReebNode& x = a.nodes[m];
+  const ReebNode& y = b.nodes[n];
+  if (x.interval != y.interval) return;
+  if (std::max(x.mu_min, y.mu_min) > std::min(x.mu_max, y.mu_max)) return;
+  const float min_a = std::min(x.area, y.area);
+  const float pot =
+      w.area * min_a + w.length * std::min(x.length, y.length) + w.cord * min_a * kappa(x, y, w);
+  const float diff = topo_difference(x, y) + std::abs(x.area - y.area) +
+                     std::abs(x.length - y.length) + std::abs(x.cord - y.cord);
+  ws.candidates.push_back({pot, diff, m, n});
+}
+
+// Similarity per level of component ca of `a` with component cb of `b`, levels 0..R.
+// With `record`, the finest level's flows are appended to ws.finest.
+void match_components(const ReebGraph& a, const ReebGraph& b, std::uint32_t ca, std::uint32_t cb,
+                      int R, const SimWeights& w, Workspace& ws, double* level_sim, bool record) {
+  ++ws.epoch;
+  if (ws.epoch == 0) {  // wrapped: clear the stamps
+    for (auto& s : ws.stamp) std::fill(s.begin(), s.end(), 0u);
+    ws.epoch = 1;
+  }
+  ws.previous.clear();
+  ws.previous.push_back({a.components[ca].root.value(), b.components[cb].root.value(), 0});
+  for (int r = 0; r <= R; ++r) {
+    ws.candidates.clear();
+    if (r == 0) {
+      add_candidate(ws, a, b, ws.previous[0].m, ws.previous[0].n, w);
+    } else {
+      for (const Flow& f : ws.previous) {
+        const ReebNode& p = a.nodes[f.m];
+        const ReebNode& q = b.nodes[f.n];
+        for (std::uint32_t m = p.first_child; m < p.first_child + p.child_count; ++m) {
+          for (std::uint32_t n = q.first_child; n < q.first_child + q.child_count; ++n) {
+            add_candidate(ws, a, b, m, n, w);
+          }
+        }
+      }
+    }
+    std::sort(ws.candidates.begin(), ws.candidates.end(),
+              [](const Candidate& x, const Candidate& y) {
+                if (x.potential != y.potential) return x.potential > y.potential;
+                if (x.difference != y.difference) return x.difference < y.difference;
+                if (x.m != y.m) return x.m < y.m;
+                return x.n < y.n;
+              });
+    ws.current.clear();
+    double sum = 0;
+    for (const Candidate& c : ws.candidates) {
+      touch(ws, 0, a, c.m);
+      touch(ws, 1, b, c.n);
+      const float fa = std::min(ws.cap_a[0][c.m], ws.cap_a[1][c.n]);
+      const float fl = std::min(ws.cap_l[0][c.m], ws.cap_l[1][c.n]);
+      if (!(fa > 0) && !(fl > 0)) continue;
+      ws.cap_a[0][c.m] -= fa;
+      ws.cap_a[1][c.n] -= fa;
+      ws.cap_l[0][c.m] -= fl;
+      ws.cap_l[1][c.n] -= fl;
+      const float contribution =
+          w.area * fa + w.length * fl + w.cord * fa * kappa(a.nodes[c.m], b.nodes[c.n], w);
+      sum += contribution;
+      ws.current.push_back({c.m, c.n, contribution});
+    }
+    level_sim[r] = sum;
+    if (record && r == R) ws.finest.insert(ws.finest.end(), ws.current.begin(), ws.current.end());
+    std::swap(ws.previous, ws.current);
+    if (ws.previous.empty()) {
+      for (int s = r + 1; s <= R; ++s) level_sim[s] = 0;
+      break;
+    }
+  }
+}
+
+// Total order on descriptors (the attributes SIM reads), to put the arguments in a canonical
+// order: then sim(A,B) and sim(B,A) run the very same computation.
+int canonical_compare(const ReebGraph& a, const ReebGraph& b, int R) {
+  const std::uint32_t na = a.level_offset[std::size_t(R) + 1];
+  const std::uint32_t nb = b.level_offset[std::size_t(R) + 1];
+  if (a.components.size() != b.components.size()) {
+    return a.components.size() < b.components.size() ? -1 : 1;
+  }
+  if (na != nb) return na < nb ? -1 : 1;
+  for (int r = 0; r <= R + 1; ++r) {
+    if (a.level_offset[std::size_t(r)] != b.level_offset[std::size_t(r)]) {
+      return a.level_offset[std::size_t(r)] < b.level_offset[std::size_t(r)] ? -1 : 1;
+    }
+  }
+  auto cmp = [](auto x, auto y) { return x < y ? -1 : (y < x ? 1 : 0); };
+  for (std::uint32_t i = 0; i < na; ++i) {
+    const ReebNode& x = a.nodes[i];
+    const ReebNode& y = b.nodes[i];
+    int c = 0;
+    if ((c = cmp(x.area, y.area)) || (c = cmp(x.length, y.length)) || (c = cmp(x.cord, y.cord)) ||
+        (c = cmp(x.mu_min, y.mu_min)) || (c = cmp(x.mu_max, y.mu_max)) ||
+        (c = cmp(x.interval, y.interval)) || (c = cmp(x.component, y.component)) ||
+        (c = cmp(x.first_child, y.first_child)) || (c = cmp(x.child_count, y.child_count)) ||
+        (c = cmp(x.un, y.un)) || (c = cmp(x.dn, y.dn)) || (c = cmp(x.ue, y.ue)) ||
+        (c = cmp(x.de, y.de))) {
+      return c;
+    }
+  }
+  return 0;
+}
+
+struct Core {
+  double levels[kMaxReebLevels + 1] = {};
+  int R = 0;
+  bool swapped = false;
+  bool identical = false;
+};
+
+Core compare_core(const ReebGraph& a0, const ReebGraph& b0, const SimWeights& w, bool record) {
+  Core core;
+  core.R = std::min(a0.levels, b0.levels);
+  const int R = core.R;
+  const int order = canonical_compare(a0, b0, R);
+  core.swapped = order > 0;
+  core.identical = order == 0;
+  const ReebGraph& a = core.swapped ? b0 : a0;
+  const ReebGraph& b = core.swapped ? a0 : b0;
+  Workspace& ws = workspace();
+  ws.finest.clear();
+  for (int side = 0; side < 2; ++side) {
+    const std::size_t n = (side == 0 ? a : b).nodes.size();
+    if (ws.stamp[side].size() < n) {
+      ws.stamp[side].resize(n, 0);
+      ws.cap_a[side].resize(n);
+      ws.cap_l[side].resize(n);
+    }
+  }
+  const auto ca = std::uint32_t(a.components.size());
+  const auto cb = std::uint32_t(b.components.size());
+  if (ca == 0 || cb == 0) {
+    if (ca == cb) core.identical = true;
+    return core;
+  }
+  double pair_levels[kMaxReebLevels + 1];
+  if (ca == 1 && cb == 1) {
+    match_components(a, b, 0, 0, R, w, ws, core.levels, record);
+    return core;
+  }
+  // Several components: pair them greedily by their summed similarity (ties: smaller indices,
+  // i.e. larger areas), or by area order when there are too many to try all pairs.
+  struct CompPair {
+    double total;
+    std::uint32_t i, j;
+  };
+  std::vector<CompPair> pairs;
+  if (std::size_t(ca) * cb <= 64) {
+    for (std::uint32_t i = 0; i < ca; ++i) {
+      for (std::uint32_t j = 0; j < cb; ++j) {
+        match_components(a, b, i, j, R, w, ws, pair_levels, false);
+        double total = 0;
+        for (int r = 0; r <= R; ++r) total += pair_levels[r];
+        pairs.push_back({total, i, j});
+      }
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const CompPair& x, const CompPair& y) {
+      if (x.total != y.total) return x.total > y.total;
+      if (x.i != y.i) return x.i < y.i;
+      return x.j < y.j;
+    });
+  } else {
+    for (std::uint32_t i = 0; i < std::min(ca, cb); ++i) pairs.push_back({0, i, i});
+  }
+  std::vector<char> used_a(ca, 0), used_b(cb, 0);
+  for (const CompPair& p : pairs) {
+    if (used_a[p.i] || used_b[p.j]) continue;
+    used_a[p.i] = used_b[p.j] = 1;
+    match_components(a, b, p.i, p.j, R, w, ws, pair_levels, record);
+    for (int r = 0; r <= R; ++r) core.levels[r] += pair_levels[r];
+  }
+  return core;
+}
+
+double raw_from_levels(const Core& core) {
+  if (core.identical) return 0.0;
+  double s = 0;
+  for (int r = 0; r <= core.R; ++r) s += std::clamp(core.levels[r], 0.0, 1.0);
+  return std::clamp(1.0 - s / double(core.R + 1), 0.0, 1.0);
+}
+
+}  // namespace
+
+double calibrate_dissimilarity(double raw) {
+  raw = std::clamp(raw, 0.0, 1.0);
+  const double knee = kSimCalibrationKnee;
+  if (raw <= knee) return 0.1 * raw / knee;
+  return 0.1 + 0.9 * (raw - knee) / (1.0 - knee);
+}
+
+SimResult compare_reeb_graphs(const ReebGraph& a, const ReebGraph& b, const SimWeights& w) {
+  const Core core = compare_core(a, b, w, true);
+  SimResult res;
+  res.raw = raw_from_levels(core);
+  res.dissimilarity = calibrate_dissimilarity(res.raw);
+  for (int r = 0; r <= core.R; ++r) {
+    res.levels.push_back(core.identical ? 1.0 : std::clamp(core.levels[r], 0.0, 1.0));
+  }
+  for (const Flow& f : workspace().finest) {
+    SimPair p;
+    p.a = NodeIndex(core.swapped ? f.n : f.m);
+    p.b = NodeIndex(core.swapped ? f.m : f.n);
+    p.similarity = f.contribution;
+    res.pairs.push_back(p);
+  }
+  std::sort(res.pairs.begin(), res.pairs.end(), [](const SimPair& x, const SimPair& y) {
+    if (x.similarity != y.similarity) return x.similarity > y.similarity;
+    return x.a != y.a ? x.a < y.a : x.b < y.b;
+  });
+  return res;
+}
+
+double reeb_dissimilarity(const ReebGraph& a, const ReebGraph& b, const SimWeights& w) {
+  return calibrate_dissimilarity(raw_from_levels(compare_core(a, b, w, false)));
+}
+
+}  // namespace t3dv
