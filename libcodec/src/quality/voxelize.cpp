@@ -1,4 +1,6 @@
 // Mesh → occupied voxels: the reference grid, the exact lattice sampling and the block set.
+#include <emmintrin.h>  // SSE2, part of the x86-64 baseline
+
 #include <algorithm>
 #include <string>
 
@@ -23,8 +25,12 @@ class BlockAccumulator {
   BlockAccumulator() { rehash(10); }
 
   void add(std::int64_t x, std::int64_t y, std::int64_t z) {
+    add_mask(x, y, z, std::uint64_t(1) << block_bit_of(x, y, z));
+  }
+
+  /// ORs `bit` (one or more voxels of the block holding voxel x, y, z) into the block.
+  void add_mask(std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t bit) {
     const std::uint64_t key = block_key_of(x, y, z);
-    const std::uint64_t bit = std::uint64_t(1) << block_bit_of(x, y, z);
     if (key == last_key_) {
       *last_mask_ |= bit;
       return;
@@ -79,6 +85,143 @@ class BlockAccumulator {
   std::vector<std::uint64_t> keys_, masks_;
   std::uint64_t last_key_ = kEmptyKey;
   std::uint64_t* last_mask_ = nullptr;
+};
+
+/// Marks the voxels of triangles' lattice samples. The samples of one triangle fall in a few
+/// blocks, so they set bits in a small local array of block masks that is merged into the
+/// accumulator once per triangle (a hash update per sample would cost more than sampling).
+/// Triangles whose box spans many blocks, or that come near the coordinate limit, take the
+/// per-sample path. Every path computes the same points and voxels.
+class TriangleRasterizer {
+ public:
+  TriangleRasterizer(const MetricGrid& grid, BlockAccumulator& acc)
+      : origin_(grid.origin), voxel_(grid.voxel), acc_(acc) {}
+
+  /// False when a sample lies outside ±kMetricMaxVoxelCoord.
+  bool add(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+    const std::uint64_t n = divisions(a, b, c, voxel_);
+    // The triangle's voxel box from its corners, widened by one voxel because a rounded sample
+    // may stray from the corners' hull by an ulp.
+    std::int64_t lo[3], hi[3];
+    constexpr double kSafe = double(kMetricMaxVoxelCoord - 8);
+    for (int k = 0; k < 3; ++k) {
+      const double ta = (a[k] - origin_[k]) / voxel_, tb = (b[k] - origin_[k]) / voxel_,
+                   tc = (c[k] - origin_[k]) / voxel_;
+      const double mn = std::min(ta, std::min(tb, tc)), mx = std::max(ta, std::max(tb, tc));
+      if (!(mn > -kSafe && mx < kSafe)) return add_checked(a, b, c, n);
+      lo[k] = std::int64_t(std::floor(mn)) - 1;
+      hi[k] = std::int64_t(std::floor(mx)) + 1;
+    }
+    const std::int64_t bx0 = lo[0] >> 2, by0 = lo[1] >> 2, bz0 = lo[2] >> 2;
+    const std::int64_t nx = (hi[0] >> 2) - bx0 + 1, ny = (hi[1] >> 2) - by0 + 1,
+                       nz = (hi[2] >> 2) - bz0 + 1;
+    const std::int64_t blocks = nx * ny * nz;
+    if (blocks > kLocalBlocks) return add_checked(a, b, c, n);
+    std::fill_n(local_, 2 * blocks, 0);
+    const std::int64_t x0 = bx0 * 4, y0 = by0 * 4, z0 = bz0 * 4;
+    const std::uint64_t wx = std::uint64_t(nx * 4), wy = std::uint64_t(ny * 4),
+                        wz = std::uint64_t(nz * 4);
+    // The lattice of for_each_lattice_point, one row (fixed j) at a time, two samples per SSE2
+    // instruction: the divisions dominate the metric's cost. Inside the checked box no range
+    // checks are needed and every coordinate fits 32 bits.
+    fill_table(n);
+    if (row_x_.size() < n + 2) {
+      row_x_.resize(n + 2);
+      row_y_.resize(n + 2);
+      row_z_.resize(n + 2);
+    }
+    const double e1x = b.x() - a.x(), e1y = b.y() - a.y(), e1z = b.z() - a.z();
+    const double e2x = c.x() - a.x(), e2y = c.y() - a.y(), e2z = c.z() - a.z();
+    for (std::uint64_t j = 0; j <= n; ++j) {
+      const double v = table_[j];
+      const std::size_t len = std::size_t(n - j + 1);
+      lattice_row(table_.data(), len, a.x(), e1x, v * e2x, origin_.x(), voxel_, row_x_.data());
+      lattice_row(table_.data(), len, a.y(), e1y, v * e2y, origin_.y(), voxel_, row_y_.data());
+      lattice_row(table_.data(), len, a.z(), e1z, v * e2z, origin_.z(), voxel_, row_z_.data());
+      for (std::size_t i = 0; i < len; ++i) {
+        const std::uint64_t lx = std::uint64_t(row_x_[i] - x0), ly = std::uint64_t(row_y_[i] - y0),
+                            lz = std::uint64_t(row_z_[i] - z0);
+        if (lx < wx && ly < wy && lz < wz) [[likely]] {
+          // Consecutive samples mostly hit the same block: alternating between two copies of
+          // the masks halves the read-modify-write dependency chain through memory.
+          const std::size_t idx =
+              std::size_t(((lz >> 2) * std::uint64_t(ny) + (ly >> 2)) * std::uint64_t(nx) +
+                          (lx >> 2)) +
+              (i & 1) * std::size_t(blocks);
+          local_[idx] |= std::uint64_t(1) << ((lx & 3) | (ly & 3) << 2 | (lz & 3) << 4);
+        } else {
+          acc_.add(row_x_[i], row_y_[i], row_z_[i]);  // not reached with a one-voxel margin
+        }
+      }
+    }
+    for (std::int64_t bz = 0; bz < nz; ++bz) {
+      for (std::int64_t by = 0; by < ny; ++by) {
+        for (std::int64_t bx = 0; bx < nx; ++bx) {
+          const std::int64_t k = (bz * ny + by) * nx + bx;
+          const std::uint64_t m = local_[k] | local_[k + blocks];
+          if (m) acc_.add_mask((bx0 + bx) * 4, (by0 + by) * 4, (bz0 + bz) * 4, m);
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  static constexpr std::int64_t kLocalBlocks = 512;
+
+  /// out[i] = floor((((a + u[i]·e) + r) − origin) / voxel) for i < len: one coordinate of a
+  /// lattice row, in exactly the operation order of for_each_lattice_point and voxel_coord.
+  /// Precondition: every result lies within ±2^31.
+  static void lattice_row(const double* u, std::size_t len, double a, double e, double r,
+                          double origin, double voxel, std::int32_t* out) {
+    const __m128d va = _mm_set1_pd(a), ve = _mm_set1_pd(e), vr = _mm_set1_pd(r),
+                  vo = _mm_set1_pd(origin), vh = _mm_set1_pd(voxel);
+    std::size_t i = 0;
+    for (; i + 1 < len; i += 2) {
+      const __m128d p = _mm_add_pd(_mm_add_pd(va, _mm_mul_pd(_mm_loadu_pd(u + i), ve)), vr);
+      const __m128d t = _mm_div_pd(_mm_sub_pd(p, vo), vh);
+      __m128i k = _mm_cvttpd_epi32(t);  // truncation toward zero
+      const __m128d above = _mm_cmpgt_pd(_mm_cvtepi32_pd(k), t);
+      // Each all-ones 64-bit lane is -1 in its low 32 bits: move lanes 0 and 2 down and add.
+      k = _mm_add_epi32(k, _mm_shuffle_epi32(_mm_castpd_si128(above), _MM_SHUFFLE(3, 3, 2, 0)));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + i), k);
+    }
+    for (; i < len; ++i) {
+      const double t = (((a + u[i] * e) + r) - origin) / voxel;
+      const std::int32_t k = std::int32_t(t);
+      out[i] = k - (double(k) > t);
+    }
+  }
+
+  /// The same table as for_each_lattice_point's: table_[i] = i / n.
+  void fill_table(std::uint64_t n) {
+    if (table_n_ == n) return;
+    table_.resize(std::size_t(n) + 1);
+    for (std::uint64_t i = 0; i <= n; ++i) table_[std::size_t(i)] = double(i) / double(n);
+    table_n_ = n;
+  }
+
+  bool add_checked(const Vec3d& a, const Vec3d& b, const Vec3d& c, std::uint64_t n) {
+    bool inside = true;
+    for_each_lattice_point(a, b, c, n, table_, table_n_, [&](double px, double py, double pz) {
+      std::int64_t x, y, z;
+      if (voxel_coord(px, origin_.x(), voxel_, x) && voxel_coord(py, origin_.y(), voxel_, y) &&
+          voxel_coord(pz, origin_.z(), voxel_, z)) {
+        acc_.add(x, y, z);
+      } else {
+        inside = false;
+      }
+    });
+    return inside;
+  }
+
+  Vec3d origin_;
+  double voxel_;
+  BlockAccumulator& acc_;
+  std::vector<double> table_;
+  std::uint64_t table_n_ = 0;
+  std::vector<std::int32_t> row_x_, row_y_, row_z_;
+  std::uint64_t local_[2 * kLocalBlocks];
 };
 
 Status out_of_range(const char* what, std::size_t index) {
@@ -161,35 +304,23 @@ Result<VoxelSet> voxelize(const Mesh& mesh, const MetricGrid& grid, const Metric
   }
 
   BlockAccumulator acc;
-  const double ox = grid.origin.x(), oy = grid.origin.y(), oz = grid.origin.z();
-  const double h = grid.voxel;
   for (std::size_t v = 0; v < nv; ++v) {
     const Vec3d p = to_double(mesh.positions[v]);
     std::int64_t x, y, z;
-    if (!voxel_coord(p.x(), ox, h, x) || !voxel_coord(p.y(), oy, h, y) ||
-        !voxel_coord(p.z(), oz, h, z)) {
+    if (!voxel_coord(p.x(), grid.origin.x(), grid.voxel, x) ||
+        !voxel_coord(p.y(), grid.origin.y(), grid.voxel, y) ||
+        !voxel_coord(p.z(), grid.origin.z(), grid.voxel, z)) {
       return out_of_range("vertex", v);
     }
     acc.add(x, y, z);
   }
-  std::vector<double> table;
-  std::uint64_t table_n = 0;
+  TriangleRasterizer raster(grid, acc);
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const Triangle& tri = mesh.triangles[t];
-    const Vec3d a = to_double(mesh.positions[tri[0]]);
-    const Vec3d b = to_double(mesh.positions[tri[1]]);
-    const Vec3d c = to_double(mesh.positions[tri[2]]);
-    bool inside = true;
-    for_each_lattice_point(
-        a, b, c, divisions(a, b, c, h), table, table_n, [&](double px, double py, double pz) {
-          std::int64_t x, y, z;
-          if (voxel_coord(px, ox, h, x) && voxel_coord(py, oy, h, y) && voxel_coord(pz, oz, h, z)) {
-            acc.add(x, y, z);
-          } else {
-            inside = false;
-          }
-        });
-    if (!inside) return out_of_range("triangle", t);
+    if (!raster.add(to_double(mesh.positions[tri[0]]), to_double(mesh.positions[tri[1]]),
+                    to_double(mesh.positions[tri[2]]))) {
+      return out_of_range("triangle", t);
+    }
   }
   return VoxelSet::from_blocks(acc.take());
 }
