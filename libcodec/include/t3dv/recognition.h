@@ -1,0 +1,112 @@
+// Recognition of new frames against a learned dictionary (paper §5.2; spec/dictionary.md
+// "Recognition"): a cascade over the Markov graph starting at the previous frame's class.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "t3dv/dictionary.h"
+
+namespace t3dv {
+
+/// A class the recognizer may compare a new frame with: a dictionary class (leader = a training
+/// frame) or a provisional class created during recognition (leader = a frame of the new
+/// sequence).
+struct ClassLeader {
+  bool provisional = false;
+  std::uint32_t id = 0;  ///< class id, or K-1 for provisional class new-K
+  FrameIndex frame;      ///< training frame (dictionary class) or new-sequence frame
+};
+
+/// Dissimilarity in [0, 1] of new frame `frame` to the shape of `leader`.
+using LeaderComparator = std::function<double(FrameIndex frame, const ClassLeader& leader)>;
+
+struct RecognitionOptions {
+  double tau = 0.1;  ///< match iff dissimilarity < tau; in (0, 1]
+  /// Rings of the cascade: 0 = the previous class only, 1 = + N+ and N-, 2 (default) = + their
+  /// neighbours, ... `kUnlimited` extends ring by ring over the whole graph and then tries every
+  /// class not reached (so nothing the leader rule would match is missed).
+  std::uint32_t depth = 2;
+  static constexpr std::uint32_t kUnlimited = 0xFFFFFFFFu;
+  /// After the first match (ring r), also try the dictionary classes created before it in rings
+  /// 0..r+1 and keep the earliest-created match, as the leader rule would (an older class the
+  /// sequence moves into wins over the class it leaves when both match). Off: the literal
+  /// "first match wins".
+  bool refine_earliest = true;
+  /// Provisional classes are tried after the dictionary classes of the search (a frame that
+  /// matches a learned class gets its label rather than staying in a provisional class).
+  bool dictionary_first = false;
+  /// When the cascade finds no match within the depth, try every dictionary class it did not
+  /// reach (decreasing P(c)) before creating a provisional class. Recovers after a transition
+  /// never seen in training, at the cost of up to class_count calls for such frames; a
+  /// provisional class then means "a pose the dictionary does not know", not "a pose not near
+  /// the previous one".
+  bool global_fallback = true;
+};
+
+/// The result for one new frame.
+struct RecognizedFrame {
+  bool provisional = false;  ///< a provisional class new-K
+  std::uint32_t id = 0;      ///< class id, or K-1 for new-K
+  std::uint32_t sim_calls = 0;
+  /// "3" for class 3, "new-2" for the second provisional class (the DESIGN.md JSON form).
+  std::string name() const;
+};
+
+/// Online recognizer: feed frames in order. The first frame (no previous class) is compared with
+/// every dictionary class in decreasing P(c) (ties by id). Then with the previous frame in class
+/// c: ring 0 = {c}; ring k+1 = for each class of ring k in order, its N+ by decreasing P(x|.)
+/// then its N- by decreasing P(.|x), classes not yet visited. First match wins. No match within
+/// the depth: a provisional class new-K (leader = this frame) is created, linked to c, and can be
+/// matched by later frames. Links and transitions that involve provisional classes are counted
+/// and take part in later cascades; the dictionary's own counts never change.
+class Recognizer {
+ public:
+  /// `dict` must outlive the recognizer.
+  Recognizer(const Dictionary& dict, RecognitionOptions options);
+
+  /// Classifies the next new frame (index = number of frames fed so far).
+  /// Errors: kInvalidArgument when compare returns a value outside [0, 1] or NaN, or for
+  /// options with tau outside (0, 1].
+  Result<RecognizedFrame> next(const LeaderComparator& compare);
+
+  std::uint32_t provisional_count() const {
+    return static_cast<std::uint32_t>(prov_leader_.size());
+  }
+  std::uint64_t sim_calls() const { return sim_calls_; }
+
+ private:
+  // Node ids: dictionary class c -> c; provisional k -> class_count + k.
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  void neighbours(std::uint32_t node, std::vector<std::uint32_t>& out);
+  void visit(std::uint32_t node, std::vector<std::uint32_t>& out);
+  void link(std::uint32_t from, std::uint32_t to);
+  std::uint64_t leave(std::uint32_t node) const;
+  ClassLeader leader_of(std::uint32_t node) const;
+
+  const Dictionary& dict_;
+  RecognitionOptions options_;
+  std::uint32_t frames_ = 0;
+  std::uint32_t prev_ = kNone;
+  std::uint64_t sim_calls_ = 0;
+  std::vector<FrameIndex> prov_leader_;
+  // Edges with a provisional end, per node: (neighbour, count) out and in lists, and the number
+  // of times the node was left towards a provisional class or from a provisional one.
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> extra_out_, extra_in_;
+  std::vector<std::uint64_t> extra_leave_;
+  std::vector<std::uint32_t> first_order_;  // dictionary classes by decreasing P(c), then id
+  std::vector<std::uint32_t> visit_mark_;   // == visit_epoch_: enumerated for the current frame
+  std::uint32_t visit_epoch_ = 0;
+  std::vector<std::uint32_t> test_mark_;  // == test_epoch_: compared for the current frame
+  std::uint32_t test_epoch_ = 0;
+};
+
+/// Recognizes a whole new sequence of `frame_count` frames.
+Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
+                                                        std::uint32_t frame_count,
+                                                        const LeaderComparator& compare,
+                                                        const RecognitionOptions& options);
+
+}  // namespace t3dv

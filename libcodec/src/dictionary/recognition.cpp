@@ -1,0 +1,221 @@
+// The recognition cascade (§5.2; spec/dictionary.md "Recognition").
+#include "t3dv/recognition.h"
+
+#include <algorithm>
+
+#include "oracle_check.h"
+
+namespace t3dv {
+
+std::string RecognizedFrame::name() const {
+  return provisional ? "new-" + std::to_string(id + 1) : std::to_string(id);
+}
+
+Recognizer::Recognizer(const Dictionary& dict, RecognitionOptions options)
+    : dict_(dict), options_(options) {
+  const std::uint32_t k = dict.class_count();
+  first_order_.resize(k);
+  for (std::uint32_t c = 0; c < k; ++c) first_order_[c] = c;
+  std::stable_sort(first_order_.begin(), first_order_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return dict.classes[a].size > dict.classes[b].size;  // P(c) = N_c / T
+  });
+  extra_out_.resize(k);
+  extra_in_.resize(k);
+  extra_leave_.assign(k, 0);
+  visit_mark_.assign(k, 0);
+  test_mark_.assign(k, 0);
+}
+
+ClassLeader Recognizer::leader_of(std::uint32_t node) const {
+  const std::uint32_t k = dict_.class_count();
+  if (node < k) return {false, node, dict_.classes[node].leader};
+  return {true, node - k, prov_leader_[node - k]};
+}
+
+void Recognizer::link(std::uint32_t from, std::uint32_t to) {
+  const std::uint32_t k = dict_.class_count();
+  if (from == to || (from < k && to < k)) return;  // the dictionary's own counts never change
+  auto bump = [](std::vector<std::pair<std::uint32_t, std::uint32_t>>& v, std::uint32_t x) {
+    for (auto& e : v)
+      if (e.first == x) {
+        ++e.second;
+        return;
+      }
+    v.push_back({x, 1});
+  };
+  bump(extra_out_[from], to);
+  bump(extra_in_[to], from);
+  ++extra_leave_[from];
+}
+
+std::uint64_t Recognizer::leave(std::uint32_t node) const {
+  const std::uint32_t k = dict_.class_count();
+  return extra_leave_[node] + (node < k ? dict_.graph.leave_count(ClusterIndex(node)) : 0);
+}
+
+void Recognizer::neighbours(std::uint32_t u, std::vector<std::uint32_t>& out) {
+  const std::uint32_t k = dict_.class_count();
+  struct Item {
+    std::uint32_t node;
+    double key;
+  };
+  std::vector<Item> items;
+  auto by_key = [](const Item& a, const Item& b) {
+    return a.key != b.key ? a.key > b.key : a.node < b.node;
+  };
+  // N+(u) by decreasing P(x|u): one denominator, so by count.
+  if (u < k)
+    for (const auto& e : dict_.graph.outgoing(ClusterIndex(u)))
+      if (e.to.value() != u) items.push_back({e.to.value(), double(e.count)});
+  for (const auto& [x, n] : extra_out_[u]) items.push_back({x, double(n)});
+  std::sort(items.begin(), items.end(), by_key);
+  for (const auto& it : items) visit(it.node, out);
+  // N-(u) by decreasing P(u|x) = count(x, u) / leave(x).
+  items.clear();
+  if (u < k)
+    for (const auto& e : dict_.graph.incoming(ClusterIndex(u)))
+      if (e.from.value() != u)
+        items.push_back({e.from.value(), double(e.count) / double(leave(e.from.value()))});
+  for (const auto& [x, n] : extra_in_[u]) items.push_back({x, double(n) / double(leave(x))});
+  std::sort(items.begin(), items.end(), by_key);
+  for (const auto& it : items) visit(it.node, out);
+}
+
+void Recognizer::visit(std::uint32_t node, std::vector<std::uint32_t>& out) {
+  if (visit_mark_[node] == visit_epoch_) return;
+  visit_mark_[node] = visit_epoch_;
+  out.push_back(node);
+}
+
+Result<RecognizedFrame> Recognizer::next(const LeaderComparator& compare) {
+  if (!detail::valid_tau(options_.tau)) return detail::bad_tau(options_.tau);
+  const FrameIndex frame(frames_);
+  const std::uint32_t k = dict_.class_count();
+  RecognizedFrame r;
+  if (++visit_epoch_ == 0) {  // wrapped: clear the marks
+    std::fill(visit_mark_.begin(), visit_mark_.end(), 0);
+    visit_epoch_ = 1;
+  }
+  if (++test_epoch_ == 0) {
+    std::fill(test_mark_.begin(), test_mark_.end(), 0);
+    test_epoch_ = 1;
+  }
+  std::uint32_t match = kNone;
+  std::vector<std::uint32_t> deferred;  // provisional classes held back (dictionary_first)
+  auto test = [&](std::uint32_t node, bool& hit) -> Status {
+    test_mark_[node] = test_epoch_;
+    ++r.sim_calls;
+    const ClassLeader leader = leader_of(node);
+    const double d = compare(frame, leader);
+    if (!detail::valid_dissimilarity(d)) return detail::bad_dissimilarity(d, frame, leader.frame);
+    hit = d < options_.tau;
+    return {};
+  };
+  // Tests nodes in order until the first match (provisional ones deferred if asked).
+  auto scan = [&](const std::vector<std::uint32_t>& nodes, bool defer) -> Status {
+    for (std::uint32_t u : nodes) {
+      if (match != kNone) break;
+      if (test_mark_[u] == test_epoch_) continue;
+      if (defer && u >= k) {
+        deferred.push_back(u);
+        continue;
+      }
+      bool hit = false;
+      T3DV_RETURN_IF_ERROR(test(u, hit));
+      if (hit) match = u;
+    }
+    return {};
+  };
+  // Refinement: the earliest-created matching class among `nodes` (dictionary classes created
+  // before the current match only), as the leader rule would choose.
+  auto refine = [&](const std::vector<std::uint32_t>& nodes) -> Status {
+    for (std::uint32_t u : nodes) {
+      if (u >= k || u >= match || test_mark_[u] == test_epoch_) continue;
+      bool hit = false;
+      T3DV_RETURN_IF_ERROR(test(u, hit));
+      if (hit) match = u;
+    }
+    return {};
+  };
+  const bool defer = options_.dictionary_first;
+  const bool unlimited = options_.depth == RecognitionOptions::kUnlimited;
+  std::vector<std::uint32_t> everything;  // dictionary classes by P(c), then provisional ones
+  auto all_nodes = [&]() -> const std::vector<std::uint32_t>& {
+    if (everything.empty()) {
+      everything = first_order_;
+      for (std::uint32_t p = 0; p < prov_leader_.size(); ++p) everything.push_back(k + p);
+    }
+    return everything;
+  };
+  if (prev_ == kNone) {
+    T3DV_RETURN_IF_ERROR(scan(all_nodes(), defer));
+    if (match != kNone && options_.refine_earliest) {
+      std::vector<std::uint32_t> ids(std::min(match, k));
+      for (std::uint32_t c = 0; c < ids.size(); ++c) ids[c] = c;
+      T3DV_RETURN_IF_ERROR(refine(ids));
+    }
+  } else {
+    std::vector<std::vector<std::uint32_t>> rings(1);
+    visit(prev_, rings[0]);
+    for (std::uint32_t depth = 0;; ++depth) {
+      T3DV_RETURN_IF_ERROR(scan(rings[depth], defer));
+      const bool more = unlimited || depth < options_.depth;
+      if (match != kNone) {
+        if (options_.refine_earliest) {
+          // The earliest-created class matching in the rings searched so far and the next one:
+          // an older class adjacent to the match (typically the one the sequence moves into)
+          // takes precedence, as under the leader rule.
+          if (more) {
+            rings.emplace_back();
+            for (std::uint32_t u : rings[depth]) neighbours(u, rings.back());
+          }
+          for (const auto& ring : rings) T3DV_RETURN_IF_ERROR(refine(ring));
+        }
+        break;
+      }
+      if (!more) break;
+      rings.emplace_back();
+      for (std::uint32_t u : rings[depth]) neighbours(u, rings.back());
+      if (rings.back().empty()) break;
+    }
+    if (match == kNone && (unlimited || options_.global_fallback))
+      T3DV_RETURN_IF_ERROR(scan(first_order_, false));  // classes the cascade did not reach
+  }
+  if (match == kNone) {
+    // Provisional classes last: those held back, then (unlimited) any not reached.
+    T3DV_RETURN_IF_ERROR(scan(deferred, false));
+    if (match == kNone && unlimited) T3DV_RETURN_IF_ERROR(scan(all_nodes(), false));
+  }
+  if (match == kNone) {
+    match = k + static_cast<std::uint32_t>(prov_leader_.size());
+    prov_leader_.push_back(frame);
+    extra_out_.emplace_back();
+    extra_in_.emplace_back();
+    extra_leave_.push_back(0);
+    visit_mark_.push_back(0);
+    test_mark_.push_back(0);
+  }
+  if (prev_ != kNone) link(prev_, match);
+  prev_ = match;
+  ++frames_;
+  sim_calls_ += r.sim_calls;
+  r.provisional = match >= k;
+  r.id = r.provisional ? match - k : match;
+  return r;
+}
+
+Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
+                                                        std::uint32_t frame_count,
+                                                        const LeaderComparator& compare,
+                                                        const RecognitionOptions& options) {
+  Recognizer rec(dict, options);
+  std::vector<RecognizedFrame> out;
+  out.reserve(frame_count);
+  for (std::uint32_t t = 0; t < frame_count; ++t) {
+    T3DV_ASSIGN_OR_RETURN(RecognizedFrame f, rec.next(compare));
+    out.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace t3dv

@@ -1,0 +1,148 @@
+// Recognition: the cascade reproduces the training classes, the depth limit saves SIM calls,
+// provisional classes are created and matched later.
+#include <gtest/gtest.h>
+
+#include "t3dv/recognition.h"
+#include "test_dictionary_oracles.h"
+
+namespace t3dv {
+namespace {
+
+using testing::LabelOracle;
+using testing::PoseOracle;
+using testing::scripted_sequence;
+
+TEST(Recognition, TrainingSequenceReproducesItsClasses) {
+  for (std::uint32_t seed : {1u, 2u}) {
+    const auto seq = scripted_sequence(2000, seed);
+    PoseOracle oracle(seq.poses);
+    auto d = learn_dictionary(oracle, {});
+    ASSERT_TRUE(d.ok());
+    LeaderComparator cmp = [&](FrameIndex f, const ClassLeader& l) {
+      return oracle.dissimilarity(f, l.frame);  // new frames are the training frames
+    };
+    RecognitionOptions o;
+    o.tau = d->tau;
+    auto r = recognize_sequence(*d, d->frame_count(), cmp, o);
+    ASSERT_TRUE(r.ok());
+    std::uint32_t same = 0;
+    std::uint64_t calls = 0;
+    for (std::uint32_t t = 0; t < d->frame_count(); ++t) {
+      same += !(*r)[t].provisional && (*r)[t].id == d->frame_class[t].value();
+      calls += (*r)[t].sim_calls;
+    }
+    EXPECT_GE(double(same), 0.99 * d->frame_count()) << same << " of " << d->frame_count();
+    // The cascade costs far fewer calls than comparing with every class.
+    EXPECT_LT(double(calls) / d->frame_count(), 0.25 * d->class_count());
+  }
+}
+
+TEST(Recognition, NewPerformanceLabelsAndDepthLimit) {
+  const auto train = scripted_sequence(3000, 1);
+  const auto test = scripted_sequence(2000, 2);  // same poses, another script
+  PoseOracle oracle(train.poses);
+  auto d = learn_dictionary(oracle, {});
+  ASSERT_TRUE(d.ok());
+  ASSERT_TRUE(annotate_classes(*d, train.labels).ok());
+  PoseOracle test_oracle(test.poses);
+  LeaderComparator cmp = [&](FrameIndex f, const ClassLeader& l) {
+    if (l.provisional) return test_oracle.dissimilarity(f, l.frame);
+    return oracle.against(test.poses[f.value()], l.frame);
+  };
+  // Accuracy on held poses (moves between pose pairs never seen in training have no label).
+  // The reference: the label of the class the exhaustive leader rule gives each frame.
+  std::uint32_t holds = 0, exhaustive_right = 0;
+  for (std::uint32_t t = 0; t < test.poses.size(); ++t) {
+    if (test.labels[t].rfind("pose", 0) != 0) continue;
+    ++holds;
+    for (std::uint32_t c = 0; c < d->class_count(); ++c)
+      if (oracle.against(test.poses[t], d->classes[c].leader) < d->tau) {
+        exhaustive_right += d->classes[c].label == test.labels[t];
+        break;
+      }
+  }
+  auto run = [&](RecognitionOptions o, double* accuracy) {
+    o.tau = d->tau;
+    auto r = recognize_sequence(*d, std::uint32_t(test.poses.size()), cmp, o);
+    EXPECT_TRUE(r.ok());
+    std::uint64_t calls = 0, right = 0;
+    for (std::uint32_t t = 0; t < r->size(); ++t) {
+      const auto& x = (*r)[t];
+      calls += x.sim_calls;
+      if (test.labels[t].rfind("pose", 0) != 0) continue;
+      if (!x.provisional && d->classes[x.id].label == test.labels[t]) ++right;
+    }
+    *accuracy = double(right) / double(holds);
+    return calls;
+  };
+  RecognitionOptions unlimited;
+  unlimited.depth = RecognitionOptions::kUnlimited;
+  RecognitionOptions literal;  // the cascade with none of the refinements
+  literal.refine_earliest = false;
+  literal.global_fallback = false;
+  double acc2 = 0, acc_all = 0, acc_lit = 0;
+  const auto calls2 = run({}, &acc2);
+  const auto calls_all = run(unlimited, &acc_all);
+  const auto calls_lit = run(literal, &acc_lit);
+  const double exhaustive_acc = double(exhaustive_right) / holds;
+  EXPECT_LT(calls2, calls_all);  // the depth limit saves calls
+  EXPECT_GE(acc2, 0.98 * exhaustive_acc) << "depth 2 vs the exhaustive leader rule";
+  EXPECT_LE(double(calls2) / test.poses.size(), 0.25 * d->class_count());
+  std::printf(
+      "recognition (%u classes): held-pose label accuracy: exhaustive %.3f; depth 2 %.3f "
+      "with %.2f calls/frame; unlimited %.3f, %.2f calls/frame; literal cascade %.3f, "
+      "%.2f calls/frame\n",
+      d->class_count(), exhaustive_acc, acc2, double(calls2) / test.poses.size(), acc_all,
+      double(calls_all) / test.poses.size(), acc_lit, double(calls_lit) / test.poses.size());
+}
+
+TEST(Recognition, ProvisionalClassesAreCreatedAndMatched) {
+  // Training: A A B B. New: A A C C A C: C is unknown -> new-1, then matched again.
+  LabelOracle train({0, 0, 1, 1});
+  auto d = learn_dictionary(train, {});
+  ASSERT_TRUE(d.ok());
+  const std::vector<int> train_shape{0, 0, 1, 1}, shape{0, 0, 2, 2, 0, 2};
+  LeaderComparator cmp = [&](FrameIndex f, const ClassLeader& l) {
+    const int other = l.provisional ? shape[l.frame.value()] : train_shape[l.frame.value()];
+    return shape[f.value()] == other ? 0.0 : 1.0;
+  };
+  auto r = recognize_sequence(*d, 6, cmp, {});
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ((*r)[0].name(), "0");
+  EXPECT_EQ((*r)[1].name(), "0");
+  EXPECT_EQ((*r)[1].sim_calls, 1u);  // the previous class matches first
+  EXPECT_EQ((*r)[2].name(), "new-1");
+  EXPECT_EQ((*r)[3].name(), "new-1");
+  EXPECT_EQ((*r)[4].name(), "0");
+  EXPECT_EQ((*r)[5].name(), "new-1");
+  // From class 0 the provisional class (linked to it) is in ring 1: found after 0 itself, B.
+  EXPECT_LE((*r)[5].sim_calls, 3u);
+  // Depth 0 without the global fallback never leaves the previous class: every change of shape
+  // creates a class.
+  RecognitionOptions o0;
+  o0.depth = 0;
+  o0.global_fallback = false;
+  auto r0 = recognize_sequence(*d, 6, cmp, o0);
+  ASSERT_TRUE(r0.ok());
+  EXPECT_EQ((*r0)[4].name(), "new-2");
+}
+
+TEST(Recognition, BadComparatorAndOptions) {
+  LabelOracle train({0, 1});
+  auto d = learn_dictionary(train, {});
+  ASSERT_TRUE(d.ok());
+  EXPECT_FALSE(
+      recognize_sequence(*d, 2, [](FrameIndex, const ClassLeader&) { return NAN; }, {}).ok());
+  RecognitionOptions o;
+  o.tau = 2;
+  EXPECT_FALSE(recognize_sequence(
+                   *d, 2, [](FrameIndex, const ClassLeader&) { return 0.0; }, o)
+                   .ok());
+  // An empty new sequence is an empty result.
+  auto e = recognize_sequence(*d, 0, [](FrameIndex, const ClassLeader&) { return 0.0; }, {});
+  ASSERT_TRUE(e.ok());
+  EXPECT_TRUE(e->empty());
+}
+
+}  // namespace
+}  // namespace t3dv
