@@ -39,6 +39,14 @@ Status check_spec(const oiio::ImageSpec& spec, const ImageReadLimits& limits,
   return {};
 }
 
+/// Keeps alpha unassociated: by default OIIO premultiplies PNG colour by alpha on reading,
+/// which would make an RGBA round trip lossy.
+oiio::ImageSpec unassociated_alpha_config() {
+  oiio::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  return config;
+}
+
 /// Reads the first subimage of an opened input, at most 4 channels, as 8 bits.
 Result<Image> read_pixels(oiio::ImageInput& in, const ImageReadLimits& limits,
                           const std::string& name) {
@@ -97,7 +105,8 @@ Result<ImageInfo> read_image_info(const std::string& path) {
 
 Result<Image> read_image(const std::string& path, const ImageReadLimits& limits) {
   if (!regular_file_exists(path)) return not_found(path + ": no such file");
-  auto in = oiio::ImageInput::open(path);
+  const oiio::ImageSpec config = unassociated_alpha_config();
+  auto in = oiio::ImageInput::open(path, &config);
   if (!in) return parse_error(path + ": " + oiio_error(nullptr));
   auto result = read_pixels(*in, limits, path);
   in->close();
@@ -110,9 +119,11 @@ Result<Image> decode_image(const std::vector<std::uint8_t>& bytes, const ImageRe
   oiio::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
   auto in = oiio::ImageInput::create(name, false, nullptr, &reader);
   if (!in) return parse_error(std::string("image in memory: ") + oiio_error(nullptr));
+  // create() only attaches the proxy when it also opens; hand it over before open().
   oiio::ImageSpec spec;
-  if (!in->open(name, spec))
+  if (!in->set_ioproxy(&reader) || !in->open(name, spec, unassociated_alpha_config())) {
     return parse_error(std::string("image in memory: ") + oiio_error(in.get()));
+  }
   auto result = read_pixels(*in, limits, "image in memory");
   in->close();
   return result;
@@ -147,6 +158,7 @@ Result<std::vector<std::uint8_t>> encode_image(const Image& image, const std::st
   auto out = oiio::ImageOutput::create(name, &vec);
   if (!out) return internal_error("encode_image: no " + fmt + " writer: " + oiio::geterror());
   oiio::ImageSpec spec(src->width, src->height, src->channels, oiio::TypeDesc::UINT8);
+  spec.attribute("oiio:UnassociatedAlpha", 1);  // pixels are stored as given, not premultiplied
   if (fmt == "jpg") spec.attribute("Compression", "jpeg:95");
   if (!out->open(name, spec) || !out->write_image(oiio::TypeDesc::UINT8, src->pixels.data()) ||
       !out->close()) {

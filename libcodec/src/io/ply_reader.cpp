@@ -180,6 +180,11 @@ class Source {
     return binary() ? read_binary(t, out, what) : read_ascii(t, out, what);
   }
 
+  /// Moves to the next value (ascii: past whitespace and newlines).
+  void skip_to_value() {
+    if (!binary()) skip_space();
+  }
+
   /// After the last element: nothing but whitespace (ascii) or nothing at all (binary) may follow.
   Status finish() {
     if (binary()) {
@@ -468,6 +473,7 @@ Result<Mesh> read_ply(const std::string& path, const MeshReadLimits& limits) {
           if (is_vertex && vslot[pi] >= 0) slots[vslot[pi]] = v;
           continue;
         }
+        src.skip_to_value();  // so that errors about this list name its line
         const Status count_at = src.error(StatusCode::kParseError, "");
         double count_d;
         T3DV_RETURN_IF_ERROR(src.read(p.count_type, count_d, what));

@@ -63,12 +63,12 @@ inline bool parse_number(const char* p, const char* end, T& out) {
 inline void append_float(std::string& s, float v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  s.append(buf, r.ptr);
+  s.append(buf, std::size_t(r.ptr - buf));
 }
 inline void append_uint(std::string& s, std::uint64_t v) {
   char buf[24];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  s.append(buf, r.ptr);
+  s.append(buf, std::size_t(r.ptr - buf));
 }
 
 /// A short printable rendering of a token for error messages.
