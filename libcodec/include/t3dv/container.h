@@ -1,0 +1,259 @@
+// The .t3dv container: a validating reader and an atomic, streaming writer for the chunk framing
+// of spec/t3dv-format.md (signature, typed checksummed chunks, chunk table and frame index,
+// trailer). The payloads the codec defines (keyframes, skin bindings, transforms, residuals) are
+// opaque bytes here; this layer guarantees they are framed, in range and intact.
+//
+// Untrusted input: ContainerReader::open validates the preamble, HEAD, trailer, index, chunk
+// table, every chunk header and padding, and every cross-reference in the index before it
+// returns, with overflow-checked arithmetic and allocations bounded by DecoderLimits. Payload
+// checksums are checked lazily, when a payload or record is read; verify() checks all of them.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "t3dv/format.h"
+#include "t3dv/index.h"
+#include "t3dv/status.h"
+
+namespace t3dv {
+
+/// Resource limits of a decoder. The defaults are the baseline profile (format.h), which every
+/// conforming decoder supports; a file exceeding a limit is rejected with kLimitExceeded.
+struct DecoderLimits {
+  std::uint32_t max_frames = format::BaselineProfile::max_frames;
+  std::uint32_t max_vertices_per_keyframe = format::BaselineProfile::max_vertices_per_keyframe;
+  std::uint32_t max_bones = format::BaselineProfile::max_bones;
+  std::uint64_t max_keyframe_cache_bytes = format::BaselineProfile::max_keyframe_cache_bytes;
+  std::uint32_t max_texture_width = format::BaselineProfile::max_texture_width;
+  std::uint32_t max_texture_height = format::BaselineProfile::max_texture_height;
+  std::uint64_t max_chunk_bytes = format::BaselineProfile::max_chunk_bytes;
+  std::uint32_t max_chunk_count = format::BaselineProfile::max_chunk_count;
+  std::uint32_t max_record_slots = format::BaselineProfile::max_record_slots;
+  std::uint32_t max_submeshes = format::BaselineProfile::max_submeshes;
+};
+
+/// The decoded HEAD chunk and preamble.
+struct FileHeader {
+  std::uint16_t version_major = format::kVersionMajor;
+  std::uint16_t version_minor = format::kVersionMinor;
+  std::uint32_t flags = 0;  ///< format::kFileFlag*
+  std::uint32_t profile = format::kProfileBaseline;
+  std::uint32_t fps_num = 25;  ///< frames per second = fps_num / fps_den, both > 0
+  std::uint32_t fps_den = 1;
+  std::uint32_t frame_count = 0;
+  double fps() const { return double(fps_num) / double(fps_den); }
+};
+
+/// One chunk of the file, from the chunk table (confirmed against the chunk's own header).
+struct ChunkInfo {
+  std::uint32_t type = 0;
+  std::uint32_t flags = 0;
+  std::uint64_t offset = 0;         ///< byte offset of the chunk header in the file
+  std::uint64_t payload_bytes = 0;  ///< payload size, padding excluded
+  std::uint64_t payload_xxh3 = 0;   ///< from the chunk header
+  bool known = true;                ///< false: an ancillary chunk this reader skips
+  /// Offset of the payload's first byte.
+  std::uint64_t payload_offset() const { return offset + format::kChunkHeaderBytes; }
+};
+
+/// Where one record of a frame lies: a byte range of a stream chunk's payload.
+struct RecordRef {
+  std::uint32_t chunk = format::kNone;  ///< index into the chunk table; kNone: no record
+  std::uint32_t bytes = 0;
+  std::uint64_t offset = 0;  ///< within the chunk's payload
+  std::uint64_t xxh3 = 0;    ///< XXH3-64 of the record's bytes
+  bool present() const { return chunk != format::kNone; }
+};
+
+/// One frame's index entry. `records` has record_slots() entries (format::kSlot*).
+struct FrameEntry {
+  KeyframeIndex keyframe;     ///< always valid in an opened file (< keyframe_count())
+  FrameIndex residual_intra;  ///< the residual intra frame it depends on, or invalid()
+  std::uint32_t flags = 0;    ///< draft frame flags (codec)
+  std::span<const RecordRef> records;
+};
+
+/// An opened .t3dv file. Move-only; const member functions may be called from several threads.
+class ContainerReader {
+ public:
+  /// Opens and validates a file (see the header comment). Errors: kNotFound, kIoError,
+  /// kParseError (not a .t3dv, or malformed framing: the message names the chunk type, the byte
+  /// offset and what is wrong), kCorrupt (checksum mismatch, broken cross-reference),
+  /// kUnsupported (other major version, unknown critical chunk, unknown profile),
+  /// kLimitExceeded.
+  static Result<ContainerReader> open(const std::string& path, const DecoderLimits& limits = {});
+  /// Same, over bytes in memory. The caller keeps `bytes` alive and unchanged while the reader
+  /// (or a copy moved from it) exists. `name` is used in messages.
+  static Result<ContainerReader> open(std::span<const std::uint8_t> bytes,
+                                      const DecoderLimits& limits = {},
+                                      const std::string& name = "<memory>");
+
+  ContainerReader(ContainerReader&&) noexcept;
+  ContainerReader& operator=(ContainerReader&&) noexcept;
+  ~ContainerReader();
+
+  const FileHeader& header() const;
+  std::uint64_t file_bytes() const;
+  /// Every chunk in file order (HEAD first, TRLR last).
+  std::span<const ChunkInfo> chunks() const;
+  /// Index into chunks() of the n-th chunk of `type`, or kNone.
+  std::uint32_t find_chunk(std::uint32_t type, std::uint32_t n = 0) const;
+  /// Number of chunks of `type`.
+  std::uint32_t count_chunks(std::uint32_t type) const;
+  /// Keyframe k is the k-th KFRM chunk, texture t the t-th TEXR chunk.
+  std::uint32_t keyframe_count() const;
+  std::uint32_t texture_count() const;
+  std::uint32_t record_slots() const;
+
+  /// Frame i's index entry. Precondition: i < header().frame_count.
+  FrameEntry frame(FrameIndex i) const;
+
+  /// Reads chunk `chunk`'s payload and checks its XXH3-64. Errors: kInvalidArgument (no such
+  /// chunk), kIoError, kCorrupt ("checksum mismatch" naming type and offset).
+  Result<std::vector<std::uint8_t>> read_chunk(std::uint32_t chunk) const;
+  /// The payload of keyframe k's KFRM chunk / texture t's TEXR chunk (checksum checked).
+  Result<std::vector<std::uint8_t>> read_keyframe(KeyframeIndex k) const;
+  Result<std::vector<std::uint8_t>> read_texture(std::uint32_t t) const;
+  /// The bytes of frame i's record in `slot`, reading only that range; its XXH3-64 from the
+  /// index is checked. An absent record gives an empty vector. Errors: kInvalidArgument (frame
+  /// or slot out of range), kIoError, kCorrupt.
+  Result<std::vector<std::uint8_t>> read_record(FrameIndex i, std::uint32_t slot) const;
+
+  /// Full validation: the file checksum of the trailer, every chunk's payload checksum, every
+  /// record checksum, and the payload-level cross-references of the chunks this layer parses
+  /// (TEXR headers, KFRM submesh tables and texture references, dict prefix). Returns the first
+  /// error, naming chunk type, offset and what is wrong.
+  Status verify() const;
+
+ private:
+  struct Impl;
+  explicit ContainerReader(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Options of a ContainerWriter.
+struct WriterOptions {
+  std::uint32_t fps_num = 25;
+  std::uint32_t fps_den = 1;
+  std::uint32_t frame_count = 0;  ///< the number of add_frame calls finish() expects
+  std::uint32_t profile = format::kProfileBaseline;
+  bool faststart = false;  ///< put INDX right after HEAD (the data is copied once at finish)
+  /// A stream chunk is closed (and a new one begun) before it would exceed this many bytes.
+  std::uint64_t stream_chunk_bytes = 4ull << 20;
+  /// The limits the written file must respect (default: the baseline profile).
+  DecoderLimits limits = {};
+};
+
+/// Handle of a record appended to a stream; passed to add_frame.
+struct RecordHandle {
+  std::uint32_t id = format::kNone;
+  bool valid() const { return id != format::kNone; }
+};
+
+/// Handle of an open stream of records (an XFRM or RESD stream, or an ancillary type).
+struct StreamHandle {
+  std::uint32_t id = format::kNone;
+};
+
+/// What add_frame records for one frame.
+struct FrameRecordSpec {
+  KeyframeIndex keyframe;
+  FrameIndex residual_intra;  ///< invalid(): none
+  std::uint32_t flags = 0;
+  std::vector<RecordHandle> records;  ///< per slot (format::kSlot*); missing or invalid: none
+};
+
+/// Writes a .t3dv file: chunks are streamed to a temporary file in the target's directory,
+/// which finish() renames to the final name. A writer destroyed without a successful finish()
+/// (or after any failed call) removes its temporary files; nothing appears under the final
+/// name. Not thread-safe.
+class ContainerWriter {
+ public:
+  /// Creates the temporary file. Errors: kInvalidArgument (fps 0, frame_count over the limits,
+  /// unknown profile), kNotFound (no such directory), kIoError.
+  static Result<ContainerWriter> create(const std::string& path, const WriterOptions& options);
+
+  ContainerWriter(ContainerWriter&&) noexcept;
+  ContainerWriter& operator=(ContainerWriter&&) noexcept;
+  ~ContainerWriter();
+
+  /// Appends a whole chunk (KFRM, TEXR, SKIN, dict, skim, or any valid type other than HEAD,
+  /// INDX, TRLR). Returns its index in the chunk table. Errors: kInvalidArgument (reserved or
+  /// malformed type, payload over limits.max_chunk_bytes, too many chunks), kIoError.
+  Result<std::uint32_t> add_chunk(std::uint32_t type, std::span<const std::uint8_t> payload);
+
+  /// Opens a record stream of chunks of `type` (XFRM, RESD, ...). Several may be open at once;
+  /// each buffers up to stream_chunk_bytes in memory.
+  Result<StreamHandle> begin_stream(std::uint32_t type);
+  /// Appends one record (at most limits.max_chunk_bytes and < 4 GiB) to a stream.
+  Result<RecordHandle> append_record(StreamHandle stream, std::span<const std::uint8_t> record);
+  /// Writes the stream's buffered records as a chunk and closes the stream (finish() closes
+  /// open streams too).
+  Status end_stream(StreamHandle stream);
+
+  /// Adds the next frame's index entry. References are checked at finish() (keyframes may be
+  /// added after frames).
+  Status add_frame(const FrameRecordSpec& frame);
+
+  /// Flushes open streams, writes INDX and TRLR, syncs and renames to the final path. Errors:
+  /// kInvalidArgument (frame count differs from options.frame_count, a keyframe reference
+  /// >= the number of KFRM chunks, a residual intra frame out of range), kIoError.
+  Status finish();
+
+ private:
+  struct Impl;
+  explicit ContainerWriter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// --- payload parsers of the chunks this layer defines -----------------------------------------
+
+/// A parsed TEXR payload. `image` views into the payload passed to parse_texture_chunk.
+struct TextureChunk {
+  std::uint32_t format = format::kTextureFormatPng;  ///< format::kTextureFormat*
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::span<const std::uint8_t> image;  ///< the PNG / JPEG file bytes
+};
+/// Checks format (known tag and matching image signature), dimensions (non-zero, within
+/// limits), reserved zero. Errors: kParseError, kUnsupported (unknown format), kLimitExceeded.
+Result<TextureChunk> parse_texture_chunk(std::span<const std::uint8_t> payload,
+                                         const DecoderLimits& limits = {});
+std::vector<std::uint8_t> encode_texture_chunk(const TextureChunk& texture);
+
+/// One submesh of a KFRM payload (draft layout): its own Draco bitstream and material.
+struct SubmeshEntry {
+  std::uint32_t texture = format::kNone;  ///< TEXR ordinal or kNone
+  std::uint32_t vertex_count = 0;         ///< after decoding (Draco may split seams)
+  std::uint32_t triangle_count = 0;
+  float diffuse[3] = {1.0f, 1.0f, 1.0f};
+  std::span<const std::uint8_t> draco;  ///< views into the payload
+};
+struct KeyframeChunk {
+  std::uint32_t vertex_count = 0;  ///< sum over submeshes
+  std::uint32_t triangle_count = 0;
+  std::vector<SubmeshEntry> submeshes;
+};
+/// Checks the draft layout: counts within limits and summing to the totals, texture references
+/// < texture_count, Draco byte ranges inside the payload, after the table and not overlapping.
+/// Errors: kParseError, kCorrupt (bad reference), kLimitExceeded.
+Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload,
+                                           std::uint32_t texture_count,
+                                           const DecoderLimits& limits = {});
+/// Lays out a KFRM payload (the Draco bitstreams are placed in order after the table).
+std::vector<std::uint8_t> encode_keyframe_chunk(const KeyframeChunk& keyframe);
+
+/// The prefix of a dict payload (draft): what `info` reports without the dictionary code.
+struct DictionarySummary {
+  std::uint32_t class_count = 0;
+};
+Result<DictionarySummary> parse_dictionary_summary(std::span<const std::uint8_t> payload);
+
+/// XXH3-64 (libxxhash) of bytes, the checksum of every chunk, record and the file.
+std::uint64_t xxh3_64(std::span<const std::uint8_t> bytes);
+
+}  // namespace t3dv

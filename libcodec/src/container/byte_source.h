@@ -1,0 +1,28 @@
+// Where a ContainerReader's bytes come from: a caller's memory span or a file read with pread
+// (so that reading frame i touches only the byte ranges it needs, from any thread).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "t3dv/status.h"
+
+namespace t3dv::container_detail {
+
+class ByteSource {
+ public:
+  virtual ~ByteSource() = default;
+  virtual std::uint64_t size() const = 0;
+  /// Copies [offset, offset + bytes) to out. Precondition: the range lies inside size().
+  virtual Status read(std::uint64_t offset, std::uint64_t bytes, std::uint8_t* out) const = 0;
+  /// The bytes in place when the source is memory, else an empty span.
+  virtual std::span<const std::uint8_t> view(std::uint64_t offset, std::uint64_t bytes) const = 0;
+};
+
+std::unique_ptr<ByteSource> memory_source(std::span<const std::uint8_t> bytes);
+/// Opens a regular file. Errors: kNotFound, kIoError.
+Result<std::unique_ptr<ByteSource>> file_source(const std::string& path);
+
+}  // namespace t3dv::container_detail
