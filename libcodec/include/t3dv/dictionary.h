@@ -89,11 +89,12 @@ struct ReclassificationReport {
   SimStats stats;
 };
 
-/// Reclassifies isolated patterns {c_i x>=min_flank, c_j x<=max_run, c_i x>=min_flank}: the run
-/// of c_j joins c_i when every frame f of it has dissimilarity(f, leader(c_i)) < tau_factor*tau,
-/// and the run does not hold the leader of a c_j that has other frames. Decisions are taken on
-/// the runs as they are on entry (one pass, no cascade). Emptied classes are removed and the
-/// others renumbered keeping their creation order.
+/// Reclassifies isolated patterns {c_i x>=min_flank, c_j x<=max_run, c_i x>=min_flank}
+/// (spec/dictionary.md §4): the run of c_j joins c_i when every frame f of it has
+/// dissimilarity(f, leader(c_i)) < tau_factor*tau, unless c_i itself loses frames in this pass,
+/// or the run holds the leader of a c_j that keeps other frames. Decisions are taken on the runs
+/// as they are on entry (one pass, no cascade). Emptied classes are removed and the others
+/// renumbered keeping their creation order; every leader stays its class's first frame.
 /// Errors: kInvalidArgument if `clustering` does not match the oracle's frame count, or for
 /// invalid options.
 Result<ReclassificationReport> reclassify_isolated(const ShapeOracle& oracle, double tau,

@@ -55,13 +55,15 @@ struct RecognizedFrame {
   std::string name() const;
 };
 
-/// Online recognizer: feed frames in order. The first frame (no previous class) is compared with
-/// every dictionary class in decreasing P(c) (ties by id). Then with the previous frame in class
-/// c: ring 0 = {c}; ring k+1 = for each class of ring k in order, its N+ by decreasing P(x|.)
-/// then its N- by decreasing P(.|x), classes not yet visited. First match wins. No match within
-/// the depth: a provisional class new-K (leader = this frame) is created, linked to c, and can be
-/// matched by later frames. Links and transitions that involve provisional classes are counted
-/// and take part in later cascades; the dictionary's own counts never change.
+/// Online recognizer (spec/dictionary.md §10): feed frames in order. The first frame (no
+/// previous class) is compared with every dictionary class in decreasing P(c) (ties by id).
+/// Then with the previous frame in class c: ring 0 = {c}; ring k+1 = for each class of ring k in
+/// order, its N+ by decreasing P(x|.) then its N- by decreasing P(.|x), classes not yet
+/// enumerated; rings 0..depth are searched and the first match ends the search (then refined,
+/// see RecognitionOptions::refine_earliest). No match (after the optional global fallback): a
+/// provisional class new-K (leader = this frame) is created, linked to c, and can be matched by
+/// later frames. Links and transitions that involve provisional classes are counted and take
+/// part in later cascades; the dictionary's own counts never change.
 class Recognizer {
  public:
   /// `dict` must outlive the recognizer.

@@ -5,6 +5,8 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <set>
 
 #include "cycles_internal.h"
 #include "runs.h"
@@ -172,14 +174,14 @@ Result<std::vector<std::uint8_t>> serialize_dictionary(const Dictionary& dict,
   // Label table: distinct non-empty labels in first-use order by class id.
   std::vector<std::string> labels;
   std::vector<std::uint32_t> label_of(k, kNoLabel);
+  std::map<std::string, std::uint32_t> label_index;
   for (std::uint32_t c = 0; c < k; ++c) {
     const std::string& l = dict.classes[c].label;
     if (l.empty()) continue;
     if (l.size() > 0xFFFFFFFFu) return invalid_argument("label too long");
-    std::uint32_t j = 0;
-    while (j < labels.size() && labels[j] != l) ++j;
-    if (j == labels.size()) labels.push_back(l);
-    label_of[c] = j;
+    auto [it, inserted] = label_index.try_emplace(l, std::uint32_t(labels.size()));
+    if (inserted) labels.push_back(l);
+    label_of[c] = it->second;
   }
   w.u32(std::uint32_t(labels.size()));
   for (const auto& l : labels) {
@@ -278,6 +280,7 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
   T3DV_RETURN_IF_ERROR(r.need(label_count, 4, "labels"));
   std::vector<std::string> labels;
   labels.reserve(label_count);
+  std::set<std::string> seen;
   for (std::uint32_t i = 0; i < label_count; ++i) {
     T3DV_ASSIGN_OR_RETURN(std::uint32_t len, r.u32("label length"));
     if (len == 0) return r.corrupt_at("empty label");
@@ -286,8 +289,7 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
     T3DV_RETURN_IF_ERROR(r.need(len, 1, "label"));
     auto s = r.take(len);
     labels.emplace_back(reinterpret_cast<const char*>(s.data()), s.size());
-    for (std::uint32_t j = 0; j < i; ++j)
-      if (labels[j] == labels[i]) return r.corrupt_at("duplicate label");
+    if (!seen.insert(labels.back()).second) return r.corrupt_at("duplicate label");
   }
 
   // Classes.
