@@ -422,8 +422,8 @@ Status ContainerReader::Impl::check_chunk_table() {
                      " bytes, more than the limit of " + std::to_string(limits.max_chunk_bytes));
     }
     // End of this chunk (header + payload + padding), overflow-checked and inside the file.
-    const auto end =
-        add(c.offset, f::kChunkHeaderBytes + c.payload_bytes + padding_after(c.payload_bytes));
+    const auto padded = add(c.payload_bytes, f::kChunkHeaderBytes + padding_after(c.payload_bytes));
+    const auto end = padded ? add(c.offset, *padded) : std::nullopt;
     if (!end || *end > size) {
       return err(StatusCode::kParseError, entry_at,
                  entry + ": payload of " + std::to_string(c.payload_bytes) +
