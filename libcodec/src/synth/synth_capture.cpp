@@ -127,10 +127,20 @@ Result<SynthFrame> SynthCapture::frame(FrameIndex f) const {
   }
   const SynthOptions& o = impl_->options;
   const synth::BodyState st = impl_->timeline.state(f.value() / o.fps);
-  const std::vector<synth::Primitive> prims =
-      synth::body_primitives(st.pose, st.skeleton, st.extras);
+  std::vector<synth::Primitive> prims = synth::body_primitives(st.pose, st.skeleton, st.extras);
   synth::MesherOptions mo;
   mo.spacing = impl_->spacing;
+  // A coarse grid cannot resolve limbs thinner than about one cell: they would break into
+  // floating pieces. Like a coarse reconstruction, fatten them instead (no effect at the
+  // default size, where the thinnest radius is > 1 cell).
+  const double min_radius = 0.75 * mo.spacing;
+  for (synth::Primitive& p : prims) {
+    if (p.kind != synth::Primitive::Kind::kRoundCone) continue;
+    if (p.ra >= min_radius && p.rb >= min_radius) continue;
+    p.ra = std::max(p.ra, min_radius);
+    p.rb = std::max(p.rb, min_radius);
+    p.finish();
+  }
   for (int a = 0; a < 3; ++a) {
     mo.offset[a] = synth::unit_double(synth::hash3(o.seed, f.value(), 0x6e1d00 + std::uint64_t(a)));
   }
