@@ -68,6 +68,20 @@ int main(int argc, char** argv) {
   }
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("t3dv_bench_synth_" + std::to_string(getpid()));
+  {
+    // The writer's share: formatting and writing one frame's OBJ (+ MTL).
+    fs::create_directories(dir);
+    auto fr = cap->frame(t3dv::FrameIndex(300));
+    if (!fr.ok()) return 1;
+    std::vector<double> obj;
+    for (int i = 0; i < 5; ++i) {
+      const double c0 = thread_ms();
+      if (!t3dv::write_obj(fr->mesh, (dir / "f.obj").string()).ok()) return 1;
+      obj.push_back(thread_ms() - c0);
+    }
+    std::printf("write_obj of one %zu-triangle frame: median %.1f ms CPU, %.2f MB\n",
+                fr->mesh.triangle_count(), median(obj), double(fs::file_size(dir / "f.obj")) / 1e6);
+  }
   t3dv::SynthOptions wo = o;
   wo.frames = write_frames;
   for (int threads : {1, 2}) {
