@@ -2,7 +2,8 @@
 // of a person, ~2.4 m², against a copy with ~1 mm Gaussian vertex noise), single-threaded.
 // Prints the median over 21 runs of the whole comparison and of its two halves: voxelizing
 // both meshes, and the nearest-voxel searches in both directions. Also a pair 2 voxels apart
-// (the sphere scaled by 1.02) where few voxels coincide.
+// (the sphere scaled by 1.02) where few voxels coincide, and the sample capture's performer
+// (t3dv/synth.h, ~30k triangles): against itself with 1 mm noise, and two consecutive frames.
 #include <time.h>
 #include <algorithm>
 #include <chrono>
@@ -12,6 +13,7 @@
 
 #include "shapes.h"
 #include "t3dv/quality.h"
+#include "t3dv/synth.h"
 
 namespace {
 
@@ -91,5 +93,24 @@ int main() {
   int rc = run("torus vs 1 mm noise", torus, noisy);
   rc |= run("torus vs itself", torus, torus);
   rc |= run("sphere r0.5 vs scaled 1.02", sphere, grown);
+  t3dv::SynthOptions so;
+  so.frames = 2;
+  auto capture = t3dv::SynthCapture::create(so);
+  if (!capture.ok()) {
+    std::fprintf(stderr, "bench_quality: %s\n", capture.status().to_string().c_str());
+    return 1;
+  }
+  auto f0 = capture->frame(t3dv::FrameIndex(0));
+  auto f1 = capture->frame(t3dv::FrameIndex(1));
+  if (!f0.ok() || !f1.ok()) {
+    std::fprintf(stderr, "bench_quality: synth frame failed\n");
+    return 1;
+  }
+  Mesh performer_noisy = f0->mesh;
+  for (t3dv::Vec3f& p : performer_noisy.positions) {
+    p += t3dv::Vec3f(noise(rng), noise(rng), noise(rng));
+  }
+  rc |= run("performer vs 1 mm noise", f0->mesh, performer_noisy);
+  rc |= run("performer frame 0 vs 1", f0->mesh, f1->mesh);
   return rc;
 }

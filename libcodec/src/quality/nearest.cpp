@@ -2,12 +2,12 @@
 //
 // Queries run over the target's occupied voxels only. The query set is walked block by block
 // (4³ voxels); for each query block the 27 surrounding target blocks are fetched once from the
-// hash index, and every query voxel scans their set bits in order of a lower bound on the
-// distance. Any target voxel outside those 27 blocks is at least 5 voxels away, so a best
-// squared distance <= 25 is exact; otherwise (rare: the sets are far apart) the query falls
-// back to a kd-tree over the target's voxels. All arithmetic is on integers (the kd-tree uses
-// doubles holding integers below 2^53, which is exact), so the result does not depend on the
-// search order.
+// hash index, and every query voxel tests the voxel offsets of squared length < 25 in
+// increasing order against their masks: the first hit is the nearest voxel. Offsets that short
+// never leave the 27 blocks. When none hits (the nearest voxel is 5 or more voxels away; rare
+// unless the sets are far apart) the query falls back to a kd-tree over the target's voxels. All
+// arithmetic is on integers (the kd-tree uses doubles holding integers below 2^53, which is exact),
+// so the result does not depend on the search order.
 #include <nanoflann.hpp>
 
 #include <algorithm>
@@ -27,36 +27,34 @@ namespace {
 
 /// Any target voxel outside the 3×3×3 block neighbourhood of a query voxel is at least this
 /// far away (local coordinate l ∈ [0, 3]: min(l + 5, 8 − l) >= 5).
-constexpr std::int64_t kNeighbourhoodMargin = 5;
+constexpr int kNeighbourhoodMargin = 5;
 
-/// For each local voxel position (0..63), the 27 neighbour blocks sorted by the squared lower
-/// bound of the distance from that voxel to any voxel of the block.
-struct NeighbourOrder {
-  struct Entry {
-    std::uint8_t block;  ///< (oz + 1) * 9 + (oy + 1) * 3 + (ox + 1)
-    std::uint8_t bound;  ///< squared lower bound
-  };
-  std::array<std::array<Entry, 27>, 64> order;
-
-  NeighbourOrder() {
-    auto gap = [](int o, int l) { return o < 0 ? l + 1 : o > 0 ? 4 - l : 0; };
-    for (int bit = 0; bit < 64; ++bit) {
-      const int lx = bit & 3, ly = (bit >> 2) & 3, lz = bit >> 4;
-      auto& row = order[std::size_t(bit)];
-      for (int k = 0; k < 27; ++k) {
-        const int ox = k % 3 - 1, oy = (k / 3) % 3 - 1, oz = k / 9 - 1;
-        const int gx = gap(ox, lx), gy = gap(oy, ly), gz = gap(oz, lz);
-        row[std::size_t(k)] = {std::uint8_t(k), std::uint8_t(gx * gx + gy * gy + gz * gz)};
-      }
-      std::stable_sort(row.begin(), row.end(),
-                       [](const Entry& a, const Entry& b) { return a.bound < b.bound; });
-    }
-  }
+/// Every voxel offset with squared length below kNeighbourhoodMargin², sorted by squared
+/// length. Each component lies in [-4, 4], so from any voxel of a block the offset stays
+/// within the 27 surrounding blocks.
+struct Offset {
+  std::int8_t dx, dy, dz;
+  std::uint8_t d2;
 };
 
-const NeighbourOrder& neighbour_order() {
-  static const NeighbourOrder order;
-  return order;
+const std::vector<Offset>& sorted_offsets() {
+  static const std::vector<Offset> offsets = [] {
+    std::vector<Offset> v;
+    for (int dz = -4; dz <= 4; ++dz) {
+      for (int dy = -4; dy <= 4; ++dy) {
+        for (int dx = -4; dx <= 4; ++dx) {
+          const int d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 < kNeighbourhoodMargin * kNeighbourhoodMargin) {
+            v.push_back({std::int8_t(dx), std::int8_t(dy), std::int8_t(dz), std::uint8_t(d2)});
+          }
+        }
+      }
+    }
+    std::stable_sort(v.begin(), v.end(),
+                     [](const Offset& a, const Offset& b) { return a.d2 < b.d2; });
+    return v;
+  }();
+  return offsets;
 }
 
 /// nanoflann adaptor over voxel coordinates held as doubles.
@@ -107,19 +105,23 @@ std::vector<std::int64_t> nearest_squared_distances(const VoxelSet& from, const 
   std::vector<std::int64_t> out;
   out.reserve(from.size());
   if (to.empty()) return out;  // precondition violated; nothing sensible to return
-  const NeighbourOrder& order = neighbour_order();
+  const std::vector<Offset>& offsets = sorted_offsets();
   FarSearch far(to);
   std::array<std::uint64_t, 27> masks;
   for (const VoxelSet::Block& qb : from.blocks()) {
     const std::uint64_t bx = block_x(qb.key), by = block_y(qb.key), bz = block_z(qb.key);
+    const std::uint64_t own = to.block_mask(qb.key);
+    if ((qb.mask & ~own) == 0) {  // every voxel of the block is in `to`: no search
+      out.insert(out.end(), std::size_t(std::popcount(qb.mask)), 0);
+      continue;
+    }
     for (int k = 0; k < 27; ++k) {
       const std::uint64_t x = bx + std::uint64_t(k % 3) - 1, y = by + std::uint64_t(k / 3 % 3) - 1,
                           z = bz + std::uint64_t(k / 9) - 1;
       // Wrapped (out of range) coordinates hold no voxel.
       const bool valid = x <= kBlockCoordMask && y <= kBlockCoordMask && z <= kBlockCoordMask;
-      masks[std::size_t(k)] = valid ? to.block_mask(pack_block(x, y, z)) : 0;
+      masks[std::size_t(k)] = k == 13 ? own : valid ? to.block_mask(pack_block(x, y, z)) : 0;
     }
-    const std::uint64_t own = masks[13];
     for (std::uint64_t m = qb.mask; m; m &= m - 1) {
       const int bit = std::countr_zero(m);
       if ((own >> bit) & 1) {
@@ -127,21 +129,17 @@ std::vector<std::int64_t> nearest_squared_distances(const VoxelSet& from, const 
         continue;
       }
       const int lx = bit & 3, ly = (bit >> 2) & 3, lz = bit >> 4;
+      // Offsets in increasing squared length: the first occupied one is the nearest voxel.
       std::int64_t best = std::numeric_limits<std::int64_t>::max();
-      for (const NeighbourOrder::Entry& e : order.order[std::size_t(bit)]) {
-        if (e.bound >= best) break;  // sorted: no later block can do better
-        const std::uint64_t nm = masks[e.block];
-        if (!nm) continue;
-        // Offset of the neighbour block's first voxel relative to the query voxel.
-        const int dx0 = (e.block % 3 - 1) * 4 - lx, dy0 = (e.block / 3 % 3 - 1) * 4 - ly,
-                  dz0 = (e.block / 9 - 1) * 4 - lz;
-        for (std::uint64_t r = nm; r; r &= r - 1) {
-          const int b = std::countr_zero(r);
-          const int dx = dx0 + (b & 3), dy = dy0 + ((b >> 2) & 3), dz = dz0 + (b >> 4);
-          best = std::min<std::int64_t>(best, dx * dx + dy * dy + dz * dz);
+      for (const Offset& o : offsets) {
+        const int x = lx + o.dx, y = ly + o.dy, z = lz + o.dz;  // in [-4, 7]
+        const int block = ((z >> 2) + 1) * 9 + ((y >> 2) + 1) * 3 + ((x >> 2) + 1);
+        if ((masks[std::size_t(block)] >> ((x & 3) | (y & 3) << 2 | (z & 3) << 4)) & 1) {
+          best = o.d2;
+          break;
         }
       }
-      if (best > kNeighbourhoodMargin * kNeighbourhoodMargin) {
+      if (best == std::numeric_limits<std::int64_t>::max()) {  // nothing within the margin
         best = far.nearest(block_origin(bx) + lx, block_origin(by) + ly, block_origin(bz) + lz);
       }
       out.push_back(best);
