@@ -255,12 +255,14 @@ Result<Mesh> read_obj(const std::string& path, const MeshReadLimits& limits) {
   int face_form = -1;  // bit 0: vt, bit 1: vn; -1 before the first face
   std::vector<Corner> corners;
 
+  // One fast pass over the whole file; the per-line search only runs when it finds something.
+  const bool check_lines = has_binary_byte(data, data + bytes.size());
   LineScanner lines(data, bytes.size());
   const char* b;
   const char* e;
   while (lines.next(b, e)) {
     const auto line = lines.line();
-    if (const auto at = find_binary_byte(b, e); at >= 0) {
+    if (const auto at = check_lines ? find_binary_byte(b, e) : -1; at >= 0) {
       return parse_error(at_line(path, line, binary_message(b, at)));
     }
     const char* q = skip_blanks(b, e);

@@ -172,7 +172,16 @@ class Source {
 
   /// The position prefix for errors at the current value.
   Status error(StatusCode code, const std::string& what) const {
-    return Status(code, binary() ? at_byte(path_, pos_, what) : at_line(path_, line_, what));
+    return error_at(mark(), code, what);
+  }
+  /// A remembered position (byte offset and line), for errors about a whole list.
+  struct Mark {
+    std::size_t pos;
+    std::uint64_t line;
+  };
+  Mark mark() const { return {pos_, line_}; }
+  Status error_at(Mark m, StatusCode code, const std::string& what) const {
+    return Status(code, binary() ? at_byte(path_, m.pos, what) : at_line(path_, m.line, what));
   }
 
   /// Reads one value; integer types are exact, float32 is parsed as float (exact round trip).
@@ -474,17 +483,17 @@ Result<Mesh> read_ply(const std::string& path, const MeshReadLimits& limits) {
           continue;
         }
         src.skip_to_value();  // so that errors about this list name its line
-        const Status count_at = src.error(StatusCode::kParseError, "");
+        const Source::Mark list_at = src.mark();
         double count_d;
         T3DV_RETURN_IF_ERROR(src.read(p.count_type, count_d, what));
         if (count_d < 0) {
-          return Status(StatusCode::kParseError, count_at.message() + "negative list length");
+          return src.error_at(list_at, StatusCode::kParseError, "negative list length");
         }
         const auto count = std::uint64_t(count_d);
         if (count > 0 && count > src.remaining() / src.min_bytes(p.type) + 1) {
-          return Status(StatusCode::kParseError, count_at.message() + "list of " +
-                                                     std::to_string(count) +
-                                                     " values is longer than the rest of the file");
+          return src.error_at(
+              list_at, StatusCode::kParseError,
+              "list of " + std::to_string(count) + " values is longer than the rest of the file");
         }
         const bool keep_idx = is_face && int(pi) == idx_prop;
         const bool keep_tc = is_face && int(pi) == tc_prop;
@@ -496,16 +505,16 @@ Result<Mesh> read_ply(const std::string& path, const MeshReadLimits& limits) {
         }
         if (keep_idx) {
           if (count < 3) {
-            return Status(StatusCode::kParseError,
-                          count_at.message() + "face " + std::to_string(r) + " has " +
-                              std::to_string(count) + " vertices (at least 3 needed)");
+            return src.error_at(list_at, StatusCode::kParseError,
+                                "face " + std::to_string(r) + " has " + std::to_string(count) +
+                                    " vertices (at least 3 needed)");
           }
           for (double x : poly) {
             if (x < 0 || x >= double(nverts)) {
-              return Status(StatusCode::kCorrupt,
-                            count_at.message() + "face " + std::to_string(r) + " vertex index " +
-                                std::to_string(static_cast<long long>(x)) + " out of range (" +
-                                std::to_string(nverts) + " vertices)");
+              return src.error_at(list_at, StatusCode::kCorrupt,
+                                  "face " + std::to_string(r) + " vertex index " +
+                                      std::to_string(static_cast<long long>(x)) +
+                                      " out of range (" + std::to_string(nverts) + " vertices)");
             }
           }
         }

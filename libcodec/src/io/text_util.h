@@ -23,6 +23,21 @@ inline bool is_binary_byte(unsigned char c) {
   return (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\v' && c != '\f') || c == 0x7f;
 }
 
+/// True when [p, end) has a binary byte. Branch-free so that the compiler can vectorise it:
+/// the readers run it once over the whole file and look for the offending line only when it
+/// fails.
+inline bool has_binary_byte(const char* p, const char* end) {
+  // Bit c set for the control bytes that text files may contain: \t \n \v \f \r.
+  constexpr std::uint32_t kAllowed = (1u << 9) | (1u << 10) | (1u << 11) | (1u << 12) | (1u << 13);
+  unsigned bad = 0;
+  for (; p < end; ++p) {
+    const auto c = static_cast<unsigned char>(*p);
+    bad |= unsigned(c < 0x20) & ~(kAllowed >> (c & 31u)) & 1u;
+    bad |= unsigned(c == 0x7f);
+  }
+  return bad != 0;
+}
+
 /// Index of the first binary byte in [p, end), or -1.
 inline std::ptrdiff_t find_binary_byte(const char* p, const char* end) {
   for (const char* q = p; q < end; ++q) {
