@@ -117,9 +117,10 @@ Result<VoxelSet> voxelize(const Mesh& mesh, const MetricGrid& grid,
                           const MetricLimits& limits = {});
 
 /// For each voxel of `from`, in the order of from.voxels(), the exact squared distance (voxel
-/// units²) to the nearest voxel of `to`. Searches only `to`'s occupied voxels: 4³ blocks
-/// around the query through the hash index, then a kd-tree (nanoflann) when nothing lies within
-/// 5 voxels. Precondition: `to` is not empty.
+/// units²) to the nearest voxel of `to`, exactly. Searches only `to`'s occupied voxels: the
+/// 27 blocks of 4³ voxels around the query through the hash index, then a kd-tree (nanoflann)
+/// when nothing lies closer than 5 voxels. Precondition: `to` is not empty (else the result is
+/// empty).
 std::vector<std::int64_t> nearest_squared_distances(const VoxelSet& from, const VoxelSet& to);
 
 /// The nearest-voxel distances of one direction, A → B.
@@ -141,7 +142,7 @@ struct FrameMetric {
   double mse_test_to_ref = 0;  ///< mean over the test's voxels of d² to the reference's
   /// 10·log10(400² / mse) dB; +infinity when mse == 0 (identical voxel sets). May be negative.
   double psnr_db = std::numeric_limits<double>::infinity();
-  /// sqrt(mse) × voxel in millimetres: the RMS nearest-voxel distance of the worse direction.
+  /// sqrt(mse) × (1000 × voxel): the RMS nearest-voxel distance of the worse direction, in mm.
   double rms_mm = 0;
   /// Symmetric Hausdorff distance between the voxel sets in mm:
   /// voxel × sqrt(max(max over ref of d² to test, max over test of d² to ref)).
