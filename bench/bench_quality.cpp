@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -37,8 +38,10 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+int g_runs = 21;
+
 int run(const char* name, const t3dv::Mesh& ref, const t3dv::Mesh& test) {
-  constexpr int kRuns = 21;
+  const int kRuns = g_runs;
   std::vector<double> total, vox, search, wall;
   t3dv::FrameMetric last;
   for (int r = 0; r < kRuns; ++r) {
@@ -77,7 +80,8 @@ int run(const char* name, const t3dv::Mesh& ref, const t3dv::Mesh& test) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  if (argc > 1) g_runs = std::max(1, std::atoi(argv[1]));  // bench_quality [runs]
   using t3dv::Mesh;
   // 150 × 100 × 2 = 30,000 triangles; area 4π²·0.4·0.15 ≈ 2.37 m².
   const Mesh torus = t3dv::test::make_torus(150, 100, 0.4f, 0.15f);
@@ -89,7 +93,7 @@ int main() {
   const Mesh sphere = t3dv::test::make_sphere(87, 174, 0.5f);
   Mesh grown = sphere;
   for (t3dv::Vec3f& p : grown.positions) p *= 1.02f;
-  std::printf("bench_quality: median of 21 runs, single thread, thread CPU time\n");
+  std::printf("bench_quality: median of %d runs, single thread, thread CPU time\n", g_runs);
   int rc = run("torus vs 1 mm noise", torus, noisy);
   rc |= run("torus vs itself", torus, torus);
   rc |= run("sphere r0.5 vs scaled 1.02", sphere, grown);

@@ -280,6 +280,10 @@ Result<VoxelSet> voxelize(const Mesh& mesh, const MetricGrid& grid, const Metric
   }
   const std::size_t nv = mesh.positions.size();
   // Validate and count samples before sampling anything, so a hostile mesh costs O(triangles).
+  if (nv > limits.max_samples) {
+    return limit_exceeded("mesh needs more than " + std::to_string(limits.max_samples) +
+                          " metric samples (MetricLimits::max_samples)");
+  }
   std::uint64_t samples = nv;
   for (std::size_t v = 0; v < nv; ++v) {
     if (!mesh.positions[v].allFinite()) {
@@ -296,11 +300,12 @@ Result<VoxelSet> voxelize(const Mesh& mesh, const MetricGrid& grid, const Metric
         divisions(to_double(mesh.positions[tri[0]]), to_double(mesh.positions[tri[1]]),
                   to_double(mesh.positions[tri[2]]), grid.voxel);
     if (n == 0) return limit_exceeded("triangle " + std::to_string(t) + " is too large to sample");
-    samples += (n + 1) * (n + 2) / 2;
-    if (samples > limits.max_samples) {
+    const std::uint64_t lattice = (n + 1) * (n + 2) / 2;  // n <= 2^31: no overflow
+    if (lattice > limits.max_samples || samples > limits.max_samples - lattice) {
       return limit_exceeded("mesh needs more than " + std::to_string(limits.max_samples) +
                             " metric samples (MetricLimits::max_samples)");
     }
+    samples += lattice;
   }
 
   BlockAccumulator acc;
