@@ -108,7 +108,7 @@ Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload
   }
   k.submeshes.resize(submesh_count);
   std::uint64_t vertex_sum = 0, triangle_sum = 0;
-  std::uint64_t next_free = table_end;  // bitstreams follow the table, in order, not overlapping
+  std::uint64_t next_free = table_end;  // bitstreams follow the table, in order, contiguous
   for (std::uint32_t i = 0; i < submesh_count; ++i) {
     const std::uint64_t e = f::kKeyframePrefixBytes + std::uint64_t(i) * f::kSubmeshEntryBytes;
     const std::string sub = "submesh " + std::to_string(i);
@@ -135,11 +135,13 @@ Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload
       return parse_error(at(e + 4, sub + ": " + std::to_string(s.vertex_count) + " vertices and " +
                                        std::to_string(s.triangle_count) + " triangles"));
     }
-    if (off < next_free || !range_inside(off, bytes, payload.size()) || bytes == 0) {
+    if (off != next_free || bytes == 0 || !range_inside(off, bytes, payload.size())) {
       return parse_error(at(e + 32, sub + ": Draco bitstream of " + std::to_string(bytes) +
                                         " bytes at " + std::to_string(off) +
-                                        " is empty, overlaps the table or a previous bitstream, "
-                                        "or lies outside the payload"));
+                                        " is empty, lies outside the payload, or does not start "
+                                        "where the table or the previous bitstream ends (" +
+                                        std::to_string(next_free) +
+                                        "): it overlaps or leaves a gap"));
     }
     next_free = off + bytes;
     s.draco = payload.subspan(std::size_t(off), std::size_t(bytes));
