@@ -755,19 +755,36 @@ Result<std::vector<std::uint8_t>> ContainerReader::read_record(FrameIndex i,
 
 Status ContainerReader::verify() const {
   const Impl& m = *impl_;
-  // Payload checksums first: their errors name the damaged chunk.
-  for (const ChunkInfo& c : m.chunks) {
-    std::uint64_t got = 0;
-    T3DV_RETURN_IF_ERROR(m.hash_range(c.payload_offset(), c.payload_bytes, got));
-    if (!checksum_ok(c.payload_xxh3, got)) {
-      return m.chunk_err(StatusCode::kCorrupt, c.type, c.offset,
-                         "payload checksum mismatch (stored " + hex64(c.payload_xxh3) +
-                             ", computed " + hex64(got) + ")");
-    }
-  }
+  // Payload checksums first (their errors name the damaged chunk), then the records of each
+  // stream chunk from the same read: one read per chunk rather than one per record.
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> records(m.chunks.size());
   for (std::uint32_t i = 0; i < m.header.frame_count; ++i) {
     for (std::uint32_t s = 0; s < m.record_slots; ++s) {
-      T3DV_RETURN_IF_ERROR(read_record(FrameIndex(i), s).status());
+      const RecordRef& r = m.refs[std::size_t(i) * m.record_slots + s];
+      if (r.present()) records[r.chunk].emplace_back(i, s);
+    }
+  }
+  for (std::uint32_t k = 0; k < m.chunks.size(); ++k) {
+    const ChunkInfo& c = m.chunks[k];
+    if (records[k].empty()) {
+      std::uint64_t got = 0;
+      T3DV_RETURN_IF_ERROR(m.hash_range(c.payload_offset(), c.payload_bytes, got));
+      if (!checksum_ok(c.payload_xxh3, got)) {
+        return m.chunk_err(StatusCode::kCorrupt, c.type, c.offset,
+                           "payload checksum mismatch (stored " + hex64(c.payload_xxh3) +
+                               ", computed " + hex64(got) + ")");
+      }
+      continue;
+    }
+    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> payload, read_chunk(k));
+    for (const auto& [i, s] : records[k]) {
+      const RecordRef& r = m.refs[std::size_t(i) * m.record_slots + s];
+      // Ranges were checked at open against the chunk's payload size.
+      if (!checksum_ok(r.xxh3, XXH3_64bits(payload.data() + r.offset, r.bytes))) {
+        return m.chunk_err(StatusCode::kCorrupt, c.type, c.payload_offset() + r.offset,
+                           "record of frame " + std::to_string(i) + " slot " + std::to_string(s) +
+                               ": checksum mismatch");
+      }
     }
   }
   // Payload-level cross-references of the chunks this layer parses.
