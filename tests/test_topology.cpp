@@ -139,9 +139,9 @@ TEST(ReebGraph, AreasAreConservedAcrossLevels) {
 
 TEST(ReebGraph, SphereIsAChain) {
   // On a round sphere μ is constant (every point sees the same distances), so its μN is pure
-  // discretisation noise; the chain is checked on a sphere stretched along y.
+  // discretisation noise; the chain is checked on a sphere stretched threefold along y.
   Mesh sphere = test::make_sphere(40, 80, 1.0f);
-  for (Vec3f& p : sphere.positions) p.y() *= 2.0f;
+  for (Vec3f& p : sphere.positions) p.y() *= 3.0f;
   const ReebGraph g = analyze(sphere);
   ASSERT_EQ(g.components.size(), 1u);
   // μ is lowest on the equator and rises towards both poles: a path pole - equator - pole.

@@ -74,6 +74,28 @@ void Dijkstra::run(const CsrGraph& g, std::uint32_t source, std::vector<float>& 
   }
 }
 
+void Dijkstra::run_bounded(const CsrGraph& g, std::uint32_t source, float radius,
+                           std::vector<float>& dist, std::vector<std::uint32_t>& touched) {
+  heap_.clear();
+  touched.clear();
+  dist[source] = 0;
+  touched.push_back(source);
+  push(0, source);
+  while (!heap_.empty()) {
+    const Item it = pop();
+    if (it.d > dist[it.v]) continue;
+    for (std::uint32_t e = g.offset[it.v]; e < g.offset[it.v + 1]; ++e) {
+      const float nd = it.d + g.weight[e];
+      const std::uint32_t t = g.target[e];
+      if (nd <= radius && nd < dist[t]) {
+        if (dist[t] == kInfinity) touched.push_back(t);
+        dist[t] = nd;
+        push(nd, t);
+      }
+    }
+  }
+}
+
 void Dijkstra::run_multi(const CsrGraph& g, const std::vector<std::uint32_t>& sources,
                          std::vector<float>& dist, std::vector<std::uint32_t>& label) {
   dist.assign(g.vertex_count(), kInfinity);

@@ -28,6 +28,10 @@ class Dijkstra {
   void run(const CsrGraph& g, std::uint32_t source, std::vector<float>& dist);
   /// Many sources at distance 0: fills dist and, per vertex, the index (into `sources`) of its
   /// nearest source (ties: the earlier source wins, deterministically by heap order).
+  /// Single source, stopping at distance `radius`: `dist` must be all-infinite on entry (it is
+  /// left holding the reached distances); `touched` lists the vertices reached (dist ≤ radius).
+  void run_bounded(const CsrGraph& g, std::uint32_t source, float radius, std::vector<float>& dist,
+                   std::vector<std::uint32_t>& touched);
   void run_multi(const CsrGraph& g, const std::vector<std::uint32_t>& sources,
                  std::vector<float>& dist, std::vector<std::uint32_t>& label);
 

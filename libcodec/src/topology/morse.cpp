@@ -1,8 +1,6 @@
-// The Morse function μ (spec/topology.md "μ"): per kept component, a coarse geodesic graph from
-// meshoptimizer's simplifier, farthest-point geodesic sources weighted by the area of their
-// geodesic Voronoi cells, Dijkstra from each, and interpolation back onto the full mesh.
-#include <meshoptimizer.h>
-
+// The Morse function μ (spec/topology.md "μ"): per kept component, a coarse geodesic graph by
+// connected grid clustering, farthest-point geodesic sources weighted by the area of their
+// geodesic Voronoi cells, Dijkstra from each, and smoothing back onto the full mesh.
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -21,40 +19,93 @@ struct LocalComponent {
   std::vector<double> vertex_area;      // 1/3 of incident triangle areas
 };
 
+// The edge graph of a triangle list, built per vertex from its incident triangles (no global
+// sort); weights are Euclidean edge lengths.
 td::CsrGraph edge_graph(const std::vector<Vec3f>& pos, const std::vector<std::uint32_t>& local,
                         std::uint32_t n, const std::vector<std::uint32_t>& indices) {
-  std::vector<std::pair<std::uint64_t, float>> edges;
-  edges.reserve(indices.size());
-  for (std::size_t i = 0; i + 2 < indices.size(); i += 3) {
-    for (int k = 0; k < 3; ++k) {
-      std::uint32_t u = indices[i + k], v = indices[i + (k + 1) % 3];
-      if (u == v) continue;
-      if (u > v) std::swap(u, v);
-      const float w = (pos[local[u]] - pos[local[v]]).norm();
-      edges.emplace_back((std::uint64_t(u) << 32) | v, w);
-    }
+  std::vector<std::uint32_t> off(std::size_t(n) + 1, 0), tri(indices.size());
+  for (std::uint32_t v : indices) ++off[v + 1];
+  for (std::uint32_t v = 0; v < n; ++v) off[v + 1] += off[v];
+  {
+    std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
+    for (std::size_t i = 0; i < indices.size(); ++i) tri[fill[indices[i]]++] = std::uint32_t(i / 3);
   }
-  return td::make_csr(n, edges);
-}
-
-bool connected(const td::CsrGraph& g) {
-  if (g.vertex_count() == 0) return true;
-  std::vector<char> seen(g.vertex_count(), 0);
-  std::vector<std::uint32_t> stack{0};
-  seen[0] = 1;
-  std::size_t count = 1;
-  while (!stack.empty()) {
-    const std::uint32_t v = stack.back();
-    stack.pop_back();
-    for (std::uint32_t e = g.offset[v]; e < g.offset[v + 1]; ++e) {
-      if (!seen[g.target[e]]) {
-        seen[g.target[e]] = 1;
-        ++count;
-        stack.push_back(g.target[e]);
+  td::CsrGraph g;
+  g.offset.assign(std::size_t(n) + 1, 0);
+  g.target.reserve(indices.size() * 2);
+  g.weight.reserve(indices.size() * 2);
+  for (std::uint32_t v = 0; v < n; ++v) {
+    const std::size_t begin = g.target.size();
+    for (std::uint32_t i = off[v]; i < off[v + 1]; ++i) {
+      const std::uint32_t* c = &indices[std::size_t(tri[i]) * 3];
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t u = c[k];
+        if (u == v) continue;
+        bool seen = false;
+        for (std::size_t j = begin; j < g.target.size(); ++j) seen = seen || g.target[j] == u;
+        if (!seen) {
+          g.target.push_back(u);
+          g.weight.push_back((pos[local[u]] - pos[local[v]]).norm());
+        }
       }
     }
+    g.offset[v + 1] = std::uint32_t(g.target.size());
   }
-  return count == g.vertex_count();
+  return g;
+}
+
+// Coarse geodesic graph by geodesic clustering: seeds are picked greedily in vertex order, each
+// covering the vertices within graph distance `radius`; every vertex joins its geodesically
+// nearest seed (one multi-source Dijkstra), so clusters are connected on the surface (parts close
+// in space but not on the surface, e.g. a hand near the hip, never merge) and the result does
+// not depend on the mesh's placement. Coarse edges join adjacent clusters, weighted by the
+// distance between the clusters' area centroids: on a thin limb a cluster is a ring whose
+// centroid lies on the limb's axis, so paths do not zigzag from side to side (seed-to-seed
+// weights overestimate limb lengths by their width; measured max |ΔμN| 0.064 vs 0.043).
+struct CoarseGraph {
+  td::CsrGraph graph;
+  std::vector<std::uint32_t> seeds;    // local vertex of each cluster
+  std::vector<std::uint32_t> cluster;  // per local vertex
+  std::vector<double> area;            // per cluster
+};
+
+CoarseGraph cluster_graph(const std::vector<Vec3f>& pos, const td::CsrGraph& fine,
+                          const LocalComponent& lc, float radius, td::Dijkstra& dijkstra) {
+  const std::uint32_t n = fine.vertex_count();
+  CoarseGraph cg;
+  // Greedy covering with a bounded Dijkstra per seed.
+  std::vector<float> reach(n, td::kInfinity);
+  std::vector<std::uint32_t> touched;
+  std::vector<char> covered(n, 0);
+  for (std::uint32_t v = 0; v < n; ++v) {
+    if (covered[v]) continue;
+    cg.seeds.push_back(v);
+    dijkstra.run_bounded(fine, v, radius, reach, touched);
+    for (std::uint32_t t : touched) {
+      covered[t] = 1;
+      reach[t] = td::kInfinity;
+    }
+  }
+  std::vector<float> dist;
+  dijkstra.run_multi(fine, cg.seeds, dist, cg.cluster);
+  const auto nc = std::uint32_t(cg.seeds.size());
+  cg.area.assign(nc, 0.0);
+  for (std::uint32_t v = 0; v < n; ++v) cg.area[cg.cluster[v]] += lc.vertex_area[v];
+  std::vector<Vec3d> centroid(nc, Vec3d::Zero());
+  for (std::uint32_t v = 0; v < n; ++v)
+    centroid[cg.cluster[v]] += lc.vertex_area[v] * pos[lc.vertices[v]].cast<double>();
+  for (std::uint32_t c = 0; c < nc; ++c) centroid[c] /= std::max(cg.area[c], 1e-300);
+  std::vector<std::pair<std::uint64_t, float>> edges;
+  for (std::uint32_t u = 0; u < n; ++u) {
+    for (std::uint32_t e = fine.offset[u]; e < fine.offset[u + 1]; ++e) {
+      const std::uint32_t v = fine.target[e];
+      std::uint32_t a = cg.cluster[u], b = cg.cluster[v];
+      if (a >= b) continue;  // each boundary edge once (from the smaller cluster's side)
+      edges.emplace_back((std::uint64_t(a) << 32) | b, float((centroid[a] - centroid[b]).norm()));
+    }
+  }
+  cg.graph = td::make_csr(nc, edges);
+  return cg;
 }
 
 // μ on the vertices of one component (local indexing), unnormalised.
@@ -62,11 +113,11 @@ std::vector<double> component_mu(const std::vector<Vec3f>& pos, const LocalCompo
                                  std::uint32_t coarse_target, std::uint32_t sources, int sweeps,
                                  bool exact) {
   const auto n = std::uint32_t(lc.vertices.size());
-  const td::CsrGraph fine = edge_graph(pos, lc.vertices, n, lc.indices);
   td::Dijkstra dijkstra;
   std::vector<float> dist;
   std::vector<double> mu(n, 0.0);
   if (exact) {
+    const td::CsrGraph fine = edge_graph(pos, lc.vertices, n, lc.indices);
     for (std::uint32_t s = 0; s < n; ++s) {
       if (lc.vertex_area[s] == 0) continue;
       dijkstra.run(fine, s, dist);
@@ -75,55 +126,23 @@ std::vector<double> component_mu(const std::vector<Vec3f>& pos, const LocalCompo
     return mu;
   }
 
-  // Coarse graph: simplified triangles (their vertices are a subset of the local vertices).
-  std::vector<std::uint32_t> coarse_of;  // coarse id -> local id
-  td::CsrGraph coarse;
-  bool simplified = false;
-  if (n > coarse_target + coarse_target / 2) {
-    std::vector<float> local_pos(std::size_t(n) * 3);
-    for (std::uint32_t v = 0; v < n; ++v) {
-      for (int k = 0; k < 3; ++k) local_pos[std::size_t(v) * 3 + k] = pos[lc.vertices[v]][k];
-    }
-    std::vector<std::uint32_t> out(lc.indices.size());
-    const std::size_t target_indices = std::size_t(coarse_target) * 2 * 3;
-    const std::size_t count =
-        meshopt_simplify(out.data(), lc.indices.data(), lc.indices.size(), local_pos.data(), n,
-                         sizeof(float) * 3, target_indices, 1.0f, 0, nullptr);
-    out.resize(count);
-    std::vector<std::uint32_t> coarse_id(n, 0xffffffffu);
-    for (std::uint32_t& v : out) {
-      if (coarse_id[v] == 0xffffffffu) {
-        coarse_id[v] = std::uint32_t(coarse_of.size());
-        coarse_of.push_back(v);
-      }
-      v = coarse_id[v];
-    }
-    std::vector<std::uint32_t> coarse_global(coarse_of.size());
-    for (std::size_t i = 0; i < coarse_of.size(); ++i) coarse_global[i] = lc.vertices[coarse_of[i]];
-    coarse = edge_graph(pos, coarse_global, std::uint32_t(coarse_of.size()), out);
-    // The simplifier keeps connectivity in practice; if it ever does not, use the full graph.
-    simplified = coarse_of.size() >= 4 && connected(coarse);
-  }
-  if (!simplified) {
-    coarse_of.resize(n);
-    std::iota(coarse_of.begin(), coarse_of.end(), 0u);
-    coarse = fine;
-  }
-  const auto nc = std::uint32_t(coarse_of.size());
-
-  // Assign every fine vertex to its geodesically nearest coarse vertex; coarse areas.
-  std::vector<float> fine_dist;
-  std::vector<std::uint32_t> nearest;
-  if (simplified) {
-    dijkstra.run_multi(fine, coarse_of, fine_dist, nearest);
+  const td::CsrGraph fine = edge_graph(pos, lc.vertices, n, lc.indices);
+  CoarseGraph cg;
+  const bool clustered = n > coarse_target + coarse_target / 2;
+  if (clustered) {
+    double area = 0;
+    for (double a : lc.vertex_area) area += a;
+    // Seeds cover discs of this radius; packing leaves about one seed per 2.2 r² of area.
+    cg = cluster_graph(pos, fine, lc, float(std::sqrt(area / (2.2 * double(coarse_target)))),
+                       dijkstra);
   } else {
-    nearest.resize(n);
-    std::iota(nearest.begin(), nearest.end(), 0u);
+    cg.graph = fine;
+    cg.cluster.resize(n);
+    std::iota(cg.cluster.begin(), cg.cluster.end(), 0u);
+    cg.area = lc.vertex_area;
   }
-  std::vector<double> coarse_area(nc, 0.0);
-  for (std::uint32_t v = 0; v < n; ++v) {
-    if (nearest[v] < nc) coarse_area[nearest[v]] += lc.vertex_area[v];
-  }
+  const td::CsrGraph& coarse = cg.graph;
+  const auto nc = coarse.vertex_count();
 
   // Farthest-point sources on the coarse graph, starting from the vertex farthest from
   // coarse vertex 0 (so the start does not depend on vertex order much).
@@ -151,20 +170,19 @@ std::vector<double> component_mu(const std::vector<Vec3f>& pos, const LocalCompo
     next = arg;
   }
   std::vector<double> weight(k, 0.0);
-  for (std::uint32_t v = 0; v < nc; ++v) weight[cell[v]] += coarse_area[v];
+  for (std::uint32_t v = 0; v < nc; ++v) weight[cell[v]] += cg.area[v];
   std::vector<double> mu_c(nc, 0.0);
   for (std::uint32_t i = 0; i < k; ++i) {
     const float* d = all_dist.data() + std::size_t(i) * nc;
     for (std::uint32_t v = 0; v < nc; ++v) mu_c[v] += weight[i] * double(d[v]);
   }
-  if (!simplified) return mu_c;
+  for (std::uint32_t v = 0; v < n; ++v) mu[v] = mu_c[cg.cluster[v]];
+  if (!clustered) return mu;
 
-  // Back to the full mesh: nearest coarse value, then Gauss-Seidel sweeps of the uniform
-  // Laplacian with the coarse vertices fixed (a harmonic interpolation between them).
+  // Back to the full mesh: the cluster's value, then Gauss-Seidel sweeps of the uniform
+  // Laplacian with the seeds fixed (a harmonic interpolation between them).
   std::vector<char> fixed(n, 0);
-  for (std::uint32_t c = 0; c < nc; ++c) fixed[coarse_of[c]] = 1;
-  for (std::uint32_t v = 0; v < n; ++v) mu[v] = mu_c[nearest[v]];
-  for (std::uint32_t c = 0; c < nc; ++c) mu[coarse_of[c]] = mu_c[c];
+  for (std::uint32_t v : cg.seeds) fixed[v] = 1;
   for (int s = 0; s < sweeps; ++s) {
     for (std::uint32_t v = 0; v < n; ++v) {
       if (fixed[v] || fine.offset[v] == fine.offset[v + 1]) continue;

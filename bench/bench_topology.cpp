@@ -1,0 +1,150 @@
+// bench_topology: μ + aMRG per frame on default sample frames (≈30k triangles) beside Draco's
+// encode of the same frame (11-bit positions, compression level 7, i.e. speed 3), SIM per pair
+// at R = 4 and R = 5, and capture analysis throughput with 1 and 2 threads. Single-threaded
+// figures are thread CPU time medians (the machine is shared); wall time is printed beside.
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
+#include "t3dv/analysis_file.h"
+#include "t3dv/keyframe_codec.h"
+#include "t3dv/synth.h"
+#include "t3dv/topology.h"
+
+namespace {
+
+double cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+double wall_ms() {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace t3dv;
+  const int frames = argc > 1 ? std::atoi(argv[1]) : 12;
+  SynthOptions so;
+  so.frames = 750;
+  so.triangles = 30000;
+  auto capture = SynthCapture::create(so);
+  if (!capture.ok()) {
+    std::fprintf(stderr, "bench_topology: %s\n", capture.status().to_string().c_str());
+    return 1;
+  }
+  std::vector<Mesh> meshes;
+  for (int i = 0; i < frames; ++i) {
+    auto f = capture->frame(FrameIndex(std::uint32_t(i * 750 / frames)));
+    if (!f.ok()) return 1;
+    meshes.push_back(std::move(f->mesh));
+  }
+  std::size_t tris = 0;
+  for (const Mesh& m : meshes) tris += m.triangle_count();
+  std::printf("bench_topology: %d sample frames, mean %zu triangles\n", frames,
+              tris / meshes.size());
+
+  // 1. μ + aMRG vs Draco, per frame, 3 runs each.
+  std::vector<double> mu_ms, reeb_ms, total_ms, total_wall, draco_ms;
+  std::vector<ReebGraph> g4, g5;
+  KeyframeEncodeOptions ko;
+  ko.position_bits = 11;
+  ko.compression_level = 7;
+  for (const Mesh& m : meshes) {
+    for (int run = 0; run < 3; ++run) {
+      const double w0 = wall_ms(), t0 = cpu_ms();
+      auto mf = compute_morse_function(m);
+      const double t1 = cpu_ms();
+      auto g = build_reeb_graph(m, *mf);
+      const double t2 = cpu_ms(), w2 = wall_ms();
+      mu_ms.push_back(t1 - t0);
+      reeb_ms.push_back(t2 - t1);
+      total_ms.push_back(t2 - t0);
+      total_wall.push_back(w2 - w0);
+      const double d0 = cpu_ms();
+      auto bytes = encode_keyframe_mesh(m, ko);
+      draco_ms.push_back(cpu_ms() - d0);
+      if (!bytes.ok() || !g.ok()) {
+        std::fprintf(stderr, "bench_topology: %s\n",
+                     (bytes.ok() ? g.status() : bytes.status()).to_string().c_str());
+        return 1;
+      }
+      if (run == 0) {
+        g4.push_back(std::move(g).value());
+        TopologyOptions o5;
+        o5.levels = 5;
+        g5.push_back(build_reeb_graph(m, *mf, o5).value());
+      }
+    }
+  }
+  const double total = median(total_ms), draco = median(draco_ms);
+  std::printf(
+      "mu + aMRG per frame (R=4): %.2f ms CPU median (mu %.2f, aMRG %.2f; wall %.2f) | "
+      "Draco encode (qp 11, cl 7): %.2f ms | ratio analysis/Draco %.2f | target <= 30 ms\n",
+      total, median(mu_ms), median(reeb_ms), median(total_wall), draco, total / draco);
+
+  // 2. SIM per pair (all ordered pairs, repeated).
+  for (int R : {4, 5}) {
+    const auto& gs = R == 4 ? g4 : g5;
+    std::vector<double> per_pair;
+    double sink = 0;
+    std::size_t nodes = 0;
+    for (const ReebGraph& g : gs) nodes += g.nodes.size();
+    for (int rep = 0; rep < 7; ++rep) {
+      const double t0 = cpu_ms();
+      std::size_t pairs = 0;
+      for (int k = 0; k < 20; ++k) {
+        for (const ReebGraph& a : gs) {
+          for (const ReebGraph& b : gs) {
+            sink += reeb_dissimilarity(a, b);
+            ++pairs;
+          }
+        }
+      }
+      per_pair.push_back((cpu_ms() - t0) * 1e3 / double(pairs));
+    }
+    std::printf("SIM per pair at R=%d: %.2f us CPU median (%.0f nodes per graph; target %s) [%g]\n",
+                R, median(per_pair), double(nodes) / double(gs.size()),
+                R == 4 ? "<= 20 us" : "<= 60 us", sink > 0 ? 1.0 : 0.0);
+  }
+
+  // 3. Capture analysis throughput (OBJ read + analysis) with -j1 and -j2.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "t3dv_bench_topology";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Capture cap;
+  cap.source = dir.string();
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05zu.obj", i);
+    const std::string p = (dir / name).string();
+    if (!write_obj(meshes[i], p).ok()) return 1;
+    cap.frame_paths.push_back(p);
+  }
+  for (int threads : {1, 2}) {
+    CaptureAnalysisOptions o;
+    o.threads = threads;
+    const double w0 = wall_ms();
+    auto a = analyze_capture(cap, o);
+    const double w = wall_ms() - w0;
+    if (!a.ok()) return 1;
+    std::printf(
+        "capture analysis -j%d: %.1f frames/s wall (%.1f ms per frame, OBJ parsing included)\n",
+        threads, 1e3 * double(meshes.size()) / w, w / double(meshes.size()));
+  }
+  fs::remove_all(dir);
+  return 0;
+}

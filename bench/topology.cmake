@@ -1,0 +1,4 @@
+# bench_topology: μ + aMRG per frame beside Draco's encode, SIM per pair, analysis throughput.
+add_executable(bench_topology ${CMAKE_CURRENT_SOURCE_DIR}/bench_topology.cpp)
+t3dv_link_modules(bench_topology core mesh io synth codec topology)
+target_link_libraries(bench_topology PRIVATE draco::draco)
