@@ -2,3 +2,6 @@ t3dv_add_test(test_dictionary
   SOURCES test_dictionary.cpp test_dictionary_skim.cpp test_dictionary_recognition.cpp
           test_dictionary_io.cpp
   MODULES core mesh dictionary)
+# t3dv describe (needs the tool and the topology module's .t3da writer).
+t3dv_add_test(test_dictionary_cli SOURCES test_dictionary_cli.cpp
+  MODULES core mesh io topology LIBS nlohmann_json::nlohmann_json)
