@@ -228,6 +228,65 @@ TEST(QualityLattice, VoxelOfFloorsWithoutClamping) {
   EXPECT_FALSE(voxel_of(Vec3d(1e6, 0, 0), grid).ok());
 }
 
+TEST(QualityVoxelize, FastPathsMatchThePlainDefinition) {
+  // voxelize() has several internal paths (small triangles in one pass, long rows, triangles
+  // spanning many blocks, triangles near the coordinate limit). Each must give exactly the
+  // voxels of lattice_samples() + voxel_of() plus the vertices.
+  MetricGrid grid;
+  grid.origin = Vec3d(-1.0, -0.37, 0.2);
+  auto check = [&](const Mesh& m, const std::string& what) {
+    std::vector<Vec3d> samples;
+    for (const Triangle& t : m.triangles) {
+      lattice_samples(m.positions[t[0]].cast<double>(), m.positions[t[1]].cast<double>(),
+                      m.positions[t[2]].cast<double>(), grid.voxel, samples);
+    }
+    for (const Vec3f& p : m.positions) samples.push_back(p.cast<double>());
+    std::vector<Voxel> expected;
+    for (const Vec3d& p : samples) {
+      Result<Voxel> v = voxel_of(p, grid);
+      ASSERT_TRUE(v.ok());
+      expected.push_back(*v);
+    }
+    Result<VoxelSet> want = VoxelSet::from_voxels(expected);
+    Result<VoxelSet> got = voxelize(m, grid);
+    ASSERT_TRUE(want.ok() && got.ok());
+    EXPECT_EQ(got->voxels(), want->voxels()) << what;
+  };
+  std::mt19937 rng(11);
+  const float scales[] = {0.003f, 0.02f, 0.1f, 0.4f};
+  for (float scale : scales) {
+    std::uniform_real_distribution<float> corner(-scale, scale);
+    for (int k = 0; k < 12; ++k) {
+      Mesh m;
+      const Vec3f base(corner(rng), corner(rng), corner(rng));
+      for (int v = 0; v < 3; ++v) {
+        m.positions.push_back(base + Vec3f(corner(rng), corner(rng), corner(rng)));
+      }
+      if (k == 0) m.positions[2] = m.positions[1];  // degenerate
+      m.triangles = {{0, 1, 2}};
+      check(m, "scale " + std::to_string(scale) + " triangle " + std::to_string(k));
+    }
+  }
+  // A long sliver (n = 120 in a few blocks: the row-by-row path) and a whole torus.
+  Mesh sliver;
+  sliver.positions = {{0.01f, 0.02f, 0.03f}, {0.31f, 0.03f, 0.03f}, {0.16f, 0.025f, 0.038f}};
+  sliver.triangles = {{0, 1, 2}};
+  check(sliver, "sliver");
+  check(make_torus(40, 20, 0.3f, 0.1f), "torus");
+  // Near the +2^22 limit (the checked per-sample path): still exact, and past it an error.
+  MetricGrid edge;
+  edge.origin = Vec3d::Constant(-double(kMetricMaxVoxelCoord - 3) * kMetricVoxelSize);
+  Mesh small;
+  small.positions = {{0, 0, 0}, {0.012f, 0, 0}, {0, 0.012f, 0.004f}};
+  small.triangles = {{0, 1, 2}};
+  Result<VoxelSet> near_limit = voxelize(small, edge);
+  ASSERT_TRUE(near_limit.ok());
+  EXPECT_TRUE(near_limit->contains(
+      {kMetricMaxVoxelCoord - 3, kMetricMaxVoxelCoord - 3, kMetricMaxVoxelCoord - 3}));
+  small.positions[1].x() = 0.05f;  // 10 voxels: past the limit
+  EXPECT_EQ(voxelize(small, edge).status().code(), StatusCode::kLimitExceeded);
+}
+
 TEST(QualityVoxelize, IndependentOfTriangleOrder) {
   Mesh a = make_torus(48, 24, 0.5f, 0.2f);
   Mesh b = a;

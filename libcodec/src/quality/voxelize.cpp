@@ -119,39 +119,38 @@ class TriangleRasterizer {
     if (blocks > kLocalBlocks) return add_checked(a, b, c, n);
     std::fill_n(local_, 2 * blocks, 0);
     const std::int64_t x0 = bx0 * 4, y0 = by0 * 4, z0 = bz0 * 4;
-    const std::uint64_t wx = std::uint64_t(nx * 4), wy = std::uint64_t(ny * 4),
-                        wz = std::uint64_t(nz * 4);
-    // The lattice of for_each_lattice_point, one row (fixed j) at a time, two samples per SSE2
-    // instruction: the divisions dominate the metric's cost. Inside the checked box no range
-    // checks are needed and every coordinate fits 32 bits.
-    fill_table(n);
-    if (row_x_.size() < n + 2) {
-      row_x_.resize(n + 2);
-      row_y_.resize(n + 2);
-      row_z_.resize(n + 2);
-    }
-    const double e1x = b.x() - a.x(), e1y = b.y() - a.y(), e1z = b.z() - a.z();
-    const double e2x = c.x() - a.x(), e2y = c.y() - a.y(), e2z = c.z() - a.z();
-    for (std::uint64_t j = 0; j <= n; ++j) {
-      const double v = table_[j];
-      const std::size_t len = std::size_t(n - j + 1);
-      lattice_row(table_.data(), len, a.x(), e1x, v * e2x, origin_.x(), voxel_, row_x_.data());
-      lattice_row(table_.data(), len, a.y(), e1y, v * e2y, origin_.y(), voxel_, row_y_.data());
-      lattice_row(table_.data(), len, a.z(), e1z, v * e2z, origin_.z(), voxel_, row_z_.data());
-      for (std::size_t i = 0; i < len; ++i) {
-        const std::uint64_t lx = std::uint64_t(row_x_[i] - x0), ly = std::uint64_t(row_y_[i] - y0),
-                            lz = std::uint64_t(row_z_[i] - z0);
-        if (lx < wx && ly < wy && lz < wz) [[likely]] {
-          // Consecutive samples mostly hit the same block: alternating between two copies of
-          // the masks halves the read-modify-write dependency chain through memory.
-          const std::size_t idx =
-              std::size_t(((lz >> 2) * std::uint64_t(ny) + (ly >> 2)) * std::uint64_t(nx) +
-                          (lx >> 2)) +
-              (i & 1) * std::size_t(blocks);
-          local_[idx] |= std::uint64_t(1) << ((lx & 3) | (ly & 3) << 2 | (lz & 3) << 4);
-        } else {
-          acc_.add(row_x_[i], row_y_[i], row_z_[i]);  // not reached with a one-voxel margin
-        }
+    if (n <= kFlatMaxDivisions) {
+      // Small triangles (all of a capture mesh's): one SSE2 loop over the whole lattice.
+      const FlatLattice& lattice = flat_lattice(n);
+      const std::size_t len = lattice.u.size();
+      if (row_x_.size() < len) {
+        row_x_.resize(len);
+        row_y_.resize(len);
+        row_z_.resize(len);
+      }
+      lattice_flat(lattice, a.x(), b.x() - a.x(), c.x() - a.x(), origin_.x(), row_x_.data());
+      lattice_flat(lattice, a.y(), b.y() - a.y(), c.y() - a.y(), origin_.y(), row_y_.data());
+      lattice_flat(lattice, a.z(), b.z() - a.z(), c.z() - a.z(), origin_.z(), row_z_.data());
+      scatter(len, x0, y0, z0, nx, ny, nz, blocks);
+    } else {
+      // The lattice of for_each_lattice_point, one row (fixed j) at a time, two samples per SSE2
+      // instruction: the divisions dominate the metric's cost. Inside the checked box no range
+      // checks are needed and every coordinate fits 32 bits.
+      fill_table(n);
+      if (row_x_.size() < n + 2) {
+        row_x_.resize(n + 2);
+        row_y_.resize(n + 2);
+        row_z_.resize(n + 2);
+      }
+      const double e1x = b.x() - a.x(), e1y = b.y() - a.y(), e1z = b.z() - a.z();
+      const double e2x = c.x() - a.x(), e2y = c.y() - a.y(), e2z = c.z() - a.z();
+      for (std::uint64_t j = 0; j <= n; ++j) {
+        const double v = table_[j];
+        const std::size_t len = std::size_t(n - j + 1);
+        lattice_row(table_.data(), len, a.x(), e1x, v * e2x, origin_.x(), voxel_, row_x_.data());
+        lattice_row(table_.data(), len, a.y(), e1y, v * e2y, origin_.y(), voxel_, row_y_.data());
+        lattice_row(table_.data(), len, a.z(), e1z, v * e2z, origin_.z(), voxel_, row_z_.data());
+        scatter(len, x0, y0, z0, nx, ny, nz, blocks);
       }
     }
     for (std::int64_t bz = 0; bz < nz; ++bz) {
@@ -168,6 +167,71 @@ class TriangleRasterizer {
 
  private:
   static constexpr std::int64_t kLocalBlocks = 512;
+  static constexpr std::uint64_t kFlatMaxDivisions = 64;
+
+  /// The (u, v) = (i/n, j/n) of a whole lattice in for_each_lattice_point's order, padded to an
+  /// even length by repeating the last sample (a repeated sample marks no new voxel).
+  struct FlatLattice {
+    std::vector<double> u, v;
+  };
+  const FlatLattice& flat_lattice(std::uint64_t n) {
+    if (flat_.size() <= n) flat_.resize(std::size_t(n) + 1);
+    FlatLattice& f = flat_[std::size_t(n)];
+    if (f.u.empty()) {
+      for (std::uint64_t j = 0; j <= n; ++j) {
+        for (std::uint64_t i = 0; i + j <= n; ++i) {
+          f.u.push_back(double(i) / double(n));
+          f.v.push_back(double(j) / double(n));
+        }
+      }
+      if (f.u.size() % 2) {
+        f.u.push_back(f.u.back());
+        f.v.push_back(f.v.back());
+      }
+    }
+    return f;
+  }
+
+  /// out[k] = floor((((a + u_k·e1) + v_k·e2) − origin) / voxel): one coordinate of every sample,
+  /// in the operation order of for_each_lattice_point and voxel_coord, two per instruction.
+  /// Precondition: every result lies within ±2^31.
+  void lattice_flat(const FlatLattice& f, double a, double e1, double e2, double origin,
+                    std::int32_t* out) const {
+    const __m128d va = _mm_set1_pd(a), v1 = _mm_set1_pd(e1), v2 = _mm_set1_pd(e2),
+                  vo = _mm_set1_pd(origin), vh = _mm_set1_pd(voxel_);
+    for (std::size_t k = 0; k < f.u.size(); k += 2) {
+      const __m128d p = _mm_add_pd(_mm_add_pd(va, _mm_mul_pd(_mm_loadu_pd(&f.u[k]), v1)),
+                                   _mm_mul_pd(_mm_loadu_pd(&f.v[k]), v2));
+      const __m128d t = _mm_div_pd(_mm_sub_pd(p, vo), vh);
+      __m128i q = _mm_cvttpd_epi32(t);
+      const __m128d above = _mm_cmpgt_pd(_mm_cvtepi32_pd(q), t);
+      q = _mm_add_epi32(q, _mm_shuffle_epi32(_mm_castpd_si128(above), _MM_SHUFFLE(3, 3, 2, 0)));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + k), q);
+    }
+  }
+
+  /// Sets the bits of the voxels row_x_/row_y_/row_z_[0, len) in the local block masks of the
+  /// box of nx × ny × nz blocks whose first voxel is (x0, y0, z0).
+  void scatter(std::size_t len, std::int64_t x0, std::int64_t y0, std::int64_t z0, std::int64_t nx,
+               std::int64_t ny, std::int64_t nz, std::int64_t blocks) {
+    const std::uint64_t wx = std::uint64_t(nx * 4), wy = std::uint64_t(ny * 4),
+                        wz = std::uint64_t(nz * 4);
+    for (std::size_t i = 0; i < len; ++i) {
+      const std::uint64_t lx = std::uint64_t(row_x_[i] - x0), ly = std::uint64_t(row_y_[i] - y0),
+                          lz = std::uint64_t(row_z_[i] - z0);
+      if (lx < wx && ly < wy && lz < wz) [[likely]] {
+        // Consecutive samples mostly hit the same block: alternating between two copies of
+        // the masks halves the read-modify-write dependency chain through memory.
+        const std::size_t idx =
+            std::size_t(((lz >> 2) * std::uint64_t(ny) + (ly >> 2)) * std::uint64_t(nx) +
+                        (lx >> 2)) +
+            (i & 1) * std::size_t(blocks);
+        local_[idx] |= std::uint64_t(1) << ((lx & 3) | (ly & 3) << 2 | (lz & 3) << 4);
+      } else {
+        acc_.add(row_x_[i], row_y_[i], row_z_[i]);  // not reached with a one-voxel margin
+      }
+    }
+  }
 
   /// out[i] = floor((((a + u[i]·e) + r) − origin) / voxel) for i < len: one coordinate of a
   /// lattice row, in exactly the operation order of for_each_lattice_point and voxel_coord.
@@ -221,6 +285,7 @@ class TriangleRasterizer {
   std::vector<double> table_;
   std::uint64_t table_n_ = 0;
   std::vector<std::int32_t> row_x_, row_y_, row_z_;
+  std::vector<FlatLattice> flat_;
   std::uint64_t local_[2 * kLocalBlocks];
 };
 
