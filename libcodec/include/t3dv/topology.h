@@ -146,9 +146,9 @@ Status validate_reeb_graph(const ReebGraph& graph);
 
 /// Weights of the per-node similarity (spec/topology.md "SIM"); they sum to 1.
 struct SimWeights {
-  float area = 0.4f;
-  float length = 0.2f;
-  float cord = 0.4f;
+  float area = 0.1f;
+  float length = 0.0f;
+  float cord = 0.9f;
   /// Cords differing by this much (in sqrt(component area) units) score 0.
   float cord_scale = 0.2f;
 };
@@ -173,9 +173,10 @@ struct SimResult {
   std::vector<SimPair> pairs;
 };
 
-/// The calibration of SIM (spec/topology.md): the raw dissimilarity `knee` maps to τ = 0.1,
-/// piecewise linearly, 0 → 0 and 1 → 1.
-inline constexpr double kSimCalibrationKnee = 0.1;
+/// The calibration of SIM (spec/topology.md §5): piecewise linear through (0, 0),
+/// (kSimCalibrationLow, 0.01), (kSimCalibrationKnee, τ = 0.1) and (1, 1). Monotone.
+inline constexpr double kSimCalibrationLow = 0.02;
+inline constexpr double kSimCalibrationKnee = 0.095;
 double calibrate_dissimilarity(double raw);
 
 /// Full comparison with per-level contributions and the matched pairs. Symmetric exactly:

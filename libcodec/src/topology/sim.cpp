@@ -237,8 +237,9 @@ double raw_from_levels(const Core& core) {
 
 double calibrate_dissimilarity(double raw) {
   raw = std::clamp(raw, 0.0, 1.0);
-  const double knee = kSimCalibrationKnee;
-  if (raw <= knee) return 0.1 * raw / knee;
+  constexpr double lo = kSimCalibrationLow, knee = kSimCalibrationKnee;
+  if (raw <= lo) return 0.01 * raw / lo;
+  if (raw <= knee) return 0.01 + 0.09 * (raw - lo) / (knee - lo);
   return 0.1 + 0.9 * (raw - knee) / (1.0 - knee);
 }
 
