@@ -86,8 +86,10 @@ void ramp(double t, std::uint8_t* rgb) {
 }
 
 int run_matrix(const SimOptions& o, const CommonOptions& common) {
-  if (o.output.empty()) return fail("sim", invalid_argument("--matrix needs -o M.png"));
-  if (o.max_frames < 1) return fail("sim", invalid_argument("--max-frames must be >= 1"));
+  if (o.output.empty() || o.max_frames < 1) {
+    std::fprintf(stderr, "t3dv sim: --matrix needs -o M.png and --max-frames >= 1\n");
+    return kExitUsage;
+  }
   AnalysisFile file;
   if (is_analysis_path(o.matrix)) {
     auto f = read_analysis(o.matrix);
