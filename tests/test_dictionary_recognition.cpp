@@ -127,6 +127,30 @@ TEST(Recognition, ProvisionalClassesAreCreatedAndMatched) {
   EXPECT_EQ((*r0)[4].name(), "new-2");
 }
 
+TEST(Recognition, IsolatedPatternsOfTheResultAreReclassified) {
+  // Training {A, A, B, A, A} with d(A, B) = 0.15: B joins A (relaxed threshold 0.2). Recognising
+  // the same frames: B matches nothing within tau (a provisional class founded by it), and the
+  // post-pass moves it to A as training did; the emptied provisional class disappears.
+  const std::vector<int> shape{0, 0, 1, 0, 0};
+  const std::vector<std::vector<double>> table{{0, 0.15}, {0.15, 0}};
+  LabelOracle oracle(shape, table);
+  auto d = learn_dictionary(oracle, {});
+  ASSERT_TRUE(d.ok());
+  ASSERT_EQ(d->class_count(), 1u);
+  LeaderComparator cmp = [&](FrameIndex f, const ClassLeader& l) {
+    return oracle.dissimilarity(f, l.frame);
+  };
+  auto r = recognize_sequence(*d, 5, cmp, {});
+  ASSERT_TRUE(r.ok());
+  for (const auto& x : *r) EXPECT_EQ(x.name(), "0");
+  EXPECT_GE((*r)[2].sim_calls, 2u);  // the cascade's call and the post-pass's
+  RecognitionOptions off;
+  off.isolated.enabled = false;
+  auto r2 = recognize_sequence(*d, 5, cmp, off);
+  ASSERT_TRUE(r2.ok());
+  EXPECT_EQ((*r2)[2].name(), "new-1");
+}
+
 TEST(Recognition, BadComparatorAndOptions) {
   LabelOracle train({0, 1});
   auto d = learn_dictionary(train, {});

@@ -44,6 +44,10 @@ struct RecognitionOptions {
   /// provisional class then means "a pose the dictionary does not know", not "a pose not near
   /// the previous one".
   bool global_fallback = true;
+  /// recognize_sequence only: isolated patterns of the recognised timeline are reclassified as
+  /// in training (spec/dictionary.md §4, §10), so that recognising the training sequence
+  /// reproduces its reclassified frames too.
+  IsolatedPatternOptions isolated;
 };
 
 /// The result for one new frame.
@@ -78,6 +82,9 @@ class Recognizer {
     return static_cast<std::uint32_t>(prov_leader_.size());
   }
   std::uint64_t sim_calls() const { return sim_calls_; }
+  /// The leader (new-sequence frame) of provisional class new-(k+1). Precondition: k <
+  /// provisional_count().
+  FrameIndex provisional_leader(std::uint32_t k) const { return prov_leader_[k]; }
 
  private:
   // Node ids: dictionary class c -> c; provisional k -> class_count + k.
@@ -105,7 +112,13 @@ class Recognizer {
   std::uint32_t test_epoch_ = 0;
 };
 
-/// Recognizes a whole new sequence of `frame_count` frames.
+/// Recognizes a whole new sequence of `frame_count` frames with a Recognizer, then (when
+/// options.isolated.enabled) reclassifies isolated patterns of the result: a run of at most
+/// max_run frames between two runs of one class c of at least min_flank frames each joins c
+/// when every frame of it has compare(frame, leader(c)) < tau_factor * tau; a run holding the
+/// leader of a provisional class with other frames stays. Decisions are taken on the runs
+/// before the pass; the calls are added to the frames' sim_calls. Provisional classes left
+/// without frames disappear and the others are renumbered new-1, new-2, ... in creation order.
 Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
                                                         std::uint32_t frame_count,
                                                         const LeaderComparator& compare,

@@ -2,6 +2,7 @@
 #include "t3dv/recognition.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "oracle_check.h"
 
@@ -215,6 +216,68 @@ Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
     T3DV_ASSIGN_OR_RETURN(RecognizedFrame f, rec.next(compare));
     out.push_back(f);
   }
+  const IsolatedPatternOptions& iso = options.isolated;
+  if (!iso.enabled || iso.max_run == 0 || out.size() < 3) return out;
+  if (!std::isfinite(iso.tau_factor) || iso.tau_factor < 1.0 || iso.min_flank < 1)
+    return invalid_argument("invalid isolated-pattern options");
+  // Runs of the recognised timeline.
+  struct Run {
+    std::uint32_t first, last;
+  };
+  auto same = [&](std::uint32_t a, std::uint32_t b) {
+    return out[a].provisional == out[b].provisional && out[a].id == out[b].id;
+  };
+  std::vector<Run> runs;
+  for (std::uint32_t t = 0; t < out.size(); ++t) {
+    if (runs.empty() || !same(runs.back().first, t))
+      runs.push_back({t, t});
+    else
+      runs.back().last = t;
+  }
+  const double relaxed = iso.tau_factor * options.tau;
+  std::vector<std::uint32_t> prov_frames(rec.provisional_count(), 0);
+  for (const auto& f : out)
+    if (f.provisional) ++prov_frames[f.id];
+  std::vector<std::pair<std::uint32_t, RecognizedFrame>> moves;  // (run, new class)
+  for (std::size_t k = 1; k + 1 < runs.size(); ++k) {
+    const Run &left = runs[k - 1], &mid = runs[k], &right = runs[k + 1];
+    const std::uint32_t len = mid.last - mid.first + 1;
+    if (!same(left.first, right.first) || len > iso.max_run) continue;
+    if (left.last - left.first + 1 < iso.min_flank || right.last - right.first + 1 < iso.min_flank)
+      continue;
+    const RecognizedFrame& m = out[mid.first];
+    if (m.provisional) {  // a provisional class founded here moves only as a whole
+      const std::uint32_t leader = rec.provisional_leader(m.id).value();
+      if (leader >= mid.first && leader <= mid.last && prov_frames[m.id] != len) continue;
+    }
+    const RecognizedFrame& target = out[left.first];
+    const ClassLeader leader{
+        target.provisional, target.id,
+        target.provisional ? rec.provisional_leader(target.id) : dict.classes[target.id].leader};
+    bool all = true;
+    for (std::uint32_t t = mid.first; t <= mid.last && all; ++t) {
+      ++out[t].sim_calls;
+      const double d = compare(FrameIndex(t), leader);
+      if (!detail::valid_dissimilarity(d))
+        return detail::bad_dissimilarity(d, FrameIndex(t), leader.frame);
+      all = d < relaxed;
+    }
+    if (all) moves.push_back({std::uint32_t(k), target});
+  }
+  for (const auto& [k, target] : moves)
+    for (std::uint32_t t = runs[k].first; t <= runs[k].last; ++t) {
+      out[t].provisional = target.provisional;
+      out[t].id = target.id;
+    }
+  // Provisional classes left without frames disappear: renumber the others in creation order.
+  std::fill(prov_frames.begin(), prov_frames.end(), 0);
+  for (const auto& f : out)
+    if (f.provisional) ++prov_frames[f.id];
+  std::vector<std::uint32_t> renumber(prov_frames.size());
+  std::uint32_t next_id = 0;
+  for (std::size_t k = 0; k < prov_frames.size(); ++k) renumber[k] = prov_frames[k] ? next_id++ : 0;
+  for (auto& f : out)
+    if (f.provisional) f.id = renumber[f.id];
   return out;
 }
 
