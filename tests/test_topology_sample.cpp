@@ -106,5 +106,28 @@ TEST(SampleCapture, InvariantToRigidMotionAndScale) {
   EXPECT_LE(reeb_dissimilarity(g, analyze_mesh(m).value()), 0.02);
 }
 
+TEST(SampleCapture, MuMatchesExactAllSourceDijkstraOnADefaultFrame) {
+  // The reference (every vertex a source, full-resolution edge graph) takes about a minute.
+  auto frame = capture().frame(FrameIndex(80));
+  ASSERT_TRUE(frame.ok());
+  TopologyOptions exact;
+  exact.exact = true;
+  const MorseFunction a = compute_morse_function(frame->mesh).value();
+  const MorseFunction b = compute_morse_function(frame->mesh, exact).value();
+  double sum = 0, worst = 0;
+  std::size_t n = 0;
+  for (std::size_t v = 0; v < a.mu.size(); ++v) {
+    if (std::isnan(b.mu[v])) continue;
+    const double d = std::abs(double(a.mu[v]) - double(b.mu[v]));
+    sum += d;
+    worst = std::max(worst, d);
+    ++n;
+  }
+  std::printf("30k frame: mean |dmu| %.4f, max %.4f over %zu vertices\n", sum / double(n), worst,
+              n);
+  EXPECT_LE(sum / double(n), 0.02);
+  EXPECT_LE(worst, 0.06);
+}
+
 }  // namespace
 }  // namespace t3dv
