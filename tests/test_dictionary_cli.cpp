@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "shapes.h"
 #include "t3dv/analysis_file.h"
 
@@ -23,9 +25,11 @@ struct ToolRun {
 };
 
 ToolRun run_tool(const std::string& args) {
+  // Per-process names: ctest runs the cases of this binary in parallel processes.
   const fs::path dir = fs::temp_directory_path();
-  const std::string out = (dir / "t3dv_dict_cli_out.txt").string();
-  const std::string err = (dir / "t3dv_dict_cli_err.txt").string();
+  const std::string pid = std::to_string(::getpid());
+  const std::string out = (dir / ("t3dv_dict_cli_out_" + pid + ".txt")).string();
+  const std::string err = (dir / ("t3dv_dict_cli_err_" + pid + ".txt")).string();
   const std::string cmd = std::string("\"") + T3DV_TOOL + "\" " + args + " >" + out + " 2>" + err;
   const int st = std::system(cmd.c_str());
   ToolRun r;
@@ -36,6 +40,9 @@ ToolRun run_tool(const std::string& args) {
   se << e.rdbuf();
   r.out = so.str();
   r.err = se.str();
+  std::error_code ec;
+  fs::remove(out, ec);
+  fs::remove(err, ec);
   return r;
 }
 
@@ -43,7 +50,8 @@ ToolRun run_tool(const std::string& args) {
 class DescribeCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "t3dv_dict_cli");
+    dir_ =
+        new fs::path(fs::temp_directory_path() / ("t3dv_dict_cli_" + std::to_string(::getpid())));
     fs::create_directories(*dir_);
     auto sphere = analyze_mesh(test::make_sphere(24, 32, 0.5f));
     auto torus = analyze_mesh(test::make_torus(32, 16, 0.5f, 0.15f));
