@@ -100,6 +100,12 @@ TEST(ObjIo, UsemtlRunsBecomeSubmeshes) {
   ASSERT_TRUE(r.ok()) << r.status().to_string();
   ASSERT_EQ(r->materials.size(), 2u);
   EXPECT_EQ(r->materials[0].name, "red");
+  // A repeated mtllib is read once (else its materials would be defined twice).
+  auto again = read_text_obj(dir,
+                             "mtllib lib.mtl\nmtllib lib.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                             "usemtl red\nf 1 2 3\n");
+  ASSERT_TRUE(again.ok()) << again.status().to_string();
+  EXPECT_EQ(again->materials.size(), 2u);
   EXPECT_EQ(r->materials[0].texture, "t.png");
   EXPECT_EQ(r->materials[0].diffuse, Vec3f(1, 0, 0));
   EXPECT_EQ(r->materials[1].texture, "");

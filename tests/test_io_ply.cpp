@@ -4,6 +4,7 @@
 
 #include <bit>
 #include <cstring>
+#include <limits>
 
 #include "test_io_util.h"
 
@@ -241,6 +242,21 @@ TEST(PlyIo, BinaryIndexErrorNamesByteOffset) {
   EXPECT_EQ(r.status().code(), StatusCode::kCorrupt);
   EXPECT_NE(r.status().message().find("byte " + std::to_string(data + 36)), std::string::npos)
       << r.status().message();
+}
+
+TEST(PlyIo, BinaryNanCoordinateIsCorrupt) {
+  TempDir dir;
+  std::string s = binary_header("3", "1");
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float v[9] = {0, 0, 0, 1, 0, 0, 0, nan, 0};
+  s.append(reinterpret_cast<const char*>(v), sizeof v);
+  s += char(3);
+  for (std::int32_t i : {0, 1, 2}) s.append(reinterpret_cast<const char*>(&i), 4);
+  write_text(dir.file("n.ply"), s);
+  auto r = read_ply(dir.file("n.ply"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kCorrupt);
+  EXPECT_NE(r.status().message().find("n.ply: byte"), std::string::npos) << r.status().message();
 }
 
 TEST(PlyIo, LimitsAreCheckedBeforeReading) {

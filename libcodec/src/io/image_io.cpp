@@ -17,8 +17,10 @@ using namespace io_detail;
 namespace oiio = OIIO;
 
 std::string oiio_error(const oiio::ImageInput* in) {
+  // Read (and so clear) both the reader's and the global error, so neither keeps a message.
   std::string e = in ? in->geterror() : std::string();
-  if (e.empty()) e = oiio::geterror();
+  const std::string global = oiio::geterror();
+  if (e.empty()) e = global;
   if (e.empty()) e = "unreadable image";
   // Keep the first line: OIIO sometimes appends several.
   if (const auto nl = e.find('\n'); nl != std::string::npos) e.resize(nl);

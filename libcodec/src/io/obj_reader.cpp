@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "t3dv/io.h"
@@ -250,6 +251,7 @@ Result<Mesh> read_obj(const std::string& path, const MeshReadLimits& limits) {
   mesh.positions.reserve(std::min<std::size_t>(bytes.size() / 64, limits.max_vertices));
   mesh.triangles.reserve(std::min<std::size_t>(bytes.size() / 48, limits.max_triangles));
   MaterialTable table;
+  std::unordered_set<std::string> loaded_mtls;
   bool used_mtl = false;
   MaterialIndex current_material = MaterialIndex::invalid();
   int face_form = -1;  // bit 0: vt, bit 1: vn; -1 before the first face
@@ -424,6 +426,8 @@ Result<Mesh> read_obj(const std::string& path, const MeshReadLimits& limits) {
           return not_found(at_line(
               path, line, "mtllib " + quote(name) + " does not exist (looked for " + mtl + ")"));
         }
+        // Exporters often repeat the same mtllib; read each library once.
+        if (!loaded_mtls.insert(fs::path(mtl).lexically_normal().string()).second) continue;
         T3DV_RETURN_IF_ERROR(read_mtl(mtl, obj_dir, table));
       }
     } else if (is_free_form(kw)) {
