@@ -95,7 +95,8 @@ Result<ImageInfo> read_image_info(const std::string& path);
 Result<Image> read_image(const std::string& path, const ImageReadLimits& limits = {});
 /// Decodes an image held in memory (e.g. embedded texture bytes): PNG, JPEG, TIFF or BMP,
 /// recognised by its signature.
-Result<Image> decode_image(const std::vector<std::uint8_t>& bytes, const ImageReadLimits& limits = {});
+Result<Image> decode_image(const std::vector<std::uint8_t>& bytes,
+                           const ImageReadLimits& limits = {});
 /// Writes by extension (.png, .jpg). Atomic.
 Status write_image(const Image& image, const std::string& path);
 /// Encodes to PNG or JPEG bytes (`format` "png" or "jpg"/"jpeg"; JPEG quality 95, alpha dropped).
@@ -108,7 +109,7 @@ struct Capture {
   std::string source;                    ///< the directory or list file given
   std::vector<std::string> frame_paths;  ///< absolute or as given, sorted by frame number
   double fps = 25.0;
-  std::string labels_path;               ///< `labels.json` beside the frames, empty if none
+  std::string labels_path;  ///< `labels.json` beside the frames, empty if none
 };
 
 /// Opens a capture: a directory of `frame_<digits>.obj|ply` (any zero padding, sorted
