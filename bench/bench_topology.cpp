@@ -131,7 +131,13 @@ int main(int argc, char** argv) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%05zu.obj", i);
     const std::string p = (dir / name).string();
-    if (!write_obj(meshes[i], p).ok()) return 1;
+    Mesh untextured = meshes[i];  // the atlas is not written: drop the texture reference
+    for (Material& m : untextured.materials) m.texture.clear();
+    const Status w = write_obj(untextured, p);
+    if (!w.ok()) {
+      std::fprintf(stderr, "bench_topology: %s\n", w.to_string().c_str());
+      return 1;
+    }
     cap.frame_paths.push_back(p);
   }
   for (int threads : {1, 2}) {
@@ -140,7 +146,10 @@ int main(int argc, char** argv) {
     const double w0 = wall_ms();
     auto a = analyze_capture(cap, o);
     const double w = wall_ms() - w0;
-    if (!a.ok()) return 1;
+    if (!a.ok()) {
+      std::fprintf(stderr, "bench_topology: %s\n", a.status().to_string().c_str());
+      return 1;
+    }
     std::printf(
         "capture analysis -j%d: %.1f frames/s wall (%.1f ms per frame, OBJ parsing included)\n",
         threads, 1e3 * double(meshes.size()) / w, w / double(meshes.size()));
