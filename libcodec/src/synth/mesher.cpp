@@ -93,7 +93,7 @@ struct TetTables {
         cs.n = int(tris.size());
         for (std::size_t k = 0; k < tris.size(); ++k) {
           auto tri = tris[k];
-          auto mid = [&](const std::array<int, 2>& e) {
+          auto mid = [&](const std::array<int, 2>& e) -> Vec3 {
             return (corner(v[e[0]]) + corner(v[e[1]])) * 0.5;
           };
           const Vec3 n = (mid(tri[1]) - mid(tri[0])).cross(mid(tri[2]) - mid(tri[0]));
