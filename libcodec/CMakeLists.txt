@@ -82,6 +82,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/t3dvConfig.cmake
               ${PROJECT_SOURCE_DIR}/cmake/t3dvFixImportedIncludes.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/t3dvConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/t3dv)
+# pkg-config files locate the prefix relative to themselves: one '..' per libdir component + 1.
+string(REGEX REPLACE "[^/]+" ".." T3DV_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 foreach(pc t3dv-codec t3dv-decoder)
   configure_file(${PROJECT_SOURCE_DIR}/cmake/${pc}.pc.in ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc @ONLY)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -15,6 +15,6 @@ cmake --build "$tmp/build" -j2 >/dev/null
 # pkg-config: the decoder alone.
 export PKG_CONFIG_PATH="$tmp/prefix/lib/pkgconfig:$tmp/prefix/lib/x86_64-linux-gnu/pkgconfig"
 c++ -std=c++20 "$src/tests/consumer/uses_decoder.cpp" -o "$tmp/pc_decoder" \
-  $(pkg-config --cflags --libs t3dv-decoder)
+  $(pkg-config --cflags t3dv-decoder) $(pkg-config --libs t3dv-decoder)
 "$tmp/pc_decoder"
 echo "install + consumer: ok"
