@@ -38,6 +38,16 @@ TEST(MeshTopology, SphereAndTorusAreTwoComponentsLargestFirst) {
   EXPECT_EQ(t.triangle_component.back(), 0u);
 }
 
+TEST(MeshTopology, AFlippedTriangleIsMisoriented) {
+  Mesh m = test::make_box(Vec3f(0, 0, 0), Vec3f(1, 1, 1));
+  EXPECT_EQ(analyse_topology(m).components[0].misoriented_edges, 0u);
+  std::swap(m.triangles[4][1], m.triangles[4][2]);
+  const MeshTopology t = analyse_topology(m);
+  EXPECT_TRUE(t.components[0].closed());
+  EXPECT_EQ(t.components[0].misoriented_edges, 3u);
+  EXPECT_FALSE(t.closed_manifold());
+}
+
 TEST(MeshTopology, OpenSurfaceHasBoundaryAndNoGenus) {
   Mesh m = test::make_box(Vec3f(0, 0, 0), Vec3f(1, 1, 1));
   m.triangles.pop_back();

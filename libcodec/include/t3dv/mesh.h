@@ -88,7 +88,11 @@ struct ComponentTopology {
   std::size_t triangles = 0;
   std::size_t boundary_edges = 0;      ///< edges used by one triangle
   std::size_t non_manifold_edges = 0;  ///< edges used by more than two triangles
+  /// Edges used by two triangles that traverse them in the same direction (inconsistent
+  /// winding: one of the two faces is flipped).
+  std::size_t misoriented_edges = 0;
   bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
+  bool consistently_oriented() const { return misoriented_edges == 0; }
   long euler() const { return long(vertices) - long(edges) + long(triangles); }
   /// Genus of a closed component, (2 - χ) / 2; -1 when the component is not closed.
   long genus() const { return closed() ? (2 - euler()) / 2 : -1; }
@@ -103,7 +107,8 @@ struct MeshTopology {
   std::size_t unreferenced_vertices = 0;
   /// Sum of the genus of the closed components.
   long total_genus() const;
-  bool closed_manifold() const;  ///< every component closed and every vertex manifold
+  /// Every component closed and consistently oriented, and every vertex manifold.
+  bool closed_manifold() const;
 };
 
 /// Computes components, edges, boundary, genus and manifoldness.

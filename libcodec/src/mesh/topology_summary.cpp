@@ -76,8 +76,9 @@ long MeshTopology::total_genus() const {
 
 bool MeshTopology::closed_manifold() const {
   if (non_manifold_vertices != 0) return false;
-  return std::all_of(components.begin(), components.end(),
-                     [](const ComponentTopology& c) { return c.closed(); });
+  return std::all_of(components.begin(), components.end(), [](const ComponentTopology& c) {
+    return c.closed() && c.consistently_oriented();
+  });
 }
 
 MeshTopology analyse_topology(const Mesh& mesh) {
@@ -118,18 +119,21 @@ MeshTopology analyse_topology(const Mesh& mesh) {
     for (int k = 0; k < 3; ++k) {
       std::uint32_t a = t[k], b = t[(k + 1) % 3];
       if (a == b) continue;
+      // The lowest bit records the direction; the rest is the undirected edge.
+      const std::uint64_t forward = a < b ? 1 : 0;
       if (a > b) std::swap(a, b);
-      edges.push_back((std::uint64_t(a) << 32) | b);
+      edges.push_back((((std::uint64_t(a) << 32) | b) << 1) | forward);
     }
   }
   std::sort(edges.begin(), edges.end());
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
-    ComponentTopology& c = comps[root_id[ds.find(std::uint32_t(edges[i] >> 32))]];
+    while (j < edges.size() && (edges[j] >> 1) == (edges[i] >> 1)) ++j;
+    ComponentTopology& c = comps[root_id[ds.find(std::uint32_t(edges[i] >> 33))]];
     ++c.edges;
     if (j - i == 1) ++c.boundary_edges;
     if (j - i > 2) ++c.non_manifold_edges;
+    if (j - i == 2 && (edges[i] & 1) == (edges[i + 1] & 1)) ++c.misoriented_edges;
     i = j;
   }
   // Vertex -> triangles (CSR) for the manifold-vertex test.
