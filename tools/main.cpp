@@ -21,6 +21,17 @@ int main(int argc, char** argv) {
     add_common_options(sub, common);
     runs[sub] = std::move(run);
   }
+  // An unknown first word is bad usage even when --help follows it (CLI11 would print the root
+  // help and succeed), so scripts can tell which subcommands this build has.
+  if (argc > 1 && argv[1][0] != '-' && !runs.empty()) {
+    const std::string first = argv[1];
+    bool known = false;
+    for (auto& [sub, run] : runs) known = known || sub->get_name() == first;
+    if (!known) {
+      std::cerr << "t3dv: unknown subcommand '" << first << "' (t3dv --help lists them)\n";
+      return kExitUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
