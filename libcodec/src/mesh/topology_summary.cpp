@@ -2,24 +2,11 @@
 #include <algorithm>
 #include <numeric>
 
+#include "../core/disjoint_sets.h"
 #include "t3dv/mesh.h"
 
 namespace t3dv {
 namespace {
-
-struct DisjointSets {
-  std::vector<std::uint32_t> parent;
-  explicit DisjointSets(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // A vertex is manifold when the edges opposite to it in its triangles form one path or cycle.
 bool vertex_link_is_single_fan(std::uint32_t v, const std::vector<std::uint32_t>& tris,
@@ -49,7 +36,7 @@ bool vertex_link_is_single_fan(std::uint32_t v, const std::vector<std::uint32_t>
     if (ends[i] == ends[i + 2]) return false;  // degree > 2
   }
   ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
-  DisjointSets ds(ends.size());
+  detail::DisjointSets ds(ends.size());
   auto index = [&](std::uint32_t x) {
     return std::uint32_t(std::lower_bound(ends.begin(), ends.end(), x) - ends.begin());
   };
@@ -84,7 +71,7 @@ bool MeshTopology::closed_manifold() const {
 MeshTopology analyse_topology(const Mesh& mesh) {
   const std::size_t nv = mesh.positions.size();
   MeshTopology out;
-  DisjointSets ds(nv);
+  detail::DisjointSets ds(nv);
   for (const Triangle& t : mesh.triangles) {
     ds.unite(t[0], t[1]);
     ds.unite(t[1], t[2]);

@@ -4,27 +4,10 @@
 #include <cstring>
 #include <numeric>
 
+#include "../core/disjoint_sets.h"
+
 namespace t3dv::topology_detail {
 namespace {
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  // The smaller index becomes the root, so roots do not depend on union order.
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (a < b)
-      parent[b] = a;
-    else
-      parent[a] = b;
-  }
-};
 
 std::vector<std::uint32_t> weld_positions(const std::vector<Vec3f>& p) {
   // Sort vertex ids by the bit pattern of their position; equal patterns weld to the smallest
@@ -74,7 +57,7 @@ PreparedMesh prepare_mesh(const Mesh& mesh, double island_fraction) {
     pm.source_triangle.push_back(t);
     pm.triangle_area.push_back(0.5 * e1.cross(e2).norm());
   }
-  UnionFind uf(nv);
+  detail::DisjointSets uf(nv);
   for (const Triangle& t : pm.triangles) {
     uf.unite(t[0], t[1]);
     uf.unite(t[1], t[2]);

@@ -7,28 +7,11 @@
 #include <cmath>
 #include <numeric>
 
+#include "../core/disjoint_sets.h"
 #include "t3dv/topology.h"
 
 namespace t3dv {
 namespace {
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (a < b)
-      parent[b] = a;
-    else
-      parent[a] = b;
-  }
-};
 
 // Integrals of one region (or of a coarser node, as sums).
 struct Accum {
@@ -173,7 +156,7 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
   }
 
   // Join same-interval pieces across shared edges (any number of triangles per edge).
-  UnionFind uf(pieces);
+  detail::DisjointSets uf(pieces);
   for (std::uint32_t t = 0; t < tris.size(); ++t) {
     for (int e = 0; e < 3; ++e) {
       const std::uint32_t u = tris[t].v[std::size_t(e)], v = tris[t].v[std::size_t((e + 1) % 3)];
@@ -274,7 +257,7 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
   for (int r = R - 1; r >= 0; --r) {
     const auto& fine = level_nodes[std::size_t(r) + 1];
     const auto& fine_edges = level_edges[std::size_t(r) + 1];
-    UnionFind luf(fine.size());
+    detail::DisjointSets luf(fine.size());
     for (std::uint64_t key : fine_edges) {
       const auto m = std::uint32_t(key >> 32), n = std::uint32_t(key & 0xffffffffu);
       if (fine[m].interval / 2 == fine[n].interval / 2) luf.unite(m, n);
