@@ -29,7 +29,7 @@ function(t3dv_link_modules target)
 endfunction()
 
 # Modules in dependency order; each src/<m>/CMakeLists.txt calls t3dv_module(<m> ...).
-foreach(m core mesh container codec io synth quality topology dictionary)
+foreach(m core mesh container codec io synth quality topology dictionary fitting encoder)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})
   endif()
