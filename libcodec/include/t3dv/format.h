@@ -140,13 +140,43 @@ inline constexpr std::uint64_t kTexturePrefixBytes = 16;
 inline constexpr std::uint32_t kTextureFormatPng = 1;
 inline constexpr std::uint32_t kTextureFormatJpeg = 2;
 
-// --- KFRM (draft) ---------------------------------------------------------------------------
+// --- KFRM ---------------------------------------------------------------------------------------
 /// KFRM payload: submesh_count u32, vertex_count u32, triangle_count u32, reserved u32, then
 /// submesh_count submesh entries, then the Draco bitstreams they reference.
 inline constexpr std::uint64_t kKeyframePrefixBytes = 16;
 /// Submesh entry: texture u32 (TEXR ordinal or kNone), vertex_count u32, triangle_count u32,
 /// reserved u32, diffuse rgb 3 x f32, reserved u32, draco_offset u64, draco_bytes u64.
 inline constexpr std::uint64_t kSubmeshEntryBytes = 48;
+
+// --- SKIN -----------------------------------------------------------------------------------
+/// SKIN payload: bone_count u32, vertex_count u32, weight_bits u32 (= 15), packed_bytes u32,
+/// bone_count pivots (3 x f32), then a zstd frame of packed_bytes bytes that decompresses to
+/// exactly 12 * vertex_count bytes: four planes of bone ids (u8, slot 0..3), then four planes
+/// of weight low bytes, then four planes of weight high bytes.
+inline constexpr std::uint64_t kSkinPrefixBytes = 16;
+inline constexpr std::uint32_t kSkinWeightBits = 15;
+
+// --- XFRM records -----------------------------------------------------------------------------
+/// Transform record kinds (first byte of a record).
+inline constexpr std::uint8_t kTransformStored = 0;        ///< the frame's own quantised transforms
+inline constexpr std::uint8_t kTransformInterpolated = 1;  ///< slerp/lerp between two stored frames
+/// Stored record: kind u8, reserved u8[3], bone_count u32, translation_step f32, packed_bytes
+/// u32, then a zstd frame decompressing to exactly 18 * bone_count bytes (per bone: rotation as
+/// a 48-bit LE field holding the 47-bit smallest-three code, then 3 x i32 translation units).
+inline constexpr std::uint64_t kTransformStoredPrefixBytes = 16;
+inline constexpr std::uint64_t kTransformBoneBytes = 18;
+/// Interpolated record: kind u8, reserved u8[3], from_frame u32, to_frame u32, reserved u32.
+inline constexpr std::uint64_t kTransformInterpolatedBytes = 16;
+
+// --- RESD records -----------------------------------------------------------------------------
+inline constexpr std::uint8_t kResidualIntra = 0;      ///< self-contained
+inline constexpr std::uint8_t kResidualPredicted = 1;  ///< added to base_frame's decoded residual
+/// Residual record: kind u8, reserved u8[3], vertex_count u32, step f32, base_frame u32
+/// (kNone for intra), packed_bytes u32, reserved u32, then a zstd frame decompressing to exactly
+/// 2 * vertex_count bytes: the low then the high bytes of each vertex's zigzag-coded i16 value.
+inline constexpr std::uint64_t kResidualPrefixBytes = 24;
+/// Largest |residual| in quantisation units after prediction (an i16).
+inline constexpr std::int32_t kResidualMaxUnits = 32767;
 
 // --- dict (draft) -----------------------------------------------------------------------------
 /// dict payload begins with: class_count u32, reserved u32; the rest is defined by the

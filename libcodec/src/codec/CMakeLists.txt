@@ -1,4 +1,7 @@
-# The reconstruction half of the codec (what the decoder needs): keyframe bitstreams, node
-# transforms, skinning. The encoder half joins it with the codec issue.
-t3dv_module(codec SOURCES keyframe_codec.cpp rigid_transform.cpp skinning.cpp
-            DEPS t3dv_core t3dv_mesh draco::draco)
+# The decode half of the codec (what the decoder library carries): keyframe bitstreams, the
+# codec's chunk and record layouts, node transforms, skinning, residuals, the Decoder, and the
+# stored dictionary. The encoder lives in src/encoder (t3dv::codec only).
+t3dv_module(codec
+  SOURCES keyframe_codec.cpp rigid_transform.cpp skinning.cpp payloads.cpp residual.cpp
+          decoder.cpp
+  DEPS t3dv_core t3dv_mesh t3dv_container draco::draco zstd::libzstd_shared)

@@ -1,0 +1,123 @@
+// The .t3dv decoder players link (target t3dv::decoder): opens and validates a file, seeks to
+// any frame and reconstructs it bit-exactly as spec/t3dv-format.md and spec/reconstruction.md
+// state — the frame's keyframe (Draco, cached), skinned by its node transforms (slerp for
+// interpolated frames), plus the residual layer.
+//
+// Untrusted input: open() validates the container (ContainerReader::open); decoding a frame
+// validates every chunk and record it touches before use (Draco's header is pre-parsed and its
+// output checked against the keyframe table and the skin binding). A frame damaged in its own
+// payload fails to decode with an error naming the frame and chunk; other frames still decode.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "t3dv/container.h"
+#include "t3dv/mesh.h"
+#include "t3dv/status.h"
+
+namespace t3dv {
+
+struct DecoderOptions {
+  DecoderLimits limits;  ///< defaults: the baseline profile
+  /// Decoded keyframes (mesh + skin binding) kept for reuse, in bytes. The keyframe being
+  /// decoded is always held, even when it alone exceeds the budget. Capped by
+  /// limits.max_keyframe_cache_bytes.
+  std::uint64_t cache_bytes = 64ull << 20;
+};
+
+/// A submesh of a decoded frame: a triangle range with its material.
+struct DecodedSubmesh {
+  std::uint32_t first_triangle = 0;
+  std::uint32_t triangle_count = 0;
+  std::uint32_t texture = format::kNone;  ///< TEXR ordinal (Decoder::texture), or kNone
+  Vec3f diffuse{1.0f, 1.0f, 1.0f};
+};
+
+/// A decoded frame in the canonical layout (spec/t3dv-format.md "Decoded frame"): the keyframe's
+/// vertices (Draco's decoded order, submeshes concatenated in table order) with per-vertex UVs,
+/// its triangles and submeshes. Buffers are reused across calls: decoding into the same object
+/// allocates nothing in steady state, and connectivity is only copied when the keyframe changes.
+struct DecodedFrame {
+  FrameIndex frame;
+  KeyframeIndex keyframe;
+  bool interpolated = false;  ///< transforms interpolated between two stored frames
+  bool residual = false;      ///< a residual layer was applied
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> normals;  ///< weld normals of `positions` (spec/reconstruction.md §4)
+  std::vector<Vec2f> uvs;      ///< empty when the keyframe has no texture coordinates
+  std::vector<Triangle> triangles;
+  std::vector<DecodedSubmesh> submeshes;
+
+  /// As a Mesh (uv_triangles = triangles; one material per submesh named "material_<i>",
+  /// texture file `texture_name(t)` when it has one). Normals are not copied.
+  Mesh to_mesh() const;
+  /// The SHA-256 input of the canonical layout: header (vertex count, triangle count, has_uvs,
+  /// submesh count: u32 LE each), positions (f32 LE), UVs (f32 LE), triangles (u32 LE),
+  /// submeshes (first, count, texture: u32 LE).
+  std::vector<std::uint8_t> canonical_bytes() const;
+
+  // Identity of the connectivity currently held (set by the decoder).
+  const void* topology_owner = nullptr;
+};
+
+/// The file name decode writes texture t to: "texture_<t>.<png|jpg>".
+std::string texture_name(std::uint32_t texture, std::uint32_t format);
+
+/// An embedded texture: the image file's bytes as stored.
+struct EmbeddedTexture {
+  std::uint32_t format = format::kTextureFormatPng;
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::vector<std::uint8_t> bytes;
+};
+
+/// An opened .t3dv. Move-only; not thread-safe (use one Decoder per thread).
+class Decoder {
+ public:
+  /// Errors: those of ContainerReader::open; kUnsupported for a profile other than baseline;
+  /// kCorrupt when the file has no keyframe or a SKIN count different from KFRM's.
+  static Result<Decoder> open(const std::string& path, const DecoderOptions& options = {});
+  /// Over bytes the caller keeps alive and unchanged while the decoder exists.
+  static Result<Decoder> open(std::span<const std::uint8_t> bytes,
+                              const DecoderOptions& options = {},
+                              const std::string& name = "<memory>");
+  Decoder(Decoder&&) noexcept;
+  Decoder& operator=(Decoder&&) noexcept;
+  ~Decoder();
+
+  const ContainerReader& container() const;
+  const FileHeader& header() const;
+  std::uint32_t frame_count() const;
+  double fps() const;
+  std::uint32_t keyframe_count() const;
+  std::uint32_t texture_count() const;
+
+  /// Texture t's bytes (checksum verified). Errors: kInvalidArgument (no such texture),
+  /// kCorrupt, kParseError.
+  Result<EmbeddedTexture> texture(std::uint32_t t) const;
+
+  /// Decodes frame i into `out`. Reads only frame i's records, its keyframe (unless cached),
+  /// the records of its interpolation anchors and its residual chain back to the intra frame.
+  /// `normals`: also compute out.normals. Errors: kInvalidArgument (i out of range), and
+  /// kCorrupt / kParseError / kLimitExceeded naming the frame and chunk when something it reads
+  /// is damaged or inconsistent.
+  Status decode(FrameIndex i, DecodedFrame& out, bool normals = true);
+
+  struct Stats {
+    std::uint64_t keyframe_loads = 0;     ///< keyframes decoded from their Draco bitstreams
+    std::uint64_t keyframe_switches = 0;  ///< decodes whose keyframe differed from the last one
+    std::uint64_t cache_bytes = 0;        ///< bytes held now
+  };
+  const Stats& stats() const;
+
+ private:
+  struct Impl;
+  explicit Decoder(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace t3dv

@@ -1,0 +1,421 @@
+// Decoder: keyframe cache, transform records (stored / interpolated), skinning, residual chains.
+// The order of operations is normative (spec/reconstruction.md); the comments name the section.
+#include "t3dv/decoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <list>
+
+#include "t3dv/codec_payloads.h"
+#include "t3dv/keyframe_codec.h"
+#include "t3dv/residual.h"
+#include "t3dv/skinning.h"
+
+namespace t3dv {
+
+namespace f = format;
+
+namespace {
+
+/// A decoded keyframe: canonical vertices and connectivity, its skin binding and weld classes.
+struct Keyframe {
+  KeyframeIndex index;
+  std::vector<Vec3f> rest;
+  std::vector<Vec2f> uvs;
+  std::vector<Triangle> triangles;
+  std::vector<DecodedSubmesh> submeshes;
+  SkinBinding skin;
+  std::vector<std::uint32_t> weld;
+  std::uint64_t bytes = 0;
+};
+
+std::string frame_at(FrameIndex i) {
+  return "frame " + std::to_string(i.value());
+}
+
+}  // namespace
+
+struct Decoder::Impl {
+  ContainerReader reader;
+  DecoderOptions options;
+  std::uint64_t cache_budget = 0;
+  std::list<std::shared_ptr<const Keyframe>> cache;  // most recently used first
+  Stats stats;
+  KeyframeIndex last_keyframe;
+  // The last decoded residual chain value (reused when the next frame predicts from it).
+  FrameIndex residual_frame;
+  float residual_step = 0;
+  std::vector<std::int32_t> residual_values;
+  // Scratch, reused.
+  std::vector<RigidTransform> transforms, anchor_a, anchor_b;
+  std::vector<BoneMatrix> matrices;
+  std::vector<Vec3f> normals;
+
+  explicit Impl(ContainerReader r) : reader(std::move(r)) {}
+
+  Result<std::shared_ptr<const Keyframe>> keyframe(KeyframeIndex k);
+  Result<std::shared_ptr<const Keyframe>> load_keyframe(KeyframeIndex k);
+  Status transforms_of(FrameIndex i, const Keyframe& kf, std::vector<RigidTransform>& out,
+                       bool* interpolated);
+  Status stored_transforms(FrameIndex i, const Keyframe& kf, std::vector<RigidTransform>& out);
+  Status residual_of(FrameIndex i, const Keyframe& kf, bool* present);
+};
+
+Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeIndex k) {
+  const std::string where = "keyframe " + std::to_string(k.value());
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> payload, reader.read_keyframe(k));
+  auto parsed = parse_keyframe_chunk(payload, reader.texture_count(), options.limits);
+  if (!parsed.ok()) return parsed.status().with_context(where + " (KFRM)");
+  auto kf = std::make_shared<Keyframe>();
+  kf->index = k;
+  KeyframeLimits klimits;
+  klimits.max_vertices = options.limits.max_vertices_per_keyframe;
+  klimits.max_triangles = 2 * options.limits.max_vertices_per_keyframe;
+  klimits.material_count = 1;  // one material per submesh bitstream (§7.1)
+  bool uvs = false;
+  for (std::size_t j = 0; j < parsed->submeshes.size(); ++j) {
+    const SubmeshEntry& e = parsed->submeshes[j];
+    const std::string sub = where + " submesh " + std::to_string(j);
+    auto mesh = decode_keyframe_mesh(e.draco, klimits);
+    if (!mesh.ok()) return mesh.status().with_context(sub);
+    if (mesh->vertex_count() != e.vertex_count || mesh->triangle_count() != e.triangle_count)
+      return corrupt(sub + ": Draco decoded " + std::to_string(mesh->vertex_count()) +
+                     " vertices and " + std::to_string(mesh->triangle_count()) +
+                     " triangles, the table says " + std::to_string(e.vertex_count) + " and " +
+                     std::to_string(e.triangle_count));
+    if (j == 0) uvs = mesh->has_uvs();
+    if (mesh->has_uvs() != uvs)
+      return corrupt(sub + ": texture coordinates present in some submeshes only");
+    const std::uint32_t base = std::uint32_t(kf->rest.size());
+    DecodedSubmesh s;
+    s.first_triangle = std::uint32_t(kf->triangles.size());
+    s.triangle_count = e.triangle_count;
+    s.texture = e.texture;
+    s.diffuse = Vec3f(e.diffuse[0], e.diffuse[1], e.diffuse[2]);
+    kf->submeshes.push_back(s);
+    kf->rest.insert(kf->rest.end(), mesh->positions.begin(), mesh->positions.end());
+    if (uvs) kf->uvs.insert(kf->uvs.end(), mesh->uvs.begin(), mesh->uvs.end());
+    for (const Triangle& t : mesh->triangles)
+      kf->triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+  const std::uint32_t skin_chunk = reader.find_chunk(f::kChunkSkin, k.value());
+  if (skin_chunk == f::kNone) return corrupt(where + " has no SKIN chunk");
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> skin_bytes, reader.read_chunk(skin_chunk));
+  auto skin = parse_skin_chunk(skin_bytes, std::uint32_t(kf->rest.size()), options.limits);
+  if (!skin.ok()) return skin.status().with_context(where + " (SKIN)");
+  kf->skin = std::move(skin).value();
+  kf->weld = weld_classes(kf->rest);
+  kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 12 + 4) +
+              kf->triangles.size() * sizeof(Triangle) + kf->skin.bone_count() * 12;
+  ++stats.keyframe_loads;
+  return std::shared_ptr<const Keyframe>(std::move(kf));
+}
+
+Result<std::shared_ptr<const Keyframe>> Decoder::Impl::keyframe(KeyframeIndex k) {
+  for (auto it = cache.begin(); it != cache.end(); ++it) {
+    if ((*it)->index == k) {
+      cache.splice(cache.begin(), cache, it);
+      return cache.front();
+    }
+  }
+  T3DV_ASSIGN_OR_RETURN(std::shared_ptr<const Keyframe> kf, load_keyframe(k));
+  cache.push_front(kf);
+  stats.cache_bytes += kf->bytes;
+  while (cache.size() > 1 && stats.cache_bytes > cache_budget) {
+    stats.cache_bytes -= cache.back()->bytes;
+    cache.pop_back();
+  }
+  return kf;
+}
+
+Status Decoder::Impl::stored_transforms(FrameIndex i, const Keyframe& kf,
+                                        std::vector<RigidTransform>& out) {
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, reader.read_record(i, f::kSlotTransforms));
+  if (bytes.empty()) return corrupt(frame_at(i) + " has no transform record");
+  auto rec = parse_transform_record(bytes, std::uint32_t(kf.skin.bone_count()));
+  if (!rec.ok()) return rec.status().with_context(frame_at(i) + " (XFRM)");
+  if (rec->kind != f::kTransformStored)
+    return corrupt(frame_at(i) + " is an interpolation anchor but is itself interpolated");
+  dequantize_transforms(*rec, out);
+  return {};
+}
+
+// spec/reconstruction.md §3: an interpolated frame between stored frames a < i < b of the same
+// keyframe; t = float(i − a) / float(b − a); slerp of rotations, lerp of translations.
+Status Decoder::Impl::transforms_of(FrameIndex i, const Keyframe& kf,
+                                    std::vector<RigidTransform>& out, bool* interpolated) {
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, reader.read_record(i, f::kSlotTransforms));
+  if (bytes.empty()) return corrupt(frame_at(i) + " has no transform record");
+  auto rec = parse_transform_record(bytes, std::uint32_t(kf.skin.bone_count()));
+  if (!rec.ok()) return rec.status().with_context(frame_at(i) + " (XFRM)");
+  if (rec->kind == f::kTransformStored) {
+    *interpolated = false;
+    dequantize_transforms(*rec, out);
+    return {};
+  }
+  *interpolated = true;
+  const FrameIndex a = rec->from, b = rec->to;
+  if (!(a < i) || !(i < b) || b.value() >= reader.header().frame_count)
+    return corrupt(frame_at(i) + " (XFRM): interpolation anchors " + std::to_string(a.value()) +
+                   " and " + std::to_string(b.value()) + " do not enclose it");
+  if (reader.frame(a).keyframe != kf.index || reader.frame(b).keyframe != kf.index)
+    return corrupt(frame_at(i) + " (XFRM): an interpolation anchor uses another keyframe");
+  T3DV_RETURN_IF_ERROR(stored_transforms(a, kf, anchor_a));
+  T3DV_RETURN_IF_ERROR(stored_transforms(b, kf, anchor_b));
+  const float t = float(i.value() - a.value()) / float(b.value() - a.value());
+  const float s = 1.0f - t;
+  out.resize(anchor_a.size());
+  for (std::size_t n = 0; n < out.size(); ++n) {
+    out[n].rotation = slerp(anchor_a[n].rotation, anchor_b[n].rotation, t);
+    for (int c = 0; c < 3; ++c)
+      out[n].translation[c] = s * anchor_a[n].translation[c] + t * anchor_b[n].translation[c];
+  }
+  return {};
+}
+
+// spec/reconstruction.md §4: the residual of frame i is its record's values plus, for a
+// predicted record, the decoded residual of its base frame, back to an intra record.
+Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* present) {
+  const FrameEntry entry = reader.frame(i);
+  *present = entry.records.size() > f::kSlotResiduals && entry.records[f::kSlotResiduals].present();
+  if (!*present) return {};
+  if (!entry.residual_intra.valid())
+    return corrupt(frame_at(i) + " has a residual record but no residual intra frame");
+  if (residual_frame == i) return {};
+  const std::uint32_t vertices = std::uint32_t(kf.rest.size());
+  // Walk back to the intra record (bounded by the frame numbers, which strictly decrease).
+  std::vector<ResidualRecord> chain;
+  FrameIndex at = i;
+  while (true) {
+    if (at == residual_frame && !chain.empty() && reader.frame(at).keyframe == kf.index)
+      break;  // reuse the cached decoded residual
+    const FrameEntry e = reader.frame(at);
+    if (e.keyframe != kf.index)
+      return corrupt(frame_at(i) + " (RESD): residual base " + frame_at(at) +
+                     " uses another keyframe");
+    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes,
+                          reader.read_record(at, f::kSlotResiduals));
+    if (bytes.empty())
+      return corrupt(frame_at(i) + " (RESD): residual base " + frame_at(at) + " has no record");
+    auto rec = parse_residual_record(bytes, vertices);
+    if (!rec.ok()) return rec.status().with_context(frame_at(at) + " (RESD)");
+    if (!chain.empty() && std::memcmp(&rec->step, &chain.back().step, 4) != 0)
+      return corrupt(frame_at(at) + " (RESD): step differs from the frame predicted from it");
+    const bool intra = rec->kind == f::kResidualIntra;
+    const FrameIndex base = rec->base;
+    chain.push_back(std::move(rec).value());
+    if (intra) {
+      if (entry.residual_intra.valid() && entry.residual_intra != at)
+        return corrupt(frame_at(i) + ": its residual chain starts at " + frame_at(at) +
+                       ", the index says " + frame_at(entry.residual_intra));
+      break;
+    }
+    if (!(base < at))
+      return corrupt(frame_at(at) + " (RESD): base frame " + std::to_string(base.value()) +
+                     " does not precede it");
+    at = base;
+  }
+  // Apply from the oldest record forward.
+  std::size_t start = chain.size();
+  const FrameIndex cached = residual_frame;
+  residual_frame = FrameIndex::invalid();
+  if (chain.back().kind == f::kResidualIntra) {
+    residual_values = chain.back().values;
+    start = chain.size() - 1;
+  } else if (std::memcmp(&residual_step, &chain.back().step, 4) != 0) {
+    return corrupt(frame_at(cached) + " (RESD): step differs from the frame predicted from it");
+  }
+  for (std::size_t c = start; c-- > 0;) {
+    const auto& vals = chain[c].values;
+    for (std::uint32_t v = 0; v < vertices; ++v) {
+      const std::int32_t r = residual_values[v] + vals[v];
+      if (r > f::kResidualMaxUnits || r < -f::kResidualMaxUnits) {
+        return corrupt(frame_at(i) + " (RESD): accumulated residual of vertex " +
+                       std::to_string(v) + " out of range");
+      }
+      residual_values[v] = r;
+    }
+  }
+  residual_frame = i;
+  residual_step = chain.front().step;
+  return {};
+}
+
+Decoder::Decoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Decoder::Decoder(Decoder&&) noexcept = default;
+Decoder& Decoder::operator=(Decoder&&) noexcept = default;
+Decoder::~Decoder() = default;
+
+namespace {
+Status check_opened(const ContainerReader& c, const std::string& name) {
+  if (c.header().profile != f::kProfileBaseline)
+    return unsupported(name + ": profile " + std::to_string(c.header().profile));
+  if (c.keyframe_count() == 0 && c.header().frame_count > 0)
+    return corrupt(name + ": frames but no keyframe (KFRM) chunk");
+  if (c.count_chunks(f::kChunkSkin) != c.keyframe_count())
+    return corrupt(name + ": " + std::to_string(c.count_chunks(f::kChunkSkin)) +
+                   " SKIN chunks for " + std::to_string(c.keyframe_count()) + " keyframes");
+  return {};
+}
+}  // namespace
+
+Result<Decoder> Decoder::open(const std::string& path, const DecoderOptions& options) {
+  T3DV_ASSIGN_OR_RETURN(ContainerReader r, ContainerReader::open(path, options.limits));
+  T3DV_RETURN_IF_ERROR(check_opened(r, path));
+  auto impl = std::make_unique<Impl>(std::move(r));
+  impl->options = options;
+  impl->cache_budget = std::min(options.cache_bytes, options.limits.max_keyframe_cache_bytes);
+  return Decoder(std::move(impl));
+}
+
+Result<Decoder> Decoder::open(std::span<const std::uint8_t> bytes, const DecoderOptions& options,
+                              const std::string& name) {
+  T3DV_ASSIGN_OR_RETURN(ContainerReader r, ContainerReader::open(bytes, options.limits, name));
+  T3DV_RETURN_IF_ERROR(check_opened(r, name));
+  auto impl = std::make_unique<Impl>(std::move(r));
+  impl->options = options;
+  impl->cache_budget = std::min(options.cache_bytes, options.limits.max_keyframe_cache_bytes);
+  return Decoder(std::move(impl));
+}
+
+const ContainerReader& Decoder::container() const {
+  return impl_->reader;
+}
+const FileHeader& Decoder::header() const {
+  return impl_->reader.header();
+}
+std::uint32_t Decoder::frame_count() const {
+  return impl_->reader.header().frame_count;
+}
+double Decoder::fps() const {
+  return impl_->reader.header().fps();
+}
+std::uint32_t Decoder::keyframe_count() const {
+  return impl_->reader.keyframe_count();
+}
+std::uint32_t Decoder::texture_count() const {
+  return impl_->reader.texture_count();
+}
+const Decoder::Stats& Decoder::stats() const {
+  return impl_->stats;
+}
+
+Result<EmbeddedTexture> Decoder::texture(std::uint32_t t) const {
+  if (t >= texture_count())
+    return invalid_argument("texture " + std::to_string(t) + " of " +
+                            std::to_string(texture_count()));
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> payload, impl_->reader.read_texture(t));
+  auto parsed = parse_texture_chunk(payload, impl_->options.limits);
+  if (!parsed.ok()) return parsed.status().with_context("texture " + std::to_string(t));
+  EmbeddedTexture e;
+  e.format = parsed->format;
+  e.width = parsed->width;
+  e.height = parsed->height;
+  e.bytes.assign(parsed->image.begin(), parsed->image.end());
+  return e;
+}
+
+Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
+  Impl& m = *impl_;
+  if (!i.valid() || i.value() >= frame_count())
+    return invalid_argument("frame " + std::to_string(i.value()) + " of " +
+                            std::to_string(frame_count()));
+  const FrameEntry entry = m.reader.frame(i);
+  T3DV_ASSIGN_OR_RETURN(std::shared_ptr<const Keyframe> kf, m.keyframe(entry.keyframe));
+  if (m.last_keyframe != entry.keyframe) ++m.stats.keyframe_switches;
+  m.last_keyframe = entry.keyframe;
+
+  bool interpolated = false;
+  T3DV_RETURN_IF_ERROR(m.transforms_of(i, *kf, m.transforms, &interpolated));
+  m.matrices.resize(m.transforms.size());
+  for (std::size_t n = 0; n < m.transforms.size(); ++n)
+    m.matrices[n] = bone_matrix(m.transforms[n], kf->skin.bone_pivots[n]);
+
+  const std::size_t nv = kf->rest.size();
+  const bool same_topology = out.topology_owner == kf.get() && out.keyframe == entry.keyframe;
+  out.positions.resize(nv);
+  skin_positions(kf->rest, kf->skin, m.matrices, out.positions);
+
+  bool residual = false;
+  T3DV_RETURN_IF_ERROR(m.residual_of(i, *kf, &residual));
+  if (residual) {
+    m.normals.resize(nv);
+    weld_normals(out.positions, kf->triangles, kf->weld, m.normals);
+    apply_residual(out.positions, m.normals, m.residual_values, m.residual_step);
+  }
+  if (normals) {
+    out.normals.resize(nv);
+    weld_normals(out.positions, kf->triangles, kf->weld, out.normals);
+  } else {
+    out.normals.clear();
+  }
+  if (!same_topology) {
+    out.uvs = kf->uvs;
+    out.triangles = kf->triangles;
+    out.submeshes = kf->submeshes;
+    out.topology_owner = kf.get();
+  }
+  out.frame = i;
+  out.keyframe = entry.keyframe;
+  out.interpolated = interpolated;
+  out.residual = residual;
+  return {};
+}
+
+Mesh DecodedFrame::to_mesh() const {
+  Mesh m;
+  m.positions = positions;
+  m.triangles = triangles;
+  if (!uvs.empty()) {
+    m.uvs = uvs;
+    m.uv_triangles = triangles;
+  }
+  for (std::size_t s = 0; s < submeshes.size(); ++s) {
+    Material mat;
+    mat.name = "material_" + std::to_string(s);
+    mat.diffuse = submeshes[s].diffuse;
+    if (submeshes[s].texture != format::kNone)
+      mat.texture = texture_name(submeshes[s].texture, format::kTextureFormatPng);
+    m.materials.push_back(mat);
+    m.submeshes.push_back({submeshes[s].first_triangle, submeshes[s].triangle_count,
+                           MaterialIndex(std::uint32_t(s))});
+  }
+  return m;
+}
+
+std::vector<std::uint8_t> DecodedFrame::canonical_bytes() const {
+  std::vector<std::uint8_t> out;
+  out.reserve(16 + positions.size() * 20 + triangles.size() * 12);
+  auto u32 = [&](std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) out.push_back(std::uint8_t(v >> (8 * k)));
+  };
+  auto f32 = [&](float x) {
+    std::uint32_t u;
+    std::memcpy(&u, &x, 4);
+    u32(u);
+  };
+  u32(std::uint32_t(positions.size()));
+  u32(std::uint32_t(triangles.size()));
+  u32(uvs.empty() ? 0u : 1u);
+  u32(0);
+  for (const Vec3f& p : positions) {
+    f32(p.x());
+    f32(p.y());
+    f32(p.z());
+  }
+  for (const Vec2f& t : uvs) {
+    f32(t.x());
+    f32(t.y());
+  }
+  for (const Triangle& t : triangles)
+    for (std::uint32_t v : t) u32(v);
+  return out;
+}
+
+std::string texture_name(std::uint32_t texture, std::uint32_t fmt) {
+  return "texture_" + std::to_string(texture) +
+         (fmt == format::kTextureFormatJpeg ? ".jpg" : ".png");
+}
+
+}  // namespace t3dv

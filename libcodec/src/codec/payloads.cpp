@@ -1,0 +1,375 @@
+// SKIN, XFRM and RESD layouts (spec/t3dv-format.md §7.2–7.4). Planar byte layouts inside zstd
+// frames: bone ids, weight bytes and residual bytes of neighbouring vertices (Draco's traversal
+// order is spatially coherent) sit next to each other, which is what zstd compresses well.
+#include <zstd.h>
+
+#include <cmath>
+#include <string>
+
+#include "../container/bytes.h"
+#include "t3dv/codec_payloads.h"
+
+namespace t3dv {
+
+using namespace container_detail;
+namespace f = format;
+
+namespace {
+
+constexpr int kSkinZstdLevel = 19;
+constexpr int kRecordZstdLevel = 12;
+
+std::string at(std::uint64_t offset, const std::string& what) {
+  return "byte " + std::to_string(offset) + ": " + what;
+}
+
+Result<std::vector<std::uint8_t>> zstd_pack(std::span<const std::uint8_t> raw, int level) {
+  std::vector<std::uint8_t> out(ZSTD_compressBound(raw.size()));
+  const std::size_t n = ZSTD_compress(out.data(), out.size(), raw.data(), raw.size(), level);
+  if (ZSTD_isError(n)) return internal_error(std::string("zstd: ") + ZSTD_getErrorName(n));
+  out.resize(n);
+  return out;
+}
+
+/// Decompresses a zstd frame that must declare and hold exactly `expected` bytes. The declared
+/// size is checked before any allocation.
+Result<std::vector<std::uint8_t>> zstd_unpack(std::span<const std::uint8_t> packed,
+                                              std::uint64_t expected, std::uint64_t offset) {
+  const unsigned long long declared = ZSTD_getFrameContentSize(packed.data(), packed.size());
+  if (declared == ZSTD_CONTENTSIZE_ERROR) return parse_error(at(offset, "not a zstd frame"));
+  if (declared == ZSTD_CONTENTSIZE_UNKNOWN || declared != expected) {
+    return parse_error(at(
+        offset, "zstd frame declares " +
+                    (declared == ZSTD_CONTENTSIZE_UNKNOWN ? std::string("no size")
+                                                          : std::to_string(declared) + " bytes") +
+                    ", the layout needs " + std::to_string(expected)));
+  }
+  if (ZSTD_findFrameCompressedSize(packed.data(), packed.size()) != packed.size()) {
+    return parse_error(at(offset, "zstd frame does not fill its " + std::to_string(packed.size()) +
+                                      " bytes exactly"));
+  }
+  std::vector<std::uint8_t> out(expected);
+  const std::size_t n = ZSTD_decompress(out.data(), out.size(), packed.data(), packed.size());
+  if (ZSTD_isError(n) || n != expected) {
+    return parse_error(at(offset, std::string("zstd frame is damaged: ") +
+                                      (ZSTD_isError(n) ? ZSTD_getErrorName(n) : "short output")));
+  }
+  return out;
+}
+
+bool reserved_zero(std::span<const std::uint8_t> b, std::size_t from, std::size_t n) {
+  for (std::size_t i = from; i < from + n; ++i)
+    if (b[i] != 0) return false;
+  return true;
+}
+
+std::uint16_t zigzag(std::int32_t v) {
+  return std::uint16_t((std::uint32_t(v) << 1) ^ std::uint32_t(v >> 31));
+}
+std::int32_t unzigzag(std::uint16_t u) {
+  return std::int32_t(u >> 1) ^ -std::int32_t(u & 1);
+}
+
+}  // namespace
+
+// --- SKIN -------------------------------------------------------------------------------------
+
+Result<std::vector<std::uint8_t>> encode_skin_chunk(const SkinBinding& b) {
+  if (Status s = validate_skin_binding(b, b.vertex_count()); !s.ok())
+    return invalid_argument(s.message());
+  if (b.bone_count() == 0 || b.bone_count() > 256)
+    return invalid_argument("skin binding with " + std::to_string(b.bone_count()) +
+                            " bones (1..256 allowed)");
+  const std::size_t n = b.vertex_count();
+  std::vector<std::uint8_t> raw(12 * n);
+  for (std::size_t v = 0; v < n; ++v) {
+    for (int k = 0; k < kMaxBonesPerVertex; ++k) {
+      raw[k * n + v] = std::uint8_t(b.bones[v][k]);
+      raw[(4 + k) * n + v] = std::uint8_t(b.weights[v][k] & 0xFF);
+      raw[(8 + k) * n + v] = std::uint8_t(b.weights[v][k] >> 8);
+    }
+  }
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, zstd_pack(raw, kSkinZstdLevel));
+  std::vector<std::uint8_t> out;
+  FieldWriter w(out);
+  w.u32(std::uint32_t(b.bone_count()));
+  w.u32(std::uint32_t(n));
+  w.u32(f::kSkinWeightBits);
+  w.u32(std::uint32_t(packed.size()));
+  for (const Vec3f& p : b.bone_pivots) {
+    w.f32(p.x());
+    w.f32(p.y());
+    w.f32(p.z());
+  }
+  w.bytes(packed);
+  return out;
+}
+
+Result<SkinBinding> parse_skin_chunk(std::span<const std::uint8_t> p, std::uint32_t vertex_count,
+                                     const DecoderLimits& limits) {
+  if (p.size() < f::kSkinPrefixBytes)
+    return parse_error(
+        at(0, "SKIN payload of " + std::to_string(p.size()) + " bytes is shorter than its prefix"));
+  FieldReader r(p);
+  const std::uint32_t bones = r.u32();
+  const std::uint32_t n = r.u32();
+  const std::uint32_t weight_bits = r.u32();
+  const std::uint32_t packed_bytes = r.u32();
+  if (bones == 0) return corrupt(at(0, "SKIN has no bones"));
+  if (bones > limits.max_bones || bones > 256)
+    return limit_exceeded(at(0, "SKIN has " + std::to_string(bones) + " bones, limit " +
+                                    std::to_string(std::min(limits.max_bones, 256u))));
+  if (n != vertex_count)
+    return corrupt(at(4, "SKIN binds " + std::to_string(n) + " vertices, its keyframe has " +
+                             std::to_string(vertex_count)));
+  if (weight_bits != f::kSkinWeightBits)
+    return unsupported(at(8, "SKIN weight_bits " + std::to_string(weight_bits) + " (only " +
+                                 std::to_string(f::kSkinWeightBits) + " is defined)"));
+  const std::uint64_t pivots_end = f::kSkinPrefixBytes + 12ull * bones;
+  if (std::uint64_t(p.size()) != pivots_end + packed_bytes)
+    return parse_error(at(12, "SKIN payload of " + std::to_string(p.size()) +
+                                  " bytes, its fields need " +
+                                  std::to_string(pivots_end + packed_bytes)));
+  SkinBinding b;
+  b.bone_pivots.resize(bones);
+  for (std::uint32_t i = 0; i < bones; ++i) {
+    const float x = r.f32(), y = r.f32(), z = r.f32();
+    b.bone_pivots[i] = Vec3f(x, y, z);
+    if (!b.bone_pivots[i].allFinite())
+      return corrupt(at(f::kSkinPrefixBytes + 12ull * i,
+                        "pivot of bone " + std::to_string(i) + " is not finite"));
+  }
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> raw,
+                        zstd_unpack(p.subspan(pivots_end), 12ull * n, pivots_end));
+  b.bones.resize(n);
+  b.weights.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    std::uint32_t sum = 0;
+    for (int k = 0; k < kMaxBonesPerVertex; ++k) {
+      const std::uint16_t id = raw[k * n + v];
+      const std::uint16_t wgt = std::uint16_t(raw[(4 + k) * n + v] | raw[(8 + k) * n + v] << 8);
+      if (id >= bones)
+        return corrupt("SKIN: vertex " + std::to_string(v) + " slot " + std::to_string(k) +
+                       " references bone " + std::to_string(id) + " of " + std::to_string(bones));
+      b.bones[v][k] = id;
+      b.weights[v][k] = wgt;
+      sum += wgt;
+    }
+    if (sum != kSkinWeightSum)
+      return corrupt("SKIN: weights of vertex " + std::to_string(v) + " sum to " +
+                     std::to_string(sum) + ", not " + std::to_string(kSkinWeightSum));
+  }
+  return b;
+}
+
+// --- XFRM -------------------------------------------------------------------------------------
+
+Result<TransformRecord> quantize_transforms(std::span<const RigidTransform> transforms,
+                                            float step) {
+  if (!(step > 0.0f) || !std::isfinite(step))
+    return invalid_argument("translation step must be positive and finite");
+  TransformRecord r;
+  r.kind = f::kTransformStored;
+  r.translation_step = step;
+  r.rotations.reserve(transforms.size());
+  r.translations.reserve(transforms.size());
+  for (std::size_t i = 0; i < transforms.size(); ++i) {
+    const RigidTransform& t = transforms[i];
+    const Quat& q = t.rotation;
+    if (!std::isfinite(q.w) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) ||
+        (q.w == 0 && q.x == 0 && q.y == 0 && q.z == 0) || !t.translation.allFinite())
+      return invalid_argument("transform of bone " + std::to_string(i) + " is not finite");
+    r.rotations.push_back(quantize_rotation(q));
+    std::array<std::int32_t, 3> k{};
+    for (int c = 0; c < 3; ++c) {
+      const double u = std::nearbyint(double(t.translation[c]) / double(step));
+      if (std::abs(u) > 2147483647.0)
+        return invalid_argument("translation of bone " + std::to_string(i) +
+                                " is out of range for its step");
+      k[c] = std::int32_t(u);
+    }
+    r.translations.push_back(k);
+  }
+  return r;
+}
+
+void dequantize_transforms(const TransformRecord& record, std::vector<RigidTransform>& out) {
+  out.resize(record.bone_count());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i].rotation = dequantize_rotation(record.rotations[i]);
+    for (int c = 0; c < 3; ++c)
+      out[i].translation[c] = float(record.translations[i][c]) * record.translation_step;
+  }
+}
+
+std::vector<RigidTransform> dequantize_transforms(const TransformRecord& record) {
+  std::vector<RigidTransform> out;
+  dequantize_transforms(record, out);
+  return out;
+}
+
+Result<std::vector<std::uint8_t>> encode_transform_record(const TransformRecord& r) {
+  std::vector<std::uint8_t> out;
+  FieldWriter w(out);
+  if (r.kind == f::kTransformInterpolated) {
+    if (!r.from.valid() || !r.to.valid() || !(r.from < r.to))
+      return invalid_argument("interpolated transform record needs anchors from < to");
+    w.u32(f::kTransformInterpolated);
+    w.u32(r.from.value());
+    w.u32(r.to.value());
+    w.u32(0);
+    return out;
+  }
+  if (r.kind != f::kTransformStored) return invalid_argument("unknown transform record kind");
+  if (r.rotations.size() != r.translations.size() || r.rotations.empty())
+    return invalid_argument("transform record: rotation and translation counts differ or zero");
+  if (!(r.translation_step > 0.0f) || !std::isfinite(r.translation_step))
+    return invalid_argument("transform record: step must be positive and finite");
+  std::vector<std::uint8_t> raw;
+  raw.reserve(f::kTransformBoneBytes * r.rotations.size());
+  FieldWriter rw(raw);
+  for (std::size_t i = 0; i < r.rotations.size(); ++i) {
+    if (!rotation_bits_valid(r.rotations[i]))
+      return invalid_argument("transform record: invalid rotation code");
+    for (int b = 0; b < 6; ++b) raw.push_back(std::uint8_t(r.rotations[i] >> (8 * b)));
+    for (int c = 0; c < 3; ++c) rw.u32(std::uint32_t(r.translations[i][c]));
+  }
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, zstd_pack(raw, kRecordZstdLevel));
+  w.u32(f::kTransformStored);
+  w.u32(std::uint32_t(r.rotations.size()));
+  w.f32(r.translation_step);
+  w.u32(std::uint32_t(packed.size()));
+  w.bytes(packed);
+  return out;
+}
+
+Result<TransformRecord> parse_transform_record(std::span<const std::uint8_t> b,
+                                               std::uint32_t bone_count) {
+  if (b.size() < 16)
+    return parse_error(at(0, "transform record of " + std::to_string(b.size()) +
+                                 " bytes is shorter than its 16-byte prefix"));
+  TransformRecord r;
+  r.kind = b[0];
+  if (!reserved_zero(b, 1, 3)) return parse_error(at(1, "reserved bytes not zero"));
+  FieldReader fr(b.subspan(4));
+  if (r.kind == f::kTransformInterpolated) {
+    if (b.size() != f::kTransformInterpolatedBytes)
+      return parse_error(
+          at(0, "interpolated transform record of " + std::to_string(b.size()) + " bytes, not 16"));
+    const std::uint32_t from = fr.u32(), to = fr.u32(), reserved = fr.u32();
+    if (reserved != 0) return parse_error(at(12, "reserved field not zero"));
+    if (!(from < to)) return corrupt(at(4, "interpolation anchors are not ordered"));
+    r.from = FrameIndex(from);
+    r.to = FrameIndex(to);
+    return r;
+  }
+  if (r.kind != f::kTransformStored)
+    return parse_error(at(0, "unknown transform record kind " + std::to_string(r.kind)));
+  const std::uint32_t bones = fr.u32();
+  r.translation_step = fr.f32();
+  const std::uint32_t packed_bytes = fr.u32();
+  if (bones != bone_count)
+    return corrupt(at(4, "transform record has " + std::to_string(bones) +
+                             " bones, its keyframe's skin has " + std::to_string(bone_count)));
+  if (!(r.translation_step > 0.0f) || !std::isfinite(r.translation_step))
+    return corrupt(at(8, "translation step is not positive and finite"));
+  if (std::uint64_t(b.size()) != f::kTransformStoredPrefixBytes + packed_bytes)
+    return parse_error(at(12, "transform record of " + std::to_string(b.size()) +
+                                  " bytes, its fields need " +
+                                  std::to_string(f::kTransformStoredPrefixBytes + packed_bytes)));
+  T3DV_ASSIGN_OR_RETURN(
+      std::vector<std::uint8_t> raw,
+      zstd_unpack(b.subspan(f::kTransformStoredPrefixBytes), f::kTransformBoneBytes * bones,
+                  f::kTransformStoredPrefixBytes));
+  r.rotations.resize(bones);
+  r.translations.resize(bones);
+  for (std::uint32_t i = 0; i < bones; ++i) {
+    const std::uint8_t* q = raw.data() + f::kTransformBoneBytes * i;
+    std::uint64_t code = 0;
+    for (int k = 0; k < 6; ++k) code |= std::uint64_t(q[k]) << (8 * k);
+    if (!rotation_bits_valid(code))
+      return corrupt("transform record: rotation code of bone " + std::to_string(i) +
+                     " is invalid");
+    r.rotations[i] = code;
+    for (int c = 0; c < 3; ++c) r.translations[i][c] = std::int32_t(load_u32(q + 6 + 4 * c));
+  }
+  return r;
+}
+
+// --- RESD -------------------------------------------------------------------------------------
+
+Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& r) {
+  if (r.kind != f::kResidualIntra && r.kind != f::kResidualPredicted)
+    return invalid_argument("unknown residual record kind");
+  if (r.kind == f::kResidualPredicted && !r.base.valid())
+    return invalid_argument("predicted residual record without a base frame");
+  if (!(r.step > 0.0f) || !std::isfinite(r.step))
+    return invalid_argument("residual step must be positive and finite");
+  const std::size_t n = r.values.size();
+  std::vector<std::uint8_t> raw(2 * n);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (std::abs(r.values[v]) > f::kResidualMaxUnits)
+      return invalid_argument("residual value out of range at vertex " + std::to_string(v));
+    const std::uint16_t z = zigzag(r.values[v]);
+    raw[v] = std::uint8_t(z & 0xFF);
+    raw[n + v] = std::uint8_t(z >> 8);
+  }
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, zstd_pack(raw, kRecordZstdLevel));
+  std::vector<std::uint8_t> out;
+  FieldWriter w(out);
+  w.u32(r.kind);
+  w.u32(std::uint32_t(n));
+  w.f32(r.step);
+  w.u32(r.kind == f::kResidualPredicted ? r.base.value() : f::kNone);
+  w.u32(std::uint32_t(packed.size()));
+  w.u32(0);
+  w.bytes(packed);
+  return out;
+}
+
+Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
+                                             std::uint32_t vertex_count) {
+  if (b.size() < f::kResidualPrefixBytes)
+    return parse_error(at(
+        0, "residual record of " + std::to_string(b.size()) + " bytes is shorter than its prefix"));
+  ResidualRecord r;
+  r.kind = b[0];
+  if (!reserved_zero(b, 1, 3)) return parse_error(at(1, "reserved bytes not zero"));
+  if (r.kind != f::kResidualIntra && r.kind != f::kResidualPredicted)
+    return parse_error(at(0, "unknown residual record kind " + std::to_string(r.kind)));
+  FieldReader fr(b.subspan(4));
+  const std::uint32_t n = fr.u32();
+  r.step = fr.f32();
+  const std::uint32_t base = fr.u32();
+  const std::uint32_t packed_bytes = fr.u32();
+  const std::uint32_t reserved = fr.u32();
+  if (n != vertex_count)
+    return corrupt(at(4, "residual record has " + std::to_string(n) + " values, its keyframe has " +
+                             std::to_string(vertex_count) + " vertices"));
+  if (!(r.step > 0.0f) || !std::isfinite(r.step))
+    return corrupt(at(8, "residual step is not positive and finite"));
+  if (r.kind == f::kResidualIntra) {
+    if (base != f::kNone) return corrupt(at(12, "intra residual record names a base frame"));
+  } else {
+    if (base == f::kNone) return corrupt(at(12, "predicted residual record has no base frame"));
+    r.base = FrameIndex(base);
+  }
+  if (reserved != 0) return parse_error(at(20, "reserved field not zero"));
+  if (std::uint64_t(b.size()) != f::kResidualPrefixBytes + packed_bytes)
+    return parse_error(at(16, "residual record of " + std::to_string(b.size()) +
+                                  " bytes, its fields need " +
+                                  std::to_string(f::kResidualPrefixBytes + packed_bytes)));
+  T3DV_ASSIGN_OR_RETURN(
+      std::vector<std::uint8_t> raw,
+      zstd_unpack(b.subspan(f::kResidualPrefixBytes), 2ull * n, f::kResidualPrefixBytes));
+  r.values.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    const std::int32_t value = unzigzag(std::uint16_t(raw[v] | raw[n + v] << 8));
+    if (std::abs(value) > f::kResidualMaxUnits)
+      return corrupt("residual record: value of vertex " + std::to_string(v) + " out of range");
+    r.values[v] = value;
+  }
+  return r;
+}
+
+}  // namespace t3dv
