@@ -1,0 +1,218 @@
+// Encoder-side geometry of the codec (not part of the decoder): closest-point queries against a
+// frame's surface, the skin binding of a keyframe to its Reeb nodes (bones), the starting node
+// transforms from SIM's matched node pairs, and the per-frame fit of node transforms.
+//
+// Every function here is deterministic and single-threaded: the encoder runs them for several
+// frames in parallel, and results do not depend on the number of threads. The fit evaluates its
+// error exactly as the decoder reconstructs (quantised rotations, bone_matrix, skin_positions).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "t3dv/mesh.h"
+#include "t3dv/rigid_transform.h"
+#include "t3dv/skinning.h"
+#include "t3dv/status.h"
+#include "t3dv/topology.h"
+
+namespace t3dv {
+
+// --- closest points ------------------------------------------------------------------------
+
+/// Options of a SurfaceTarget.
+struct SurfaceTargetOptions {
+  /// Nearest vertices whose incident triangles are searched per query (1 ... 16). The closest
+  /// point returned is the closest over those triangles: exact on a mesh of fairly uniform
+  /// triangles, an upper bound of the true distance elsewhere.
+  int candidates = 4;
+};
+
+/// The closest point on a target surface.
+struct SurfaceHit {
+  Vec3f point = Vec3f::Zero();    ///< on a triangle of the target
+  Vec3f normal = Vec3f::UnitZ();  ///< that triangle's unit normal (outward for a CCW mesh)
+  float distance = 0;             ///< |point − query|
+  TriangleIndex triangle;         ///< invalid only for a mesh vertex without triangles
+};
+
+/// One target frame's surface, prepared for many closest-point queries: a kd-tree (nanoflann)
+/// over the vertices, area-weighted vertex normals, unit triangle normals and a
+/// vertex → incident-triangles table. Immutable after build; queries are thread-safe. Copies
+/// share the (read-only) data.
+class SurfaceTarget {
+ public:
+  /// Builds the target of `mesh` (copied). Errors: kInvalidArgument when the mesh has no
+  /// vertex or no triangle, a non-finite position, an out-of-range index or bad options.
+  static Result<SurfaceTarget> build(const Mesh& mesh, const SurfaceTargetOptions& options = {});
+
+  /// Closest point on the triangles incident to the `candidates` nearest vertices of `p`.
+  /// A few µs. Precondition: `p` finite.
+  SurfaceHit closest(const Vec3f& p) const;
+
+  /// The signed offset s, |s| ≤ max_s, of the surface crossing of the line p + s·dir nearest
+  /// to p (smallest |s|), searched over the triangles near p and near p's projection along
+  /// `dir`; nullopt if the line meets none of them within max_s. The residual layer displaces
+  /// skinned vertices along their normal with it. Preconditions: p finite, dir unit, max_s ≥ 0.
+  std::optional<float> along(const Vec3f& p, const Vec3f& dir, float max_s) const;
+
+  std::size_t vertex_count() const;
+  /// Area-weighted unit vertex normals (zero for a vertex without a non-degenerate triangle).
+  std::span<const Vec3f> vertex_normals() const;
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<const Impl> impl_;
+};
+
+/// Area-weighted unit vertex normals of a mesh (zero where a vertex has no non-degenerate
+/// triangle). Precondition: validate_mesh(mesh) succeeded.
+std::vector<Vec3f> vertex_normals(const Mesh& mesh);
+
+// --- skin binding --------------------------------------------------------------------------
+
+/// Options of build_skin_binding.
+struct SkinBuildOptions {
+  /// Blending band: a vertex within this fraction of a finest-level μ interval from a boundary
+  /// its node shares with adjacent nodes blends linearly toward them, reaching 50/50 on the
+  /// boundary (0 = hard segmentation; at most 0.5 so that bands of one node never overlap).
+  float blend_band = 0.5f;
+  /// Weights are multiples of 2^weight_step_bits (0 ... 14) except the largest, which takes
+  /// the remainder so that every vertex sums to exactly kSkinWeightSum. Coarser weights
+  /// compress better; 9 gives 64 levels.
+  int weight_step_bits = 9;
+  /// Most bones per keyframe (format::BaselineProfile::max_bones).
+  std::uint32_t max_bones = 256;
+};
+
+/// Bone b of a keyframe binding is the finest-level node graph.level_offset[R] + b.
+inline NodeIndex bone_node(const ReebGraph& graph, std::uint32_t bone) {
+  return NodeIndex(graph.level_offset[std::size_t(graph.levels)] + bone);
+}
+
+/// Per bone, its adjacent bones (ascending ids, no duplicates).
+using BoneAdjacency = std::vector<std::vector<std::uint16_t>>;
+
+/// The bones' adjacency from the finest-level Reeb edges of `graph`.
+/// Precondition: validate_reeb_graph(graph) succeeded and it has ≤ 65536 finest nodes.
+BoneAdjacency bone_adjacency(const ReebGraph& graph);
+
+/// Binds the decoded vertices of a keyframe to the finest-level Reeb nodes of its source frame.
+///
+/// `decoded` are the keyframe's vertex positions after the Draco round trip (reordered,
+/// seam-split, quantised; decode_keyframe_mesh gives them), `source` the original frame mesh and
+/// `graph` its aMRG (graph.vertex_node / vertex_mu index source's vertices). Each decoded vertex
+/// takes the node and μ of its nearest source vertex (so seam copies get identical weights).
+/// Bones are the finest-level nodes, pivots their centroids. Weights: its own node, blended
+/// inside `blend_band` of an interval boundary toward the adjacent nodes across it (up to three,
+/// shared by inverse squared distance to their common border, so the field stays continuous at
+/// junctions), 50/50 on the boundary; slots sorted by decreasing weight (ties: lower bone id).
+/// Vertices of islands (no node) bind 100 % to the node whose centroid is nearest to their
+/// island's centroid, so an island moves rigidly.
+/// The result passes validate_skin_binding(·, decoded.size()).
+/// Errors: kInvalidArgument (empty or non-finite `decoded`, graph and source disagree in vertex
+/// count, invalid graph, graph without finest-level nodes, bad options), kLimitExceeded (more
+/// than `max_bones` finest-level nodes).
+Result<SkinBinding> build_skin_binding(std::span<const Vec3f> decoded, const Mesh& source,
+                                       const ReebGraph& graph,
+                                       const SkinBuildOptions& options = {});
+
+// --- node transforms -------------------------------------------------------------------------
+
+/// The starting transforms of a keyframe's bones for one frame, from SIM's matched pairs
+/// (compare_reeb_graphs(key, frame).pairs: a = keyframe node, b = frame node, finest level).
+/// Matched bone: translation = centroid_b − centroid_a, rotation identity (or, with
+/// `use_axes`, the smallest rotation taking the node's major principal axis to its match's,
+/// sign chosen by the smaller angle, only for clearly elongated regions). Unmatched bones
+/// inherit the rigid motion of the nearest matched bone by breadth-first search over the
+/// finest-level edges (sources in ascending bone order, so ties go to the lower id); bones that
+/// no search reaches take their component's centroid offset (frame component of the same
+/// index, else the frame's largest). Pairs naming nodes outside the finest levels are ignored;
+/// a keyframe node listed twice keeps its first pair. Preconditions: both graphs pass
+/// validate_reeb_graph.
+struct InitialTransformOptions {
+  bool use_axes = false;
+  /// Major-axis rotation only when sigma_0 ≥ elongation · sigma_1 in both nodes.
+  float elongation = 1.8f;
+};
+std::vector<RigidTransform> initial_transforms(const ReebGraph& key, const ReebGraph& frame,
+                                               std::span<const SimPair> pairs,
+                                               const InitialTransformOptions& options = {});
+
+/// Options of fit_node_transforms. Lengths in mesh units (metres).
+struct FitOptions {
+  /// Vertices used by the fit per frame (spread over the bones by vertex count, at least
+  /// `min_samples_per_bone` each when the bone has them).
+  std::uint32_t sample_budget = 3000;
+  std::uint32_t min_samples_per_bone = 24;
+  /// Per-bone rigid ICP iterations (point-to-plane, on the vertices the bone dominates), then
+  /// joint iterations under the real blended skinning.
+  int bone_iterations = 4;
+  int joint_iterations = 2;
+  /// Correspondences farther than outlier_factor × median (and than min_outlier_distance)
+  /// are rejected, as are those farther than max_distance.
+  float outlier_factor = 3.0f;
+  float min_outlier_distance = 0.004f;
+  float max_distance = 0.15f;
+  /// With rest_normals: correspondences whose target normal makes more than acos(this) with
+  /// the moved vertex normal are rejected (keeps an arm from snapping onto the torso).
+  float normal_agreement = 0.3f;
+  /// Unit normals of `rest` (e.g. vertex_normals of the decoded keyframe); empty = no normal
+  /// test. Size must match `rest` when given.
+  std::span<const Vec3f> rest_normals;
+  /// Damping of each step toward the current transform (relative to the data term), and the
+  /// extra damping of a limb's twist about its axis (the line through its neighbours' pivots),
+  /// which point-to-plane data barely constrain.
+  float damping = 1e-3f;
+  float twist_damping = 0.05f;
+  /// Pull of each bone toward the motion its neighbours predict for it (joint phase), relative
+  /// to its data term. Bones with fewer than min_samples_per_bone accepted correspondences
+  /// simply take their neighbours' mean motion.
+  float neighbour_weight = 0.02f;
+  /// Bone adjacency (bone_adjacency(graph)); empty = bones sharing a vertex are adjacent.
+  std::span<const std::vector<std::uint16_t>> adjacency;
+  /// Translation step of the stored transforms (0 = evaluate unquantised translations).
+  float translation_step = 0;
+  /// Vertices over which the reported errors are measured: 0 = all, else an even stride
+  /// subset of about this many.
+  std::uint32_t error_vertices = 0;
+};
+
+/// One frame's fitted transforms and how well the skinned keyframe matches the frame.
+struct FrameFit {
+  std::vector<RigidTransform> transforms;  ///< one per bone; unit quaternions
+  /// Distances (mesh units) from the vertices skinned exactly as the decoder does to the target
+  /// surface (SurfaceTarget::closest): mean, root mean square, maximum.
+  double mean_error = 0, rms_error = 0, max_error = 0;
+  /// The same mean for `initial` (the fit never returns worse than its start: if the refined
+  /// transforms measure worse, `initial` is returned).
+  double initial_mean_error = 0;
+  int iterations = 0;  ///< outer iterations run (closest-point passes)
+};
+
+/// Fits the bones' rigid transforms so that the keyframe `rest` (its decoded positions) skinned by
+/// `binding` matches the target frame's surface. `initial` is the start (the previous frame's
+/// fit when it used the same keyframe, else initial_transforms).
+/// Method: per-bone point-to-plane ICP (damped linearised 6-DoF Gauss-Newton, Eigen) on a
+/// subsample of the vertices each bone dominates, with outlier rejection; bones with too few
+/// correspondences take their neighbours' motion; then a joint refinement under the blended
+/// skinning (block Gauss-Seidel in bone order) with a pull toward the neighbours' motion.
+/// Errors: kInvalidArgument (sizes disagree, empty input, non-finite positions, normals or
+/// transforms, a binding failing validate_skin_binding, bad options).
+Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBinding& binding,
+                                     const SurfaceTarget& target,
+                                     std::span<const RigidTransform> initial,
+                                     const FitOptions& options = {});
+
+/// The decoder's positions of `rest` under `transforms`: rotations through
+/// quantize_rotation / dequantize_rotation, translations rounded to `translation_step` when it
+/// is > 0, bone_matrix, skin_positions. Preconditions: sizes agree, binding valid.
+std::vector<Vec3f> skin_as_decoded(std::span<const Vec3f> rest, const SkinBinding& binding,
+                                   std::span<const RigidTransform> transforms,
+                                   float translation_step = 0);
+
+}  // namespace t3dv
