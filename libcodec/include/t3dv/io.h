@@ -131,3 +131,16 @@ Result<std::vector<std::uint8_t>> read_file_bytes(const std::string& path,
 Status write_file_atomic(const std::string& path, const void* data, std::size_t size);
 
 }  // namespace t3dv
+
+namespace t3dv {
+
+/// The labels of a capture's labels.json (DESIGN.md: {"fps": F, "frames": [{"label": ...},
+/// ...]}): one label per frame in frame order (other keys ignored) and the fps when present.
+struct CaptureLabels {
+  std::vector<std::string> labels;
+  std::optional<double> fps;
+};
+/// Errors: kNotFound, kParseError naming the file and the offending frame entry.
+Result<CaptureLabels> read_capture_labels(const std::string& path);
+
+}  // namespace t3dv

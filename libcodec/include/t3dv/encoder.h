@@ -1,0 +1,82 @@
+// The content-based encoder (paper §5.1, DESIGN.md): capture → per-frame aMRGs → topology
+// dictionary → one keyframe per class (its most central frame) as Draco bitstreams with their
+// textures and skin bindings → per-frame node transforms fitted to each frame's surface → an
+// optional residual layer → a .t3dv file written atomically.
+//
+// Deterministic: the same capture and options give a byte-identical file for any thread count.
+// labels.json is read only for labels (options.labels_path); nothing else depends on it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "t3dv/io.h"
+#include "t3dv/keyframe_codec.h"
+#include "t3dv/status.h"
+
+namespace t3dv {
+
+inline constexpr int kMinQuality = 0;
+inline constexpr int kMaxQuality = 9;
+inline constexpr int kDefaultQuality = 5;
+
+struct EncoderOptions {
+  double tau = 0.1;  ///< topology-class threshold, in (0, 1]
+  int levels = 4;    ///< Reeb levels R (analysis), 1..5
+  /// 0 = the paper's mode (keyframes + node transforms only); 1..9 = with a residual layer of
+  /// step residual_step_mm(quality).
+  int quality = kDefaultQuality;
+  int store_level = 0;        ///< 0: every frame stores transforms; 1: the skim level-1 set
+  bool faststart = false;     ///< index before the data
+  std::string analysis_path;  ///< a .t3da of this capture to reuse (hashes are checked)
+  std::string labels_path;    ///< labels.json to annotate classes with (optional)
+  int threads = 0;            ///< 0 = all cores; the output does not depend on it
+  /// Residual records between two intra records of a run (random access reads at most this
+  /// many records back).
+  std::uint32_t intra_period = 8;
+  /// Level-1 interpolation error bound, mm (a frame is not stored only when interpolating its
+  /// transforms moves no sampled vertex farther than this from its own fit).
+  double max_interpolation_error_mm = 2.5;
+  KeyframeEncodeOptions keyframe;
+  float translation_step = 2e-5f;  ///< metres per translation unit
+  std::uint32_t psnr_samples = 8;  ///< frames decoded back and measured for the summary
+  /// Called with a stage name, items done and total; calls are serialised but may come from
+  /// worker threads.
+  std::function<void(const std::string& stage, std::size_t done, std::size_t total)> progress;
+};
+
+/// Residual quantisation step of a quality level, in mm: 4 · 2^(−(q−1)/2) (q = 1 → 4 mm,
+/// q = 5 → 1 mm, q = 9 → 0.25 mm). Precondition: 1 <= q <= 9.
+double residual_step_mm(int quality);
+
+struct EncodeSummary {
+  std::uint32_t frame_count = 0;
+  std::uint32_t class_count = 0;
+  std::uint32_t keyframe_count = 0;
+  std::uint32_t stored_frames = 0;
+  std::uint32_t residual_frames = 0;  ///< frames with a residual record
+  std::uint64_t file_bytes = 0;
+  std::uint64_t texture_bytes = 0;
+  std::map<std::string, std::uint64_t> chunk_bytes;  ///< payload bytes per chunk type
+  std::vector<double> fit_error_mm;  ///< per stored frame: mean distance of the skinned keyframe
+                                     ///< to the frame's surface, mm
+  /// Per frame: the metric PSNR of the decoded frame against its source, measured while
+  /// encoding (NaN for frames that are interpolated, whose output is not known then).
+  std::vector<double> psnr_db;
+  /// (frame, PSNR dB vs the source frame) of the sampled frames; mean over them.
+  std::vector<std::pair<std::uint32_t, double>> sampled_psnr;
+  double sampled_psnr_db = 0;
+};
+
+/// Encodes a capture into `out_path`. Nothing appears under out_path unless the whole encode
+/// succeeds. Errors: kInvalidArgument (bad options, a .t3da that does not match the capture,
+/// labels with the wrong frame count, frames in mixed units), the read errors of the frames
+/// and textures (naming the file), kLimitExceeded (a frame beyond the baseline profile),
+/// kIoError.
+Result<EncodeSummary> encode_capture(const Capture& capture, const std::string& out_path,
+                                     const EncoderOptions& options);
+
+}  // namespace t3dv

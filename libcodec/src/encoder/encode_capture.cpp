@@ -1,0 +1,418 @@
+// encode_capture: the encoder's stages in order (DESIGN.md "Data flow"). Parallel stages work
+// on independent units whose results are stored by index and written in a fixed order, so the
+// file does not depend on the thread count.
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <numeric>
+
+#include "frame_coding.h"
+#include "keyframes.h"
+#include "t3dv/analysis_file.h"
+#include "t3dv/container.h"
+#include "t3dv/decoder.h"
+#include "t3dv/encoder.h"
+#include "t3dv/quality.h"
+#include "t3dv/reeb_descriptor.h"
+#include "t3dv/skim.h"
+#include "t3dv/stored_dictionary.h"
+
+namespace t3dv {
+
+using namespace encoder_detail;
+
+double residual_step_mm(int quality) {
+  return 4.0 * std::pow(2.0, -(quality - 1) / 2.0);
+}
+
+namespace {
+
+class GraphOracle : public ShapeOracle {
+ public:
+  explicit GraphOracle(const std::vector<const ReebGraph*>& g) : g_(g) {}
+  std::uint32_t frame_count() const override { return std::uint32_t(g_.size()); }
+  double dissimilarity(FrameIndex a, FrameIndex b) const override {
+    return a == b ? 0.0 : reeb_dissimilarity(*g_[a.value()], *g_[b.value()]);
+  }
+
+ private:
+  const std::vector<const ReebGraph*>& g_;
+};
+
+Status check_options(const EncoderOptions& o) {
+  if (!(o.tau > 0.0 && o.tau <= 1.0)) return invalid_argument("--tau must be in (0, 1]");
+  if (o.levels < kMinReebLevels || o.levels > kMaxReebLevels)
+    return invalid_argument("--levels must be in 1..5");
+  if (o.quality < kMinQuality || o.quality > kMaxQuality)
+    return invalid_argument("--quality must be in 0..9");
+  if (o.store_level != 0 && o.store_level != 1)
+    return invalid_argument("--store-level must be 0 or 1");
+  if (o.intra_period == 0) return invalid_argument("intra period must be at least 1");
+  if (!(o.max_interpolation_error_mm >= 0)) return invalid_argument("bad interpolation bound");
+  if (!(o.translation_step > 0) || !std::isfinite(o.translation_step))
+    return invalid_argument("bad translation step");
+  return {};
+}
+
+/// fps as a ratio of integers (exact for integer and 1/1000 rates).
+std::pair<std::uint32_t, std::uint32_t> fps_ratio(double fps) {
+  if (std::abs(fps - std::round(fps)) < 1e-9) return {std::uint32_t(std::round(fps)), 1};
+  std::uint32_t num = std::uint32_t(std::llround(fps * 1000.0)), den = 1000;
+  const std::uint32_t g = std::gcd(num, den);
+  return {num / g, den / g};
+}
+
+/// A frame whose surface area differs from the capture's median by more than 100x (10x in
+/// length) was written in other units.
+Status check_units(const AnalysisFile& analysis, const Capture& capture) {
+  std::vector<double> area;
+  for (const auto& f : analysis.frames) area.push_back(f.graph.kept_area + f.graph.island_area);
+  std::vector<double> sorted = area;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  for (std::size_t i = 0; i < area.size(); ++i) {
+    if (!(area[i] > 0)) return invalid_argument(capture.frame_paths[i] + ": frame has no surface");
+    if (area[i] > 100 * median || area[i] * 100 < median)
+      return invalid_argument(capture.frame_paths[i] + ": surface area " + std::to_string(area[i]) +
+                              " against the capture's median " + std::to_string(median) +
+                              " (frames in mixed units?)");
+  }
+  return {};
+}
+
+/// Maximal runs [first, last] of frames of one class.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> class_runs(const Dictionary& dict) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;
+  for (std::uint32_t f = 0; f < dict.frame_count(); ++f) {
+    if (f == 0 || dict.frame_class[f] != dict.frame_class[f - 1]) runs.push_back({f, f});
+    runs.back().second = f;
+  }
+  return runs;
+}
+
+/// Largest distance (mm) between the sampled vertices skinned by f's own quantised transforms
+/// and by the transforms interpolated from stored frames a and b (decoder arithmetic).
+double interpolation_error_mm(const EncodedKeyframe& kf, const TransformRecord& rf,
+                              const TransformRecord& ra, const TransformRecord& rb, FrameIndex f,
+                              FrameIndex a, FrameIndex b) {
+  const auto tf = dequantize_transforms(rf), ta = dequantize_transforms(ra),
+             tb = dequantize_transforms(rb);
+  const float t = float(f.value() - a.value()) / float(b.value() - a.value());
+  const float s = 1.0f - t;
+  std::vector<BoneMatrix> mf(tf.size()), mi(tf.size());
+  for (std::size_t n = 0; n < tf.size(); ++n) {
+    RigidTransform ti;
+    ti.rotation = slerp(ta[n].rotation, tb[n].rotation, t);
+    for (int c = 0; c < 3; ++c)
+      ti.translation[c] = s * ta[n].translation[c] + t * tb[n].translation[c];
+    mf[n] = bone_matrix(tf[n], kf.skin.bone_pivots[n]);
+    mi[n] = bone_matrix(ti, kf.skin.bone_pivots[n]);
+  }
+  double worst = 0;
+  for (std::uint32_t v : kf.sample) {
+    Vec3f p[2];
+    for (int which = 0; which < 2; ++which) {
+      const auto& m = which == 0 ? mf : mi;
+      Vec3f acc = Vec3f::Zero();
+      for (int k = 0; k < kMaxBonesPerVertex; ++k) {
+        const float w = float(kf.skin.weights[v][k]) / float(kSkinWeightSum);
+        const float* r = m[kf.skin.bones[v][k]].m;
+        const Vec3f& x = kf.rest[v];
+        acc += w * Vec3f(r[0] * x.x() + r[1] * x.y() + r[2] * x.z() + r[3],
+                         r[4] * x.x() + r[5] * x.y() + r[6] * x.z() + r[7],
+                         r[8] * x.x() + r[9] * x.y() + r[10] * x.z() + r[11]);
+      }
+      p[which] = acc;
+    }
+    worst = std::max(worst, double((p[0] - p[1]).norm()));
+  }
+  return worst * 1000.0;
+}
+
+class ProgressReporter {
+ public:
+  explicit ProgressReporter(const EncoderOptions& o) : o_(o) {}
+  void stage(const std::string& name, std::size_t total) {
+    std::lock_guard<std::mutex> lock(m_);
+    name_ = name;
+    total_ = total;
+    done_ = 0;
+    if (o_.progress) o_.progress(name_, 0, total_);
+  }
+  void step() {
+    std::lock_guard<std::mutex> lock(m_);
+    ++done_;
+    if (o_.progress) o_.progress(name_, done_, total_);
+  }
+
+ private:
+  const EncoderOptions& o_;
+  std::mutex m_;
+  std::string name_;
+  std::size_t total_ = 0, done_ = 0;
+};
+
+struct Encoded {
+  AnalysisFile analysis;
+  Dictionary dict;
+  std::vector<FrameIndex> keyframe_frame;  // per class
+  std::vector<EncodedKeyframe> keyframes;
+  TextureTable textures;
+  std::vector<FrameResult> frames;
+  SkimTables skims;
+  std::vector<bool> stored;
+};
+
+Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
+                          const EncoderOptions& o) {
+  ProgressReporter progress(o);
+  Encoded e;
+  const std::uint32_t n = std::uint32_t(capture.frame_paths.size());
+  if (n == 0) return invalid_argument(capture.source + ": capture has no frames");
+  if (n > format::BaselineProfile::max_frames)
+    return limit_exceeded(capture.source + ": " + std::to_string(n) +
+                          " frames, over the baseline profile's " +
+                          std::to_string(format::BaselineProfile::max_frames));
+
+  // Labels first: a bad labels file fails before any expensive work.
+  std::vector<std::string> labels;
+  if (!o.labels_path.empty()) {
+    T3DV_ASSIGN_OR_RETURN(CaptureLabels l, read_capture_labels(o.labels_path));
+    if (l.labels.size() != n)
+      return invalid_argument(o.labels_path + ": " + std::to_string(l.labels.size()) +
+                              " labelled frames for a capture of " + std::to_string(n));
+    labels = std::move(l.labels);
+  }
+
+  // 1. Analysis.
+  if (!o.analysis_path.empty()) {
+    T3DV_ASSIGN_OR_RETURN(e.analysis, read_analysis(o.analysis_path));
+    const Status match = check_analysis_matches(e.analysis, capture);
+    if (!match.ok()) return match.with_context(o.analysis_path);
+    if (e.analysis.levels != o.levels)
+      return invalid_argument(o.analysis_path + ": analysed with " +
+                              std::to_string(e.analysis.levels) + " levels, --levels is " +
+                              std::to_string(o.levels));
+  } else {
+    progress.stage("analyse", n);
+    CaptureAnalysisOptions ao;
+    ao.topology.levels = o.levels;
+    ao.threads = o.threads;
+    ao.on_frame = [&] { progress.step(); };
+    T3DV_ASSIGN_OR_RETURN(e.analysis, analyze_capture(capture, ao));
+  }
+  T3DV_RETURN_IF_ERROR(check_units(e.analysis, capture));
+  std::vector<const ReebGraph*> graphs;
+  for (const auto& f : e.analysis.frames) graphs.push_back(&f.graph);
+
+  // 2. Dictionary.
+  progress.stage("dictionary", 1);
+  GraphOracle oracle(graphs);
+  DictionaryOptions dopt;
+  dopt.clustering.tau = o.tau;
+  dopt.fps = capture.fps;
+  T3DV_ASSIGN_OR_RETURN(e.dict, learn_dictionary(oracle, dopt));
+  if (!labels.empty()) T3DV_RETURN_IF_ERROR(annotate_classes(e.dict, labels));
+  for (auto& c : e.dict.classes) {
+    T3DV_ASSIGN_OR_RETURN(c.leader_descriptor,
+                          serialize_reeb_descriptor(*graphs[c.leader.value()]));
+  }
+  progress.step();
+
+  // 3. Keyframes: each class's most central frame (sequential: texture ordinals follow
+  // keyframe order).
+  e.keyframe_frame = central_frames(e.dict, graphs);
+  progress.stage("keyframes", e.keyframe_frame.size());
+  for (FrameIndex kf : e.keyframe_frame) {
+    const std::string& path = capture.frame_paths[kf.value()];
+    T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
+    auto k = encode_keyframe(mesh, path, *graphs[kf.value()], o, e.textures);
+    if (!k.ok()) return k.status();
+    k->frame = kf;
+    e.keyframes.push_back(std::move(k).value());
+    progress.step();
+  }
+
+  // 4. Frames: runs of one class are independent (each frame starts from the previous fit).
+  const auto runs = class_runs(e.dict);
+  e.frames.resize(n);
+  std::vector<Status> run_status(runs.size());
+  progress.stage("fit", n);
+  auto code_run = [&](std::size_t r) {
+    const std::uint32_t c = e.dict.frame_class[runs[r].first].value();
+    const EncodedKeyframe& kf = e.keyframes[c];
+    const ReebGraph& key_graph = *graphs[kf.frame.value()];
+    for (std::uint32_t f = runs[r].first; f <= runs[r].second; ++f) {
+      auto mesh = read_mesh(capture.frame_paths[f]);
+      if (!mesh.ok()) {
+        run_status[r] = mesh.status();
+        return;
+      }
+      const std::vector<RigidTransform>* prev =
+          f > runs[r].first ? &e.frames[f - 1].fitted : nullptr;
+      auto res = code_frame(*mesh, *graphs[f], kf, key_graph, prev, o);
+      if (!res.ok()) {
+        run_status[r] = res.status().with_context(capture.frame_paths[f]);
+        return;
+      }
+      e.frames[f] = std::move(res).value();
+      progress.step();
+    }
+  };
+  {
+    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t(0), runs.size(), code_run, tbb::simple_partitioner());
+    });
+  }
+  for (const Status& s : run_status) T3DV_RETURN_IF_ERROR(s);
+
+  // 5. Skims with the real interpolation error.
+  SkimOptions sopt;
+  sopt.max_error = o.max_interpolation_error_mm;
+  auto error = [&](FrameIndex f, FrameIndex a, FrameIndex b) {
+    const EncodedKeyframe& kf = e.keyframes[e.dict.frame_class[f.value()].value()];
+    return interpolation_error_mm(kf, e.frames[f.value()].record, e.frames[a.value()].record,
+                                  e.frames[b.value()].record, f, a, b);
+  };
+  T3DV_ASSIGN_OR_RETURN(e.skims, compute_skims(e.dict, sopt, error, &oracle));
+  e.stored.assign(n, o.store_level == 0);
+  if (o.store_level == 1)
+    for (FrameIndex f : e.skims.levels[1].stored) e.stored[f.value()] = true;
+
+  // 6. Write.
+  progress.stage("write", n);
+  WriterOptions wo;
+  std::tie(wo.fps_num, wo.fps_den) = fps_ratio(capture.fps);
+  wo.frame_count = n;
+  wo.faststart = o.faststart;
+  T3DV_ASSIGN_OR_RETURN(ContainerWriter w, ContainerWriter::create(out_path, wo));
+  for (const auto& t : e.textures.payloads())
+    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkTexture, t).status());
+  for (const auto& k : e.keyframes) {
+    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkKeyframe, k.kfrm).status());
+    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkin, k.skin_payload).status());
+  }
+  T3DV_ASSIGN_OR_RETURN(StreamHandle xfrm, w.begin_stream(format::kChunkTransforms));
+  T3DV_ASSIGN_OR_RETURN(StreamHandle resd, w.begin_stream(format::kChunkResiduals));
+  EncodeSummary summary;
+  summary.psnr_db.assign(n, std::numeric_limits<double>::quiet_NaN());
+  // Residual chains: within a run, a stored frame's residual predicts from the previous stored
+  // frame's (same step) unless the chain is intra_period long or intra codes smaller.
+  FrameIndex chain_prev, chain_intra;
+  std::uint32_t chain_length = 0;
+  for (std::uint32_t f = 0; f < n; ++f) {
+    const bool run_start = f == 0 || e.dict.frame_class[f] != e.dict.frame_class[f - 1];
+    if (run_start) {
+      chain_prev = chain_intra = FrameIndex::invalid();
+      chain_length = 0;
+    }
+    FrameRecordSpec spec;
+    spec.keyframe = KeyframeIndex(e.dict.frame_class[f].value());
+    spec.records.resize(format::kRecordSlots);
+    const FrameResult& fr = e.frames[f];
+    if (e.stored[f]) {
+      T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> rec, encode_transform_record(fr.record));
+      T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotTransforms], w.append_record(xfrm, rec));
+      ++summary.stored_frames;
+      summary.fit_error_mm.push_back(fr.fit_error_mm);
+      summary.psnr_db[f] = fr.psnr_db;
+      if (!fr.residual.empty()) {
+        ResidualRecord intra;
+        intra.kind = format::kResidualIntra;
+        intra.step = fr.residual_step;
+        intra.values = fr.residual;
+        T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, encode_residual_record(intra));
+        bool predicted = false;
+        if (chain_prev.valid() && chain_length < o.intra_period &&
+            e.frames[chain_prev.value()].residual_step == fr.residual_step) {
+          ResidualRecord pr;
+          pr.kind = format::kResidualPredicted;
+          pr.step = fr.residual_step;
+          pr.base = chain_prev;
+          pr.values.resize(fr.residual.size());
+          const auto& base = e.frames[chain_prev.value()].residual;
+          bool ok = true;
+          for (std::size_t v = 0; v < pr.values.size(); ++v) {
+            pr.values[v] = fr.residual[v] - base[v];
+            if (std::abs(pr.values[v]) > format::kResidualMaxUnits) ok = false;
+          }
+          if (ok) {
+            T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> pbytes, encode_residual_record(pr));
+            if (pbytes.size() < bytes.size()) {
+              bytes = std::move(pbytes);
+              predicted = true;
+            }
+          }
+        }
+        if (!predicted) {
+          chain_intra = FrameIndex(f);
+          chain_length = 0;
+        }
+        ++chain_length;
+        chain_prev = FrameIndex(f);
+        T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotResiduals], w.append_record(resd, bytes));
+        spec.residual_intra = chain_intra;
+        ++summary.residual_frames;
+      }
+    } else {
+      // Anchors: the nearest stored frames of the run (level 1 always stores run ends).
+      std::uint32_t a = f, b = f;
+      while (!e.stored[a]) --a;
+      while (!e.stored[b]) ++b;
+      TransformRecord rec;
+      rec.kind = format::kTransformInterpolated;
+      rec.from = FrameIndex(a);
+      rec.to = FrameIndex(b);
+      T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, encode_transform_record(rec));
+      T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotTransforms], w.append_record(xfrm, bytes));
+    }
+    T3DV_RETURN_IF_ERROR(w.add_frame(spec));
+    progress.step();
+  }
+  T3DV_RETURN_IF_ERROR(w.end_stream(xfrm));
+  T3DV_RETURN_IF_ERROR(w.end_stream(resd));
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> dict_bytes, encode_dictionary_chunk(e.dict));
+  T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkDictionary, dict_bytes).status());
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> skim_bytes, encode_skim_chunk(e.skims.levels));
+  T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkim, skim_bytes).status());
+  T3DV_RETURN_IF_ERROR(w.finish());
+
+  // 7. Summary, from the written file.
+  summary.frame_count = n;
+  summary.class_count = e.dict.class_count();
+  summary.keyframe_count = std::uint32_t(e.keyframes.size());
+  T3DV_ASSIGN_OR_RETURN(Decoder dec, Decoder::open(out_path));
+  summary.file_bytes = dec.container().file_bytes();
+  summary.texture_bytes = e.textures.image_bytes();
+  for (const ChunkInfo& c : dec.container().chunks())
+    summary.chunk_bytes[format::type_name(c.type)] += c.payload_bytes;
+  const std::uint32_t samples = std::min(o.psnr_samples, n);
+  DecodedFrame out;
+  double sum = 0;
+  for (std::uint32_t s = 0; s < samples; ++s) {
+    const std::uint32_t f =
+        samples == 1 ? 0 : std::uint32_t(std::uint64_t(s) * (n - 1) / (samples - 1));
+    T3DV_RETURN_IF_ERROR(dec.decode(FrameIndex(f), out, false));
+    T3DV_ASSIGN_OR_RETURN(Mesh src, read_mesh(capture.frame_paths[f]));
+    T3DV_ASSIGN_OR_RETURN(FrameMetric m, compare_meshes(src, out.to_mesh()));
+    summary.sampled_psnr.push_back({f, m.psnr_db});
+    sum += m.psnr_db;
+  }
+  summary.sampled_psnr_db = samples ? sum / samples : 0;
+  return summary;
+}
+
+}  // namespace
+
+Result<EncodeSummary> encode_capture(const Capture& capture, const std::string& out_path,
+                                     const EncoderOptions& options) {
+  T3DV_RETURN_IF_ERROR(check_options(options));
+  return run(capture, out_path, options);
+}
+
+}  // namespace t3dv

@@ -1,0 +1,191 @@
+#include "frame_coding.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "t3dv/quality.h"
+#include "t3dv/residual.h"
+#include "t3dv/skinning.h"
+
+namespace t3dv::encoder_detail {
+
+namespace {
+
+/// Residuals beyond this are not surface detail but a wrong correspondence (self-contact, a
+/// limb the fit lost): such vertices keep their skinned position.
+constexpr float kMaxResidualMetres = 0.03f;
+
+Mesh as_mesh(const std::vector<Vec3f>& positions, const std::vector<Triangle>& triangles) {
+  Mesh m;
+  m.positions = positions;
+  m.triangles = triangles;
+  return m;
+}
+
+/// A rigid motion p' = R p + t of the whole keyframe.
+struct Rigid {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+};
+
+/// Rigid point-to-plane ICP of the sampled keyframe vertices onto the target; returns the
+/// refined motion and its mean distance.
+double rigid_icp(const EncodedKeyframe& kf, const SurfaceTarget& target, Rigid& m) {
+  double mean = 0;
+  std::vector<double> d;
+  for (int it = 0; it < 10; ++it) {
+    Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+    d.clear();
+    std::vector<std::pair<Eigen::Vector3d, SurfaceHit>> pairs;
+    for (std::uint32_t v : kf.sample) {
+      const Eigen::Vector3d p = m.r * kf.rest[v].cast<double>() + m.t;
+      const SurfaceHit h = target.closest(p.cast<float>());
+      pairs.push_back({p, h});
+      d.push_back(h.distance);
+    }
+    if (d.empty()) return 0;
+    std::vector<double> sorted = d;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double cut = std::max(3.0 * sorted[sorted.size() / 2], 0.004);
+    mean = 0;
+    for (double x : d) mean += x;
+    mean /= double(d.size());
+    for (const auto& [p, h] : pairs) {
+      if (h.distance > cut) continue;
+      const Eigen::Vector3d n = h.normal.cast<double>();
+      Eigen::Matrix<double, 6, 1> j;
+      j << p.cross(n), n;
+      const double res = (p - h.point.cast<double>()).dot(n);
+      a += j * j.transpose();
+      b -= j * res;
+    }
+    a.diagonal().array() += 1e-9;
+    const Eigen::Matrix<double, 6, 1> x = a.ldlt().solve(b);
+    const Eigen::Vector3d w = x.head<3>();
+    const double angle = w.norm();
+    const Eigen::Matrix3d dr = angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
+                                         : Eigen::Matrix3d::Identity();
+    m.r = dr * m.r;
+    m.t = dr * m.t + x.tail<3>();
+    if (angle < 1e-5 && x.tail<3>().norm() < 1e-6) break;
+  }
+  return mean;
+}
+
+/// Starting transforms of a run's first frame: the whole keyframe aligned rigidly to the frame
+/// (the body may have walked or turned), trying the principal-axis flips so that a turned body
+/// is found too; every bone starts from that motion. Later frames of a run start from the
+/// previous frame's fit.
+std::vector<RigidTransform> starting_transforms(const EncodedKeyframe& kf,
+                                                const ReebGraph& key_graph,
+                                                const ReebGraph& frame_graph,
+                                                const SurfaceTarget& target,
+                                                const std::vector<RigidTransform>* previous) {
+  const std::size_t bones = kf.skin.bone_count();
+  if (previous && previous->size() == bones) return *previous;
+  Eigen::Vector3d ck = Eigen::Vector3d::Zero(), cf = Eigen::Vector3d::Zero();
+  if (!key_graph.components.empty()) ck = key_graph.components[0].centroid.cast<double>();
+  if (!frame_graph.components.empty()) cf = frame_graph.components[0].centroid.cast<double>();
+  // Rotations about the centroid: identity and the half turns about each axis (the sign
+  // ambiguities of a body's principal axes), then the best after ICP.
+  std::vector<Eigen::Matrix3d> rotations = {Eigen::Matrix3d::Identity()};
+  for (int axis = 0; axis < 3; ++axis)
+    rotations.push_back(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::Unit(axis)).toRotationMatrix());
+  Rigid best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (const Eigen::Matrix3d& r : rotations) {
+    Rigid m;
+    m.r = r;
+    m.t = cf - r * ck;
+    const double cost = rigid_icp(kf, target, m);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = m;
+    }
+  }
+  RigidTransform body;
+  body.rotation = quat_from_eigen(Eigen::Quaternionf(best.r.cast<float>()).normalized());
+  std::vector<RigidTransform> out(bones, body);
+  for (std::size_t b = 0; b < bones; ++b) {
+    const Eigen::Vector3d pivot = kf.skin.bone_pivots[b].cast<double>();
+    out[b].translation = (best.r * pivot + best.t - pivot).cast<float>();
+  }
+  return out;
+}
+
+}  // namespace
+
+void skin_keyframe(const EncodedKeyframe& kf, const std::vector<RigidTransform>& transforms,
+                   std::vector<Vec3f>& out) {
+  std::vector<BoneMatrix> bones(transforms.size());
+  for (std::size_t b = 0; b < transforms.size(); ++b)
+    bones[b] = bone_matrix(transforms[b], kf.skin.bone_pivots[b]);
+  out.resize(kf.rest.size());
+  skin_positions(kf.rest, kf.skin, bones, out);
+}
+
+Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
+                               const EncodedKeyframe& kf, const ReebGraph& key_graph,
+                               const std::vector<RigidTransform>* previous,
+                               const EncoderOptions& options) {
+  FrameResult r;
+  T3DV_ASSIGN_OR_RETURN(SurfaceTarget target, SurfaceTarget::build(frame));
+  const std::vector<RigidTransform> initial =
+      starting_transforms(kf, key_graph, frame_graph, target, previous);
+  FitOptions fo;
+  fo.rest_normals = kf.rest_normals;
+  fo.adjacency = kf.adjacency;
+  fo.translation_step = options.translation_step;
+  T3DV_ASSIGN_OR_RETURN(FrameFit fit, fit_node_transforms(kf.rest, kf.skin, target, initial, fo));
+  r.fitted = fit.transforms;
+  r.fit_error_mm = fit.mean_error * 1000.0;
+  T3DV_ASSIGN_OR_RETURN(r.record, quantize_transforms(fit.transforms, options.translation_step));
+
+  std::vector<Vec3f> skinned;
+  skin_keyframe(kf, dequantize_transforms(r.record), skinned);
+
+  // The metric on the frame's own grid, for the guard and the summary.
+  T3DV_ASSIGN_OR_RETURN(const MetricGrid grid, grid_for_reference(frame));
+  T3DV_ASSIGN_OR_RETURN(const VoxelSet ref, voxelize(frame, grid));
+  T3DV_ASSIGN_OR_RETURN(const VoxelSet plain, voxelize(as_mesh(skinned, kf.triangles), grid));
+  T3DV_ASSIGN_OR_RETURN(const FrameMetric plain_metric, compare_voxel_sets(ref, plain));
+  r.psnr_without_residual_db = r.psnr_db = plain_metric.psnr_db;
+  if (options.quality <= 0) return r;
+
+  const float step = float(residual_step_mm(options.quality) / 1000.0);
+  std::vector<Vec3f> normals(skinned.size());
+  weld_normals(skinned, kf.triangles, kf.weld, normals);
+  std::vector<std::int32_t> values(skinned.size(), 0);
+  for (std::uint32_t v = 0; v < skinned.size(); ++v) {
+    if (kf.weld[v] != v) {
+      values[v] = values[kf.weld[v]];  // copies at seams move with their root
+      continue;
+    }
+    if (normals[v].squaredNorm() == 0.0f) continue;
+    std::optional<float> s = target.along(skinned[v], normals[v], kMaxResidualMetres);
+    if (!s) {
+      const SurfaceHit hit = target.closest(skinned[v]);
+      const float d = (hit.point - skinned[v]).dot(normals[v]);
+      if (std::abs(d) <= kMaxResidualMetres) s = d;
+    }
+    if (!s) continue;
+    const double units = std::nearbyint(double(*s) / double(step));
+    values[v] = std::int32_t(
+        std::clamp(units, -double(format::kResidualMaxUnits), double(format::kResidualMaxUnits)));
+  }
+  std::vector<Vec3f> displaced = skinned;
+  apply_residual(displaced, normals, values, step);
+  T3DV_ASSIGN_OR_RETURN(const VoxelSet with, voxelize(as_mesh(displaced, kf.triangles), grid));
+  T3DV_ASSIGN_OR_RETURN(const FrameMetric with_metric, compare_voxel_sets(ref, with));
+  // The guard: a frame is never worse with its residual than without.
+  if (with_metric.mse <= plain_metric.mse) {
+    r.residual = std::move(values);
+    r.residual_step = step;
+    r.psnr_db = with_metric.psnr_db;
+  }
+  return r;
+}
+
+}  // namespace t3dv::encoder_detail

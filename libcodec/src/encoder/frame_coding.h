@@ -1,0 +1,39 @@
+// Per-frame side of the encoder: node transforms fitted to the frame's surface, quantised as
+// the decoder will read them, and the residual layer computed on the decoder's exact skinned
+// positions (closed loop), kept only where it makes the frame better.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "keyframes.h"
+#include "t3dv/codec_payloads.h"
+#include "t3dv/fitting.h"
+
+namespace t3dv::encoder_detail {
+
+struct FrameResult {
+  TransformRecord record;              ///< quantised stored transforms
+  std::vector<RigidTransform> fitted;  ///< unquantised fit (the next frame's starting point)
+  /// Absolute residual values per keyframe vertex (units of residual_step); empty when the
+  /// frame carries no residual (quality 0, or the guard rejected it).
+  std::vector<std::int32_t> residual;
+  float residual_step = 0;
+  double fit_error_mm = 0;  ///< mean distance of the skinned keyframe to the frame's surface
+  double psnr_db = 0;       ///< metric PSNR of what the decoder outputs for this frame if stored
+  double psnr_without_residual_db = 0;
+};
+
+/// Codes one frame against its keyframe. `previous` (may be null) is the previous frame's fit
+/// when it used the same keyframe. Deterministic.
+Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
+                               const EncodedKeyframe& kf, const ReebGraph& key_graph,
+                               const std::vector<RigidTransform>* previous,
+                               const EncoderOptions& options);
+
+/// Decoder-exact skinning of `kf` by the transforms of a stored record (or any dequantized
+/// set): bone matrices, then skin_positions.
+void skin_keyframe(const EncodedKeyframe& kf, const std::vector<RigidTransform>& transforms,
+                   std::vector<Vec3f>& out);
+
+}  // namespace t3dv::encoder_detail

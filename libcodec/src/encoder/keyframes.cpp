@@ -1,0 +1,205 @@
+#include "keyframes.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "t3dv/codec_payloads.h"
+#include "t3dv/container.h"
+#include "t3dv/fitting.h"
+#include "t3dv/io.h"
+#include "t3dv/keyframe_codec.h"
+#include "t3dv/residual.h"
+
+namespace t3dv::encoder_detail {
+
+namespace {
+
+bool starts_with(const std::vector<std::uint8_t>& b, std::initializer_list<std::uint8_t> sig) {
+  return b.size() >= sig.size() && std::equal(sig.begin(), sig.end(), b.begin());
+}
+
+/// The triangles of one submesh as a mesh of their own, vertices and UVs renumbered in order of
+/// first use, one material (id 0).
+Mesh extract_submesh(const Mesh& m, std::uint32_t first, std::uint32_t count) {
+  Mesh s;
+  std::vector<std::uint32_t> vmap(m.positions.size(), ~0u), tmap(m.uvs.size(), ~0u);
+  for (std::uint32_t t = first; t < first + count; ++t) {
+    Triangle tri, uvt{};
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t& v = vmap[m.triangles[t][k]];
+      if (v == ~0u) {
+        v = std::uint32_t(s.positions.size());
+        s.positions.push_back(m.positions[m.triangles[t][k]]);
+      }
+      tri[k] = v;
+      if (m.has_uvs()) {
+        std::uint32_t& u = tmap[m.uv_triangles[t][k]];
+        if (u == ~0u) {
+          u = std::uint32_t(s.uvs.size());
+          s.uvs.push_back(m.uvs[m.uv_triangles[t][k]]);
+        }
+        uvt[k] = u;
+      }
+    }
+    s.triangles.push_back(tri);
+    if (m.has_uvs()) s.uv_triangles.push_back(uvt);
+  }
+  s.materials.resize(1);
+  s.submeshes.push_back({0, std::uint32_t(s.triangles.size()), MaterialIndex(0u)});
+  return s;
+}
+
+}  // namespace
+
+Result<std::uint32_t> TextureTable::add(const std::string& path) {
+  for (std::size_t i = 0; i < paths_.size(); ++i)
+    if (paths_[i] == path) return path_ordinal_[i];
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, read_file_bytes(path, 1ull << 30));
+  TextureChunk t;
+  if (starts_with(bytes, {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A})) {
+    t.format = format::kTextureFormatPng;
+  } else if (starts_with(bytes, {0xFF, 0xD8, 0xFF})) {
+    t.format = format::kTextureFormatJpeg;
+  } else {
+    // Another format OpenImageIO reads: stored as PNG (lossless).
+    T3DV_ASSIGN_OR_RETURN(Image img, read_image(path));
+    T3DV_ASSIGN_OR_RETURN(bytes, encode_image(img, "png"));
+    t.format = format::kTextureFormatPng;
+  }
+  auto info = read_image_info(path);
+  if (!info.ok()) return info.status().with_context("texture");
+  t.width = std::uint32_t(info->width);
+  t.height = std::uint32_t(info->height);
+  if (t.width > format::BaselineProfile::max_texture_width ||
+      t.height > format::BaselineProfile::max_texture_height)
+    return limit_exceeded(path + ": texture of " + std::to_string(t.width) + "x" +
+                          std::to_string(t.height) + " pixels, over the baseline profile's " +
+                          std::to_string(format::BaselineProfile::max_texture_width) + "x" +
+                          std::to_string(format::BaselineProfile::max_texture_height));
+  const std::uint64_t h = xxh3_64(bytes);
+  std::uint32_t ordinal = std::uint32_t(payloads_.size());
+  for (std::size_t i = 0; i < payloads_.size(); ++i) {
+    const auto& p = payloads_[i];
+    if (hashes_[i] == h && p.size() == bytes.size() + format::kTexturePrefixBytes &&
+        std::equal(bytes.begin(), bytes.end(), p.begin() + format::kTexturePrefixBytes)) {
+      ordinal = std::uint32_t(i);
+      break;
+    }
+  }
+  if (ordinal == payloads_.size()) {
+    t.image = bytes;
+    payloads_.push_back(encode_texture_chunk(t));
+    hashes_.push_back(h);
+    image_bytes_ += bytes.size();
+  }
+  paths_.push_back(path);
+  path_ordinal_.push_back(ordinal);
+  return ordinal;
+}
+
+std::vector<FrameIndex> central_frames(const Dictionary& dict,
+                                       const std::vector<const ReebGraph*>& graphs) {
+  std::vector<std::vector<FrameIndex>> members(dict.class_count());
+  for (std::uint32_t f = 0; f < dict.frame_count(); ++f)
+    members[dict.frame_class[f].value()].push_back(FrameIndex(f));
+  std::vector<FrameIndex> out(dict.class_count());
+  constexpr std::size_t kSample = 24;
+  for (std::uint32_t c = 0; c < dict.class_count(); ++c) {
+    const auto& m = members[c];
+    std::vector<FrameIndex> s;
+    if (m.size() <= kSample) {
+      s = m;
+    } else {
+      for (std::size_t i = 0; i < kSample; ++i) s.push_back(m[i * (m.size() - 1) / (kSample - 1)]);
+    }
+    double best = 0;
+    out[c] = s[0];
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      double sum = 0;
+      for (std::size_t j = 0; j < s.size(); ++j)
+        if (i != j) sum += reeb_dissimilarity(*graphs[s[i].value()], *graphs[s[j].value()]);
+      if (i == 0 || sum < best) {
+        best = sum;
+        out[c] = s[i];
+      }
+    }
+  }
+  return out;
+}
+
+Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mesh_path,
+                                        const ReebGraph& graph, const EncoderOptions& options,
+                                        TextureTable& textures) {
+  EncodedKeyframe kf;
+  KeyframeChunk chunk;
+  std::vector<std::vector<std::uint8_t>> streams;
+  std::vector<Submesh> subs = mesh.submeshes;
+  if (subs.empty()) subs.push_back({0, std::uint32_t(mesh.triangle_count()), MaterialIndex()});
+  KeyframeLimits limits;
+  limits.material_count = 1;
+  for (const Submesh& sm : subs) {
+    if (sm.triangle_count == 0) continue;
+    const Mesh sub = extract_submesh(mesh, sm.first_triangle, sm.triangle_count);
+    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> draco,
+                          encode_keyframe_mesh(sub, options.keyframe));
+    // The decoder's view of it: what the skin binding and the fit must index.
+    auto decoded = decode_keyframe_mesh(draco, limits);
+    if (!decoded.ok()) return decoded.status().with_context(mesh_path + ": Draco round trip");
+    SubmeshEntry e;
+    e.vertex_count = std::uint32_t(decoded->vertex_count());
+    e.triangle_count = std::uint32_t(decoded->triangle_count());
+    if (sm.material.valid() && sm.material.value() < mesh.materials.size()) {
+      const Material& mat = mesh.materials[sm.material.value()];
+      for (int c = 0; c < 3; ++c) e.diffuse[c] = std::clamp(mat.diffuse[c], 0.0f, 1.0f);
+      if (!mat.texture.empty()) {
+        auto t = textures.add(resolve_texture_path(mesh_path, mat.texture));
+        if (!t.ok()) return t.status().with_context(mesh_path + ": material " + mat.name);
+        e.texture = *t;
+      }
+    }
+    const std::uint32_t base = std::uint32_t(kf.rest.size());
+    kf.rest.insert(kf.rest.end(), decoded->positions.begin(), decoded->positions.end());
+    for (const Triangle& t : decoded->triangles)
+      kf.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    streams.push_back(std::move(draco));
+    chunk.submeshes.push_back(e);
+  }
+  if (chunk.submeshes.empty()) return invalid_argument(mesh_path + ": keyframe has no triangles");
+  if (kf.rest.size() > format::BaselineProfile::max_vertices_per_keyframe)
+    return limit_exceeded(mesh_path + ": " + std::to_string(kf.rest.size()) +
+                          " keyframe vertices, over the baseline profile's " +
+                          std::to_string(format::BaselineProfile::max_vertices_per_keyframe));
+  for (std::size_t j = 0; j < streams.size(); ++j) chunk.submeshes[j].draco = streams[j];
+  chunk.vertex_count = std::uint32_t(kf.rest.size());
+  chunk.triangle_count = std::uint32_t(kf.triangles.size());
+  kf.kfrm = encode_keyframe_chunk(chunk);
+  kf.weld = weld_classes(kf.rest);
+
+  auto skin = build_skin_binding(kf.rest, mesh, graph);
+  if (!skin.ok()) return skin.status().with_context(mesh_path + ": skin binding");
+  kf.skin = std::move(skin).value();
+  T3DV_ASSIGN_OR_RETURN(kf.skin_payload, encode_skin_chunk(kf.skin));
+  kf.rest_normals.resize(kf.rest.size());
+  weld_normals(kf.rest, kf.triangles, kf.weld, kf.rest_normals);
+  kf.adjacency = bone_adjacency(graph);
+  std::vector<std::vector<std::uint32_t>> dominated(kf.skin.bone_count());
+  for (std::uint32_t v = 0; v < kf.rest.size(); ++v) {
+    if (kf.weld[v] != v) continue;
+    int best = 0;
+    for (int k = 1; k < kMaxBonesPerVertex; ++k)
+      if (kf.skin.weights[v][k] > kf.skin.weights[v][best]) best = k;
+    dominated[kf.skin.bones[v][best]].push_back(v);
+  }
+  kf.bone_samples.resize(dominated.size());
+  for (std::size_t b = 0; b < dominated.size(); ++b) {
+    const auto& d = dominated[b];
+    const std::size_t take = std::min<std::size_t>(32, d.size());
+    for (std::size_t i = 0; i < take; ++i) kf.bone_samples[b].push_back(d[i * d.size() / take]);
+  }
+  // Every 16th weld root: enough to bound interpolation errors, cheap to skin.
+  for (std::uint32_t v = 0; v < kf.rest.size(); ++v)
+    if (kf.weld[v] == v && v % 16 == 0) kf.sample.push_back(v);
+  return kf;
+}
+
+}  // namespace t3dv::encoder_detail

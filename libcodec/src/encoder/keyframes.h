@@ -1,0 +1,60 @@
+// Keyframe side of the encoder: choosing each class's keyframe, its Draco bitstreams (one per
+// submesh), the decoded canonical layout the decoder will see, its textures and skin binding.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "t3dv/dictionary.h"
+#include "t3dv/encoder.h"
+#include "t3dv/mesh.h"
+#include "t3dv/skinning.h"
+#include "t3dv/topology.h"
+
+namespace t3dv::encoder_detail {
+
+/// The embedded textures of a file, deduplicated by content.
+class TextureTable {
+ public:
+  /// The TEXR ordinal of an image file (added on first use; identical bytes share one entry).
+  /// Non-PNG/JPEG images are transcoded to PNG. Errors: the read errors, naming the file.
+  Result<std::uint32_t> add(const std::string& path);
+  const std::vector<std::vector<std::uint8_t>>& payloads() const { return payloads_; }
+  std::uint64_t image_bytes() const { return image_bytes_; }
+
+ private:
+  std::vector<std::vector<std::uint8_t>> payloads_;  // TEXR payloads
+  std::vector<std::uint64_t> hashes_;
+  std::vector<std::string> paths_;
+  std::vector<std::uint32_t> path_ordinal_;
+  std::uint64_t image_bytes_ = 0;
+};
+
+/// One keyframe as the decoder will reconstruct it.
+struct EncodedKeyframe {
+  FrameIndex frame;                ///< the source frame
+  std::vector<std::uint8_t> kfrm;  ///< KFRM payload
+  std::vector<std::uint8_t> skin_payload;
+  std::vector<Vec3f> rest;  ///< decoded vertices, submeshes concatenated
+  std::vector<Triangle> triangles;
+  std::vector<std::uint32_t> weld;
+  SkinBinding skin;
+  std::vector<std::uint32_t> sample;  ///< vertex subsample for interpolation-error checks
+  std::vector<Vec3f> rest_normals;    ///< weld normals of `rest` (the fit's normal test)
+  std::vector<std::vector<std::uint16_t>> adjacency;  ///< bone adjacency (finest Reeb edges)
+  /// Per bone: up to 32 evenly spread vertices it dominates (scoring starting transforms).
+  std::vector<std::vector<std::uint32_t>> bone_samples;
+};
+
+/// The most central frame of each class: among up to 24 evenly spaced members, the one with
+/// the smallest sum of dissimilarities to the others (ties: the earliest).
+std::vector<FrameIndex> central_frames(const Dictionary& dict,
+                                       const std::vector<const ReebGraph*>& graphs);
+
+/// Encodes frame `mesh` (read from `mesh_path`, with aMRG `graph`) as a keyframe.
+Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mesh_path,
+                                        const ReebGraph& graph, const EncoderOptions& options,
+                                        TextureTable& textures);
+
+}  // namespace t3dv::encoder_detail

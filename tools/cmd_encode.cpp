@@ -1,0 +1,112 @@
+// t3dv encode CAPTURE -o OUT.t3dv [--analysis F.t3da] [--tau T] [--levels R] [--quality Q]
+// [--store-level 0|1] [--labels L.json] [--faststart] [--json]: the whole encoder.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "t3dv/encoder.h"
+#include "t3dv/topology.h"
+
+namespace t3dv::cli {
+namespace {
+
+struct EncodeCli {
+  std::string input, output;
+  EncoderOptions encoder;
+  bool json = false;
+};
+
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+int run_encode(EncodeCli& o, const CommonOptions& common) {
+  auto capture = open_capture(o.input, common.fps);
+  if (!capture.ok()) return fail("encode", capture.status());
+  o.encoder.threads = common.threads;
+  std::unique_ptr<Progress> bar;
+  std::string stage;
+  o.encoder.progress = [&](const std::string& name, std::size_t done, std::size_t total) {
+    if (name != stage) {
+      if (bar) bar->finish();
+      stage = name;
+      bar = std::make_unique<Progress>("encode: " + name, total, common.quiet);
+    }
+    if (done > 0) bar->advance();
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  auto summary = encode_capture(*capture, o.output, o.encoder);
+  if (bar) bar->finish();
+  if (!summary.ok()) return fail("encode", summary.status());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const EncodeSummary& s = *summary;
+  double fit_mean = 0;
+  for (double e : s.fit_error_mm) fit_mean += e;
+  if (!s.fit_error_mm.empty()) fit_mean /= double(s.fit_error_mm.size());
+  if (o.json) {
+    nlohmann::json j;
+    j["output"] = o.output;
+    j["frame_count"] = s.frame_count;
+    j["class_count"] = s.class_count;
+    j["keyframe_count"] = s.keyframe_count;
+    j["stored_frames"] = s.stored_frames;
+    j["residual_frames"] = s.residual_frames;
+    j["file_bytes"] = s.file_bytes;
+    j["texture_bytes"] = s.texture_bytes;
+    j["geometry_bytes"] = s.file_bytes - s.texture_bytes;
+    j["chunk_bytes"] = s.chunk_bytes;
+    j["fit_error_mm"] = s.fit_error_mm;
+    j["sampled_psnr_db"] = finite_or_null(s.sampled_psnr_db);
+    nlohmann::json samples = nlohmann::json::array();
+    for (const auto& [f, p] : s.sampled_psnr)
+      samples.push_back({{"frame", f}, {"psnr_db", finite_or_null(p)}});
+    j["sampled_frames"] = samples;
+    nlohmann::json psnr = nlohmann::json::array();
+    for (double p : s.psnr_db) psnr.push_back(finite_or_null(p));
+    j["frame_psnr_db"] = psnr;
+    j["seconds"] = seconds;
+    std::cout << j.dump(2) << "\n";
+  } else if (!common.quiet) {
+    std::printf(
+        "%s: %u frames, %u classes, %u keyframes, %u stored, %u with residuals\n"
+        "  %llu bytes (%llu geometry, %llu texture), %.1f bytes/frame geometry\n"
+        "  fit error %.2f mm mean; sampled PSNR %.2f dB; %.1f s (%.1f ms/frame)\n",
+        o.output.c_str(), s.frame_count, s.class_count, s.keyframe_count, s.stored_frames,
+        s.residual_frames, (unsigned long long)s.file_bytes,
+        (unsigned long long)(s.file_bytes - s.texture_bytes), (unsigned long long)s.texture_bytes,
+        double(s.file_bytes - s.texture_bytes) / std::max(1u, s.frame_count), fit_mean,
+        s.sampled_psnr_db, seconds, 1000.0 * seconds / std::max(1u, s.frame_count));
+  }
+  return kExitOk;
+}
+
+CommandRegistration reg("encode", [](CLI::App& root, const CommonOptions& common) {
+  auto* sub = root.add_subcommand("encode", "Encode a capture into a .t3dv file");
+  auto o = std::make_shared<EncodeCli>();
+  sub->add_option("capture", o->input, "capture directory, frame list or mesh file")->required();
+  sub->add_option("-o,--output", o->output, "the .t3dv file to write")->required();
+  sub->add_option("--analysis", o->encoder.analysis_path,
+                  "reuse a .t3da of this capture (its frame hashes must match)");
+  sub->add_option("--tau", o->encoder.tau, "topology-class threshold")
+      ->check(CLI::Range(1e-9, 1.0));
+  sub->add_option("--levels", o->encoder.levels, "finest Reeb graph level R")
+      ->check(CLI::Range(kMinReebLevels, kMaxReebLevels));
+  sub->add_option("--quality", o->encoder.quality,
+                  "0 = keyframes + node transforms (the paper), 1..9 = residual layer, finer")
+      ->check(CLI::Range(kMinQuality, kMaxQuality));
+  sub->add_option("--store-level", o->encoder.store_level,
+                  "0 = every frame stores transforms, 1 = only the skim level-1 frames")
+      ->check(CLI::Range(0, 1));
+  sub->add_option("--labels", o->encoder.labels_path, "labels.json to annotate classes with");
+  sub->add_flag("--faststart", o->encoder.faststart, "put the index before the data");
+  sub->add_flag("--json", o->json, "print a JSON summary");
+  return [o, &common]() -> int { return run_encode(*o, common); };
+});
+
+}  // namespace
+}  // namespace t3dv::cli
