@@ -9,7 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libxxhash-dev
   libcli11-dev nlohmann-json3-dev libtbb-dev libbenchmark-dev
   libmeshoptimizer-dev libnanoflann-dev libtinyobjloader-dev
-  python3 python3-numpy
+  python3 python3-numpy python3-xxhash python3-zstandard
 )
 
 missing=()

@@ -1,0 +1,124 @@
+"""Decoding one frame (spec/reconstruction.md section 5) with the checks of t3dv-format.md 7."""
+
+import numpy as np
+
+import chunks
+import recon
+from errors import corrupt
+
+NONE = 0xFFFFFFFF
+
+
+class Decoder:
+    def __init__(self, f, tmpdir):
+        self.f = f
+        self.tmpdir = tmpdir
+        self._keyframes = {}
+
+    def keyframe(self, k):
+        if k not in self._keyframes:
+            kf = chunks.parse_keyframe(self.f, k, self.tmpdir)
+            kf.pivots, kf.ids, kf.weights = chunks.parse_skin(self.f, k, kf.vertex_count)
+            self._keyframes[k] = kf
+        return self._keyframes[k]
+
+    def _entry_keyframe(self, i):
+        return int(self.f.frames[i]["keyframe"])
+
+    def _stored(self, i, bones):
+        rec = self.f.record(i, 0)
+        x = chunks.parse_xfrm(self.f, i, rec, bones)
+        if x[0] != "stored":
+            return x
+        _, codes, trans, step = x
+        q = recon.dequantize(codes)
+        t = (trans.astype(np.float32) * step).astype(np.float32)
+        return ("stored", q, t)
+
+    def transforms(self, i, kf):
+        bones = len(kf.pivots)
+        x = self._stored(i, bones)
+        if x[0] == "stored":
+            return x[1], x[2]
+        _, a, b = x
+        f = self.f
+        w = f.where(f.record(i, 0)[1], b"XFRM") + f": frame {i}"
+        if not (a < i < b < f.frame_count):
+            raise corrupt(w, f"interpolation anchors {a}, {b} do not satisfy {a} < {i} < {b} "
+                          f"< {f.frame_count}")
+        k = self._entry_keyframe(i)
+        if self._entry_keyframe(a) != k or self._entry_keyframe(b) != k:
+            raise corrupt(w, "interpolation anchor with another keyframe")
+        xa, xb = self._stored(a, bones), self._stored(b, bones)
+        if xa[0] != "stored" or xb[0] != "stored":
+            raise corrupt(w, "interpolation anchor whose record is not stored")
+        return recon.interpolate(xa[1], xa[2], xb[1], xb[2], i, a, b)
+
+    def residual(self, i, kf):
+        """(r int64[V], step) or None, following the chain down to the intra record."""
+        f = self.f
+        if f.record(i, 1) is None:
+            return None
+        k = self._entry_keyframe(i)
+        intra = int(f.frames[i]["intra"])
+        total = None
+        step = None
+        j = i
+        while True:
+            rec = f.record(j, 1)
+            w = f.where(rec[1], b"RESD") + f": frame {j}"
+            kind, h, base, values = chunks.parse_resd(f, j, rec, kf.vertex_count)
+            if step is None:
+                step = h
+            elif np.float32(h).view(np.uint32) != np.float32(step).view(np.uint32):
+                raise corrupt(w, "step differs from the predicted frame's")
+            total = values if total is None else total + values
+            if kind == 0:
+                if j != intra:
+                    raise corrupt(w, f"the chain of frame {i} ends at intra frame {j}, the "
+                                  f"index names {intra}")
+                break
+            if base == NONE or base >= j:
+                raise corrupt(w, f"base frame {base} does not precede frame {j}")
+            if self._entry_keyframe(base) != k:
+                raise corrupt(w, f"base frame {base} uses another keyframe")
+            if f.record(base, 1) is None:
+                raise corrupt(w, f"base frame {base} has no residual record")
+            j = base
+        # r_i = r_base + value: every partial sum along the chain is a decoded residual too
+        # (each r_j must lie in range); checking the running totals from the intra end:
+        return total, step
+
+    def _chain_checked(self, i, kf):
+        """The decoded residual of i with the range rule applied to every r_j of the chain."""
+        f = self.f
+        chain = []
+        j = i
+        while True:
+            rec = f.record(j, 1)
+            kind, h, base, values = chunks.parse_resd(f, j, rec, kf.vertex_count)
+            chain.append((j, rec[1], values))
+            if kind == 0:
+                break
+            j = base
+        r = None
+        for j, off, values in reversed(chain):
+            r = values if r is None else r + values
+            if (np.abs(r) > 32767).any():
+                raise corrupt(f.where(off, b"RESD") + f": frame {j}",
+                              "decoded residual out of [-32767, 32767]")
+        return r
+
+    def frame(self, i):
+        f = self.f
+        kf = self.keyframe(self._entry_keyframe(i))
+        q, t = self.transforms(i, kf)
+        M = recon.bone_matrices(q, t, kf.pivots)
+        P = recon.skin(M, kf.positions, kf.ids, kf.weights)
+        res = self.residual(i, kf)
+        if res is not None:
+            r = self._chain_checked(i, kf)
+            weld = recon.weld_classes(kf.positions)
+            n = recon.normals(P, kf.triangles, weld)
+            P = recon.displace(P, r, res[1], n)
+        return P, kf.uvs, kf.triangles
