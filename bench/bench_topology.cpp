@@ -8,9 +8,11 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "t3dv/analysis_file.h"
+#include "t3dv/io.h"
 #include "t3dv/keyframe_codec.h"
 #include "t3dv/synth.h"
 #include "t3dv/topology.h"
@@ -32,10 +34,136 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
+// --classes FILE.t3da LABELS.json: what the dictionary's leader rule makes of a capture's SIM,
+// scored against the synth labels (read here only, to score; never by the analysis).
+// Holds are runs of a held action's frames after their 10-frame (0.4 s) blend-in.
+std::vector<std::string> read_labels(const std::string& path) {
+  std::vector<std::string> out;
+  auto bytes = t3dv::read_file_bytes(path);
+  if (!bytes.ok()) return out;
+  std::string s(bytes->begin(), bytes->end());
+  s = s.substr(0, s.find("\"actions\""));  // the per-frame labels only
+  const std::string key = "\"label\":\"";
+  for (std::size_t at = s.find(key); at != std::string::npos; at = s.find(key, at)) {
+    at += key.size();
+    const std::size_t end = s.find('"', at);
+    out.push_back(s.substr(at, end - at));
+  }
+  return out;
+}
+
+int classes_mode(const std::string& t3da, const std::string& labels_path) {
+  using namespace t3dv;
+  auto file = read_analysis(t3da);
+  if (!file.ok()) {
+    std::fprintf(stderr, "bench_topology: %s\n", file.status().to_string().c_str());
+    return 1;
+  }
+  const std::vector<std::string> labels = read_labels(labels_path);
+  const std::size_t n = file->frames.size();
+  if (labels.size() != n) {
+    std::fprintf(stderr, "bench_topology: %zu labels for %zu frames\n", labels.size(), n);
+    return 1;
+  }
+  auto g = [&](std::size_t i) -> const ReebGraph& { return file->frames[i].graph; };
+  // Holds.
+  const std::vector<std::string> held = {"stand", "hands_on_hips", "hands_joined"};
+  std::vector<std::pair<std::size_t, std::size_t>> holds;
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    while (j < n && labels[j] == labels[i]) ++j;
+    if (std::find(held.begin(), held.end(), labels[i]) != held.end() && j > i + 14) {
+      holds.push_back({i + 10, j});
+    }
+    i = j;
+  }
+  std::vector<double> within;
+  for (auto [b, e] : holds) {
+    double worst = 0;
+    std::size_t wi = 0, wj = 0;
+    for (std::size_t i = b; i < e; ++i) {
+      for (std::size_t j = i + 1; j < e; ++j) {
+        within.push_back(reeb_dissimilarity(g(i), g(j)));
+        if (within.back() > worst) worst = within.back(), wi = i, wj = j;
+      }
+    }
+    std::printf("  hold %s [%zu, %zu): max %.4f (%zu, %zu)\n", labels[b].c_str(), b, e, worst, wi, wj);
+  }
+  std::sort(within.begin(), within.end());
+  auto q = [&](double p) { return within.empty() ? 0 : within[std::size_t(p * double(within.size() - 1))]; };
+  std::printf("holds: %zu runs, %zu pairs: median %.4f p95 %.4f max %.4f\n", holds.size(),
+              within.size(), q(0.5), q(0.95), q(1.0));
+  for (std::size_t x = 0; x < holds.size(); ++x) {
+    for (std::size_t y = x + 1; y < holds.size(); ++y) {
+      if (labels[holds[x].first] == labels[holds[y].first]) continue;
+      double least = 1;
+      for (std::size_t i = holds[x].first; i < holds[x].second; i += 3) {
+        for (std::size_t j = holds[y].first; j < holds[y].second; j += 3) {
+          least = std::min(least, reeb_dissimilarity(g(i), g(j)));
+        }
+      }
+      std::printf("  hold %s@%zu vs %s@%zu: min %.3f\n", labels[holds[x].first].c_str(),
+                  holds[x].first, labels[holds[y].first].c_str(), holds[y].first, least);
+    }
+  }
+  // Leader rule at several tau: frame t joins the earliest class whose leader is < tau away.
+  std::vector<std::vector<double>> cache(n);
+  for (double tau : {0.03, 0.05, 0.07, 0.08, 0.09, 0.1, 0.11, 0.125, 0.15, 0.2, 0.3}) {
+    std::vector<std::size_t> leaders, cls(n);
+    const double t0 = cpu_ms();
+    for (std::size_t t = 0; t < n; ++t) {
+      std::size_t c = 0;
+      for (; c < leaders.size(); ++c) {
+        if (reeb_dissimilarity(g(leaders[c]), g(t)) < tau) break;
+      }
+      if (c == leaders.size()) leaders.push_back(t);
+      cls[t] = c;
+    }
+    const double ms = cpu_ms() - t0;
+    std::size_t majority = 0;
+    for (std::size_t c = 0; c < leaders.size(); ++c) {
+      std::vector<std::pair<std::string, int>> count;
+      for (std::size_t t = 0; t < n; ++t) {
+        if (cls[t] != c) continue;
+        auto it = std::find_if(count.begin(), count.end(),
+                               [&](auto& p) { return p.first == labels[t]; });
+        if (it == count.end()) count.push_back({labels[t], 1}); else ++it->second;
+      }
+      int best = 0;
+      for (auto& p : count) best = std::max(best, p.second);
+      majority += std::size_t(best);
+    }
+    // A held pose should be one class: count the classes its frames fall in.
+    std::string split;
+    for (auto [b, e] : holds) {
+      std::vector<std::size_t> seen;
+      for (std::size_t t = b; t < e; ++t) {
+        if (std::find(seen.begin(), seen.end(), cls[t]) == seen.end()) seen.push_back(cls[t]);
+      }
+      split += " " + std::to_string(seen.size());
+    }
+    std::printf("tau %.3f: %zu classes, mean size %.1f, purity %.3f, classes per hold%s (%.0f ms)\n",
+                tau, leaders.size(), double(n) / double(leaders.size()),
+                double(majority) / double(n), split.c_str(), ms);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace t3dv;
+  if (argc == 4 && std::string(argv[1]) == "--classes") return classes_mode(argv[2], argv[3]);
+  if (argc == 5 && std::string(argv[1]) == "--pair") {
+    auto file = read_analysis(argv[2]);
+    if (!file.ok()) return 1;
+    const SimResult r = compare_reeb_graphs(file->frames[std::size_t(std::atoi(argv[3]))].graph,
+                                            file->frames[std::size_t(std::atoi(argv[4]))].graph);
+    std::printf("dissimilarity %.4f raw %.4f levels", r.dissimilarity, r.raw);
+    for (double l : r.levels) std::printf(" %.4f", l);
+    std::printf("\n");
+    return 0;
+  }
   const int frames = argc > 1 ? std::atoi(argv[1]) : 12;
   SynthOptions so;
   so.frames = 750;

@@ -121,7 +121,7 @@ TEST(ReebDescriptor, TruncationAndFlipsNeverCrash) {
 
 TEST(ReebDescriptor, UncompressedBodyMutations) {
   // The raw layout (codec 0), built by hand: one component, R = 1, a root with one child.
-  std::vector<std::uint8_t> b = {'T', 'R', 'G', 'D', 1, 1, 0, 0};
+  std::vector<std::uint8_t> b = {'T', 'R', 'G', 'D', 2, 1, 0, 0};
   std::vector<std::uint8_t> body = {1, 0, 0, 0x80, 0x3F,            // C = 1, area 1.0f
                                     1, 1,                           // one node per level
                                     2, 0,                           // root: one child; child: bit 0
@@ -131,7 +131,11 @@ TEST(ReebDescriptor, UncompressedBodyMutations) {
     std::memcpy(&u, &f, 4);
     for (int i = 0; i < 4; ++i) body.push_back(std::uint8_t(u >> (8 * i)));
   };
-  for (float v : {1.0f, 1.0f, 1.0f, 1.0f, 0.0f, 0.0f, 1.0f, 0.5f, 0.0f, 0.0f}) f32(v);
+  // area, length, mu_min, mu_max, cord, axial, radial (layout version 2), two nodes each.
+  for (float v :
+       {1.0f, 1.0f, 1.0f, 1.0f, 0.0f, 0.0f, 1.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f}) {
+    f32(v);
+  }
   for (int i = 0; i < 4; ++i) b.push_back(std::uint8_t(body.size() >> (8 * i)));
   b.insert(b.end(), body.begin(), body.end());
   auto p = parse_reeb_descriptor(b);

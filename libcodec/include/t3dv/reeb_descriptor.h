@@ -3,7 +3,7 @@
 // that recognition and shape queries need nothing but the file.
 //
 // Kept: the level count, per component its relative area, per node its interval, child count,
-// area, length, μ range, cord and UN/DN/UE/DE. Derived on parsing (and checked when
+// area, length, μ range, cord, axial, radial and UN/DN/UE/DE. Derived on parsing (and checked when
 // serialising): node levels, parents, first children and components (nodes are ordered by
 // level then parent, as build_reeb_graph orders them). Left out (SIM does not read them): the
 // per-vertex arrays, edges, centroids, principal axes, kept/island areas. A parsed descriptor
@@ -23,7 +23,7 @@ namespace t3dv {
 /// First four bytes of a leader descriptor.
 inline constexpr char kReebDescriptorMagic[4] = {'T', 'R', 'G', 'D'};
 /// Descriptor layout version written by serialize_reeb_descriptor.
-inline constexpr std::uint8_t kReebDescriptorVersion = 1;
+inline constexpr std::uint8_t kReebDescriptorVersion = 2;  ///< 2: axial, radial
 
 /// Resource limits of parse_reeb_descriptor (untrusted input).
 struct ReebDescriptorLimits {

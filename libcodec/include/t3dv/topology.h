@@ -87,6 +87,13 @@ struct ReebNode {
   /// Extrinsic "cord": distance from the region centroid to its component's centroid divided by
   /// sqrt(component area) — invariant to rotation, translation and uniform scale.
   float cord = 0;
+  /// Extrinsic position in the component's principal frame (SIM's position term): with C, A and
+  /// e1 the component's centroid, area and first principal axis (its level-0 node's axes[0]) and
+  /// d = (centroid − C) / sqrt(A): axial = |d·e1|, radial = |d − (d·e1)·e1|. Invariant to
+  /// rotation, translation and uniform scale, and to the sign of e1. Derived from the fields
+  /// below (compute_extrinsic_attributes), so files need not store it.
+  float axial = 0;
+  float radial = 0;
   Vec3f centroid = Vec3f::Zero();  ///< area-weighted centroid of the region (mesh units)
   /// Principal axes (unit, columns by decreasing extent) and the standard deviations along them.
   std::array<Vec3f, 3> axes{Vec3f::UnitX(), Vec3f::UnitY(), Vec3f::UnitZ()};
@@ -137,6 +144,11 @@ struct ReebGraph {
 Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
                                    const TopologyOptions& options = {});
 
+/// Recomputes every node's `axial` and `radial` from the centroids, the level-0 nodes' axes,
+/// the component areas and kept_area (build_reeb_graph does it; a reader of a format that does
+/// not store them calls it). Precondition: `graph` passes validate_reeb_graph.
+void compute_extrinsic_attributes(ReebGraph& graph);
+
 /// compute_morse_function then build_reeb_graph.
 Result<ReebGraph> analyze_mesh(const Mesh& mesh, const TopologyOptions& options = {});
 
@@ -174,9 +186,11 @@ struct SimResult {
 };
 
 /// The calibration of SIM (spec/topology.md §5): piecewise linear through (0, 0),
-/// (kSimCalibrationLow, 0.01), (kSimCalibrationKnee, τ = 0.1) and (1, 1). Monotone.
-inline constexpr double kSimCalibrationLow = 0.02;
-inline constexpr double kSimCalibrationKnee = 0.095;
+/// (kSimCalibrationLow, 0.01), (kSimCalibrationMid, 0.035), (kSimCalibrationKnee, τ = 0.1) and
+/// (1, 1). Monotone, so it changes no order.
+inline constexpr double kSimCalibrationLow = 0.025;
+inline constexpr double kSimCalibrationMid = 0.05;
+inline constexpr double kSimCalibrationKnee = 0.075;
 double calibrate_dissimilarity(double raw);
 
 /// Full comparison with per-level contributions and the matched pairs. Symmetric exactly:

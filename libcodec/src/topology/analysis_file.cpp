@@ -221,6 +221,7 @@ Status get_frame(Reader& r, FrameAnalysis& f, int levels, const AnalysisReadLimi
   }
   const Status valid = validate_reeb_graph(g);
   if (!valid.ok()) return r.corrupt_at(start, valid.message());
+  compute_extrinsic_attributes(g);  // derived, not stored (spec/topology.md §3)
   return {};
 }
 

@@ -111,7 +111,7 @@ Result<std::vector<std::uint8_t>> serialize_reeb_descriptor(const ReebGraph& g) 
   T3DV_RETURN_IF_ERROR(check_canonical(g));
   const int R = g.levels;
   std::vector<std::uint8_t> body;
-  body.reserve(g.nodes.size() * 26 + 64);
+  body.reserve(g.nodes.size() * 34 + 64);
   put_varint(body, g.components.size());
   for (const ReebComponent& c : g.components) put_f32(body, c.area);
   for (int r = 0; r <= R; ++r) put_varint(body, g.node_count(r));
@@ -129,6 +129,8 @@ Result<std::vector<std::uint8_t>> serialize_reeb_descriptor(const ReebGraph& g) 
   for (const ReebNode& n : g.nodes) put_f32(body, n.mu_min);
   for (const ReebNode& n : g.nodes) put_f32(body, n.mu_max);
   for (const ReebNode& n : g.nodes) put_f32(body, n.cord);
+  for (const ReebNode& n : g.nodes) put_f32(body, n.axial);
+  for (const ReebNode& n : g.nodes) put_f32(body, n.radial);
 
   std::vector<std::uint8_t> out = {std::uint8_t(kReebDescriptorMagic[0]),
                                    std::uint8_t(kReebDescriptorMagic[1]),
@@ -238,8 +240,8 @@ Result<ReebGraph> parse_reeb_descriptor(std::span<const std::uint8_t> bytes,
     }
     g.level_offset[std::size_t(r) + 1] = std::uint32_t(total);
   }
-  // Each node takes at least 5 one-byte varints and 5 floats.
-  if (total * 25 > in.remaining()) return in.error("node count exceeds the remaining bytes");
+  // Each node takes at least 5 one-byte varints and 7 floats.
+  if (total * 33 > in.remaining()) return in.error("node count exceeds the remaining bytes");
   g.nodes.resize(total);
   // Structure: levels, parents, first children, components, intervals.
   for (int r = 0; r <= R; ++r) {
@@ -286,7 +288,7 @@ Result<ReebGraph> parse_reeb_descriptor(std::span<const std::uint8_t> bytes,
     }
   }
   for (auto field : {&ReebNode::area, &ReebNode::length, &ReebNode::mu_min, &ReebNode::mu_max,
-                     &ReebNode::cord}) {
+                     &ReebNode::cord, &ReebNode::axial, &ReebNode::radial}) {
     for (ReebNode& n : g.nodes) {
       T3DV_ASSIGN_OR_RETURN(n.*field, in.f32());
     }

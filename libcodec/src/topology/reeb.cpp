@@ -393,7 +393,26 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
     g.vertex_node[v] = NodeIndex(final_index[std::size_t(R)][piece_region[t.piece + k - t.klo]]);
     g.vertex_mu[v] = morse.mu[w];
   }
+  compute_extrinsic_attributes(g);
   return g;
+}
+
+void compute_extrinsic_attributes(ReebGraph& g) {
+  // From the stored float fields only, so a reader recomputes bit-identical values.
+  for (ReebNode& n : g.nodes) {
+    const ReebComponent& c = g.components[n.component];
+    const double comp_area = double(c.area) * g.kept_area;
+    if (!(comp_area > 0)) {
+      n.axial = n.radial = 0;
+      continue;
+    }
+    const Vec3d e1 = g.nodes[c.root.value()].axes[0].cast<double>();
+    const Vec3d d = (n.centroid - c.centroid).cast<double>() / std::sqrt(comp_area);
+    const double h = d.dot(e1);
+    n.axial = float(std::abs(h));
+    n.radial = float((d - h * e1).norm());
+    if (!std::isfinite(n.axial) || !std::isfinite(n.radial)) n.axial = n.radial = 0;
+  }
 }
 
 Result<ReebGraph> analyze_mesh(const Mesh& mesh, const TopologyOptions& options) {

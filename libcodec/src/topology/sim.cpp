@@ -1,5 +1,6 @@
 // SIM (spec/topology.md "SIM"): coarse-to-fine matching of topologically consistent node pairs
-// with area/length "capacities", summed over levels, normalised to [0,1] and calibrated.
+// with area/length "capacities", scored fine-to-coarse (a coarse pair's position agreement may
+// come from its children's), summed over levels, normalised to [0,1] and calibrated.
 #include <algorithm>
 #include <cmath>
 
@@ -12,17 +13,23 @@ struct Candidate {
   float potential;   // the most this pair can contribute
   float difference;  // attribute difference: smaller wins ties
   std::uint32_t m, n;
+  std::uint32_t parent;  // index of the parents' flow on the previous level
 };
 
 struct Flow {
   std::uint32_t m, n;
+  float fa, fl;  // area and length flows
+  float kappa;   // position agreement of the pair itself
+  std::uint32_t parent;
+  double child_flow, child_kappa;  // Σ f_a and Σ f_a·κ' over the children's flows
   float contribution;
 };
 
 // Per-thread scratch space: after warm-up, a comparison allocates nothing.
 struct Workspace {
   std::vector<Candidate> candidates;
-  std::vector<Flow> previous, current, finest;
+  std::vector<Flow> level[kMaxReebLevels + 1];
+  std::vector<Flow> finest;
   std::vector<float> cap_a[2], cap_l[2];
   std::vector<std::uint32_t> stamp[2];
   std::uint32_t epoch = 0;
@@ -33,8 +40,10 @@ Workspace& workspace() {
   return ws;
 }
 
+// Position agreement κ ∈ [0,1] of two regions, from their place in their component's
+// principal frame (axial, radial): 1 when equal, 0 from cord_scale apart.
 inline float kappa(const ReebNode& m, const ReebNode& n, const SimWeights& w) {
-  return std::max(0.0f, 1.0f - std::abs(m.cord - n.cord) / w.cord_scale);
+  return std::max(0.0f, 1.0f - std::hypot(m.axial - n.axial, m.radial - n.radial) / w.cord_scale);
 }
 
 inline float topo_difference(const ReebNode& m, const ReebNode& n) {
@@ -51,7 +60,7 @@ void touch(Workspace& ws, int side, const ReebGraph& g, std::uint32_t i) {
 }
 
 void add_candidate(Workspace& ws, const ReebGraph& a, const ReebGraph& b, std::uint32_t m,
-                   std::uint32_t n, const SimWeights& w) {
+                   std::uint32_t n, std::uint32_t parent, const SimWeights& w) {
   const ReebNode& x = a.nodes[m];
   const ReebNode& y = b.nodes[n];
   if (x.interval != y.interval) return;
@@ -60,11 +69,16 @@ void add_candidate(Workspace& ws, const ReebGraph& a, const ReebGraph& b, std::u
   const float pot =
       w.area * min_a + w.length * std::min(x.length, y.length) + w.cord * min_a * kappa(x, y, w);
   const float diff = topo_difference(x, y) + std::abs(x.area - y.area) +
-                     std::abs(x.length - y.length) + std::abs(x.cord - y.cord);
-  ws.candidates.push_back({pot, diff, m, n});
+                     std::abs(x.length - y.length) + std::abs(x.axial - y.axial) +
+                     std::abs(x.radial - y.radial);
+  ws.candidates.push_back({pot, diff, m, n, parent});
 }
 
 // Similarity per level of component ca of `a` with component cb of `b`, levels 0..R.
+// Matching runs coarse to fine (children of matched parents only); scoring runs fine to coarse:
+// a pair's agreement is κ' = max(κ, Σ f·κ' of its children's flows / Σ f). A saddle lying near
+// an interval boundary merges two regions of one frame that stay apart in the other; the
+// merged region's centroid agrees with neither part, while the finer pieces still agree.
 // With `record`, the finest level's flows are appended to ws.finest.
 void match_components(const ReebGraph& a, const ReebGraph& b, std::uint32_t ca, std::uint32_t cb,
                       int R, const SimWeights& w, Workspace& ws, double* level_sim, bool record) {
@@ -73,19 +87,21 @@ void match_components(const ReebGraph& a, const ReebGraph& b, std::uint32_t ca, 
     for (auto& s : ws.stamp) std::fill(s.begin(), s.end(), 0u);
     ws.epoch = 1;
   }
-  ws.previous.clear();
-  ws.previous.push_back({a.components[ca].root.value(), b.components[cb].root.value(), 0});
+  int last = R;  // finest level with a matched pair
   for (int r = 0; r <= R; ++r) {
+    std::vector<Flow>& flows = ws.level[r];
+    flows.clear();
     ws.candidates.clear();
     if (r == 0) {
-      add_candidate(ws, a, b, ws.previous[0].m, ws.previous[0].n, w);
+      add_candidate(ws, a, b, a.components[ca].root.value(), b.components[cb].root.value(), 0, w);
     } else {
-      for (const Flow& f : ws.previous) {
-        const ReebNode& p = a.nodes[f.m];
-        const ReebNode& q = b.nodes[f.n];
+      const std::vector<Flow>& parents = ws.level[r - 1];
+      for (std::uint32_t pi = 0; pi < parents.size(); ++pi) {
+        const ReebNode& p = a.nodes[parents[pi].m];
+        const ReebNode& q = b.nodes[parents[pi].n];
         for (std::uint32_t m = p.first_child; m < p.first_child + p.child_count; ++m) {
           for (std::uint32_t n = q.first_child; n < q.first_child + q.child_count; ++n) {
-            add_candidate(ws, a, b, m, n, w);
+            add_candidate(ws, a, b, m, n, pi, w);
           }
         }
       }
@@ -97,30 +113,44 @@ void match_components(const ReebGraph& a, const ReebGraph& b, std::uint32_t ca, 
                 if (x.m != y.m) return x.m < y.m;
                 return x.n < y.n;
               });
-    ws.current.clear();
-    double sum = 0;
     for (const Candidate& c : ws.candidates) {
       touch(ws, 0, a, c.m);
       touch(ws, 1, b, c.n);
       const float fa = std::min(ws.cap_a[0][c.m], ws.cap_a[1][c.n]);
       const float fl = std::min(ws.cap_l[0][c.m], ws.cap_l[1][c.n]);
-      if (!(fa > 0) && !(fl > 0)) continue;
+      // Matched iff a flow with a positive weight is positive: a length-only match with
+      // w.length = 0 would admit its children as candidates without scoring anything.
+      if (!(fa > 0) && !(w.length > 0 && fl > 0)) continue;
       ws.cap_a[0][c.m] -= fa;
       ws.cap_a[1][c.n] -= fa;
       ws.cap_l[0][c.m] -= fl;
       ws.cap_l[1][c.n] -= fl;
-      const float contribution =
-          w.area * fa + w.length * fl + w.cord * fa * kappa(a.nodes[c.m], b.nodes[c.n], w);
-      sum += contribution;
-      ws.current.push_back({c.m, c.n, contribution});
+      flows.push_back(
+          {c.m, c.n, fa, fl, kappa(a.nodes[c.m], b.nodes[c.n], w), c.parent, 0.0, 0.0, 0.0f});
     }
-    level_sim[r] = sum;
-    if (record && r == R) ws.finest.insert(ws.finest.end(), ws.current.begin(), ws.current.end());
-    std::swap(ws.previous, ws.current);
-    if (ws.previous.empty()) {
-      for (int s = r + 1; s <= R; ++s) level_sim[s] = 0;
+    if (flows.empty()) {
+      last = r - 1;
       break;
     }
+  }
+  for (int r = 0; r <= R; ++r) level_sim[r] = 0;
+  for (int r = last; r >= 0; --r) {
+    double sum = 0;
+    for (Flow& f : ws.level[r]) {
+      float k = f.kappa;
+      if (f.child_flow > 0) k = std::max(k, std::min(1.0f, float(f.child_kappa / f.child_flow)));
+      f.contribution = w.area * f.fa + w.length * f.fl + w.cord * f.fa * k;
+      sum += f.contribution;
+      if (r > 0) {
+        Flow& p = ws.level[r - 1][f.parent];
+        p.child_flow += double(f.fa);
+        p.child_kappa += double(f.fa) * double(k);
+      }
+    }
+    level_sim[r] = sum;
+  }
+  if (record && last == R) {
+    ws.finest.insert(ws.finest.end(), ws.level[R].begin(), ws.level[R].end());
   }
 }
 
@@ -144,6 +174,7 @@ int canonical_compare(const ReebGraph& a, const ReebGraph& b, int R) {
     const ReebNode& y = b.nodes[i];
     int c = 0;
     if ((c = cmp(x.area, y.area)) || (c = cmp(x.length, y.length)) || (c = cmp(x.cord, y.cord)) ||
+        (c = cmp(x.axial, y.axial)) || (c = cmp(x.radial, y.radial)) ||
         (c = cmp(x.mu_min, y.mu_min)) || (c = cmp(x.mu_max, y.mu_max)) ||
         (c = cmp(x.interval, y.interval)) || (c = cmp(x.component, y.component)) ||
         (c = cmp(x.first_child, y.first_child)) || (c = cmp(x.child_count, y.child_count)) ||
@@ -237,9 +268,10 @@ double raw_from_levels(const Core& core) {
 
 double calibrate_dissimilarity(double raw) {
   raw = std::clamp(raw, 0.0, 1.0);
-  constexpr double lo = kSimCalibrationLow, knee = kSimCalibrationKnee;
+  constexpr double lo = kSimCalibrationLow, mid = kSimCalibrationMid, knee = kSimCalibrationKnee;
   if (raw <= lo) return 0.01 * raw / lo;
-  if (raw <= knee) return 0.01 + 0.09 * (raw - lo) / (knee - lo);
+  if (raw <= mid) return 0.01 + 0.025 * (raw - lo) / (mid - lo);
+  if (raw <= knee) return 0.035 + 0.065 * (raw - mid) / (knee - mid);
   return 0.1 + 0.9 * (raw - knee) / (1.0 - knee);
 }
 

@@ -44,7 +44,9 @@ Status validate_reeb_graph(const ReebGraph& g) {
       if (!(std::isfinite(n.area) && n.area >= 0 && n.area <= 1.0001f && std::isfinite(n.length) &&
             n.length >= 0 && n.length <= 1.0001f && std::isfinite(n.cord) && n.cord >= 0 &&
             std::isfinite(n.mu_min) && std::isfinite(n.mu_max) && n.mu_min <= n.mu_max &&
-            n.centroid.allFinite() && n.axis_sigma.allFinite())) {
+            n.centroid.allFinite() && n.axis_sigma.allFinite() && n.axes[0].allFinite() &&
+            n.axes[1].allFinite() && n.axes[2].allFinite() && std::isfinite(n.axial) &&
+            n.axial >= 0 && std::isfinite(n.radial) && n.radial >= 0)) {
         return corrupt(where + "attribute not finite or out of range");
       }
       if (r == 0) {
