@@ -40,6 +40,11 @@ struct EncoderOptions {
   /// Level-1 interpolation error bound, mm (a frame is not stored only when interpolating its
   /// transforms moves no sampled vertex farther than this from its own fit).
   double max_interpolation_error_mm = 2.5;
+  /// Frames whose fit (before residuals) stays below this metric PSNR with their class's
+  /// keyframe are re-fitted against the neighbouring segments' keyframes, then against a
+  /// keyframe of their own, for up to refine_rounds rounds.
+  double min_fit_psnr_db = 50.0;
+  int refine_rounds = 2;
   KeyframeEncodeOptions keyframe;
   float translation_step = 2e-5f;  ///< metres per translation unit
   std::uint32_t psnr_samples = 8;  ///< frames decoded back and measured for the summary

@@ -39,6 +39,10 @@ struct SkimOptions {
   std::uint32_t max_gap = 16;
   double short_cycle_seconds = 2.0;  ///< level 2 cuts occurrences with size < this * fps
   double target_ratio = 5.0;         ///< level 3 stops cutting once ratio >= target (> 1)
+  /// Level 1 interpolates within maximal runs of equal values of this per-frame labelling
+  /// instead of the class runs (the codec passes each frame's keyframe, whose runs lie inside
+  /// class runs). Null: the class runs. Must have one entry per frame.
+  const std::vector<ClusterIndex>* interpolation_runs = nullptr;
 };
 
 /// One applied cut: timeline frames strictly between first and last removed, the junction

@@ -169,7 +169,13 @@ Result<SkimTables> compute_skims(const Dictionary& dict, const SkimOptions& opti
   l0.level = 0;
   l0.stored = all_frames(n);
   l0.timeline = l0.stored;
-  auto s1 = level1_stored(dict.frame_class, err, options, &tables.error_evaluations);
+  if (options.interpolation_runs && options.interpolation_runs->size() != dict.frame_class.size())
+    return invalid_argument("skim: interpolation runs have " +
+                            std::to_string(options.interpolation_runs->size()) + " frames, not " +
+                            std::to_string(dict.frame_class.size()));
+  auto s1 = level1_stored(options.interpolation_runs ? *options.interpolation_runs
+                                                     : dict.frame_class,
+                          err, options, &tables.error_evaluations);
   if (oracle_bad) return invalid_argument("shape oracle returned a value outside [0, 1]");
   if (!s1.ok()) return s1.status();
   SkimLevel l1;

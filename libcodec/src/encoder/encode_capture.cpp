@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <numeric>
@@ -84,16 +85,6 @@ Status check_units(const AnalysisFile& analysis, const Capture& capture) {
   return {};
 }
 
-/// Maximal runs [first, last] of frames of one class.
-std::vector<std::pair<std::uint32_t, std::uint32_t>> class_runs(const Dictionary& dict) {
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;
-  for (std::uint32_t f = 0; f < dict.frame_count(); ++f) {
-    if (f == 0 || dict.frame_class[f] != dict.frame_class[f - 1]) runs.push_back({f, f});
-    runs.back().second = f;
-  }
-  return runs;
-}
-
 /// Largest distance (mm) between the sampled vertices skinned by f's own quantised transforms
 /// and by the transforms interpolated from stored frames a and b (decoder arithmetic).
 double interpolation_error_mm(const EncodedKeyframe& kf, const TransformRecord& rf,
@@ -156,6 +147,21 @@ class ProgressReporter {
   std::size_t total_ = 0, done_ = 0;
 };
 
+/// Consecutive frames of one class and one keyframe: the unit the fit runs over in order.
+struct Segment {
+  std::uint32_t first = 0, last = 0, key = 0;
+};
+
+std::vector<Segment> segments_of(const std::vector<std::uint32_t>& key_of, const Dictionary& dict) {
+  std::vector<Segment> segs;
+  for (std::uint32_t f = 0; f < key_of.size(); ++f) {
+    if (f == 0 || key_of[f] != key_of[f - 1] || dict.frame_class[f] != dict.frame_class[f - 1])
+      segs.push_back({f, f, key_of[f]});
+    segs.back().last = f;
+  }
+  return segs;
+}
+
 struct Encoded {
   AnalysisFile analysis;
   Dictionary dict;
@@ -163,9 +169,127 @@ struct Encoded {
   std::vector<EncodedKeyframe> keyframes;
   TextureTable textures;
   std::vector<FrameResult> frames;
+  std::vector<std::uint32_t> key_of;         // per frame: its keyframe
+  std::vector<std::uint32_t> texture_order;  // per texture table entry: its TEXR ordinal or none
   SkimTables skims;
   std::vector<bool> stored;
 };
+
+using FitSegments = std::function<Status(const std::vector<Segment>&, std::vector<FrameResult>&)>;
+
+double mean_plain_psnr(const std::vector<FrameResult>& r, const Segment& s) {
+  double sum = 0;
+  for (std::uint32_t f = s.first; f <= s.last; ++f)
+    sum += std::min(r[f].psnr_without_residual_db, 100.0);
+  return sum / double(s.last - s.first + 1);
+}
+
+/// Maximal runs of consecutive frames of one class and keyframe whose fit is below the bound.
+std::vector<Segment> badly_fitted(const Encoded& e, double min_psnr) {
+  std::vector<Segment> bad;
+  for (std::uint32_t f = 0; f < e.key_of.size(); ++f) {
+    if (!(e.frames[f].psnr_without_residual_db < min_psnr)) continue;
+    if (!bad.empty() && bad.back().last + 1 == f && bad.back().key == e.key_of[f] &&
+        e.dict.frame_class[f] == e.dict.frame_class[f - 1]) {
+      bad.back().last = f;
+    } else {
+      bad.push_back({f, f, e.key_of[f]});
+    }
+  }
+  return bad;
+}
+
+/// Fits `trials` (disjoint segments with a candidate keyframe) and adopts each one whose mean
+/// fit PSNR beats the current assignment by at least 0.5 dB. Returns the number adopted.
+Result<std::size_t> try_segments(Encoded& e, const std::vector<Segment>& trials,
+                                 const FitSegments& fit) {
+  if (trials.empty()) return std::size_t(0);
+  std::vector<FrameResult> out(e.frames.size());
+  T3DV_RETURN_IF_ERROR(fit(trials, out));
+  std::size_t adopted = 0;
+  for (const Segment& t : trials) {
+    if (mean_plain_psnr(out, t) < mean_plain_psnr(e.frames, t) + 0.5) continue;
+    for (std::uint32_t f = t.first; f <= t.last; ++f) {
+      e.frames[f] = std::move(out[f]);
+      e.key_of[f] = t.key;
+    }
+    ++adopted;
+  }
+  return adopted;
+}
+
+Status refine_keyframes(Encoded& e, const Capture& capture,
+                        const std::vector<const ReebGraph*>& graphs, const EncoderOptions& o,
+                        const FitSegments& fit, ProgressReporter& progress) {
+  const std::uint32_t n = std::uint32_t(e.key_of.size());
+  for (int round = 0; round < o.refine_rounds; ++round) {
+    std::vector<Segment> bad = badly_fitted(e, o.min_fit_psnr_db);
+    if (bad.empty()) break;
+    std::size_t frames = 0;
+    for (const Segment& s : bad) frames += s.last - s.first + 1;
+    progress.stage("refine " + std::to_string(round + 1), 2 * frames);
+    // First the keyframes of the neighbouring segments (no new bytes), one side at a time so
+    // that the trials of a pass are disjoint.
+    for (int side = 0; side < 2; ++side) {
+      std::vector<Segment> trials;
+      for (const Segment& s : badly_fitted(e, o.min_fit_psnr_db)) {
+        const std::uint32_t g = side == 0 ? (s.first > 0 ? s.first - 1 : n) : s.last + 1;
+        if (g < n && e.key_of[g] != s.key) trials.push_back({s.first, s.last, e.key_of[g]});
+      }
+      T3DV_RETURN_IF_ERROR(try_segments(e, trials, fit).status());
+    }
+    // Then a keyframe of their own: the segment's middle frame.
+    std::vector<Segment> trials;
+    for (const Segment& s : badly_fitted(e, o.min_fit_psnr_db)) {
+      const FrameIndex mid((s.first + s.last) / 2);
+      const std::string& path = capture.frame_paths[mid.value()];
+      T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
+      T3DV_ASSIGN_OR_RETURN(EncodedKeyframe k,
+                            encode_keyframe(mesh, path, *graphs[mid.value()], o, e.textures));
+      k.frame = mid;
+      trials.push_back({s.first, s.last, std::uint32_t(e.keyframes.size())});
+      e.keyframes.push_back(std::move(k));
+    }
+    T3DV_ASSIGN_OR_RETURN(std::size_t adopted, try_segments(e, trials, fit));
+    if (adopted == 0) break;
+  }
+  return {};
+}
+
+/// Drops keyframes no frame uses (refinement trials that lost) and the textures only they used,
+/// renumbering both in order.
+Status compact_keyframes(Encoded& e) {
+  std::vector<std::uint32_t> key_map(e.keyframes.size(), format::kNone);
+  std::vector<EncodedKeyframe> kept;
+  for (std::uint32_t k : e.key_of) key_map[k] = 0;
+  for (std::size_t k = 0; k < e.keyframes.size(); ++k) {
+    if (key_map[k] == format::kNone) continue;
+    key_map[k] = std::uint32_t(kept.size());
+    kept.push_back(std::move(e.keyframes[k]));
+  }
+  for (std::uint32_t& k : e.key_of) k = key_map[k];
+  e.keyframes = std::move(kept);
+  // Textures: keep those a kept keyframe references, in order.
+  std::vector<std::uint32_t> tex_map(e.textures.payloads().size(), format::kNone);
+  std::vector<KeyframeChunk> chunks;
+  for (const auto& k : e.keyframes) {
+    T3DV_ASSIGN_OR_RETURN(KeyframeChunk c,
+                          parse_keyframe_chunk(k.kfrm, std::uint32_t(tex_map.size())));
+    for (const auto& s : c.submeshes)
+      if (s.texture != format::kNone) tex_map[s.texture] = 0;
+    chunks.push_back(std::move(c));
+  }
+  std::uint32_t next = 0;
+  for (auto& t : tex_map)
+    if (t != format::kNone) t = next++;
+  for (std::size_t k = 0; k < e.keyframes.size(); ++k) {
+    for (auto& s : chunks[k].submeshes)
+      if (s.texture != format::kNone) s.texture = tex_map[s.texture];
+    e.keyframes[k].kfrm = encode_keyframe_chunk(chunks[k]);
+  }
+  e.texture_order = tex_map;
+  return {};
+}
 
 Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
                           const EncoderOptions& o) {
@@ -237,45 +361,61 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
     progress.step();
   }
 
-  // 4. Frames: runs of one class are independent (each frame starts from the previous fit).
-  const auto runs = class_runs(e.dict);
+  // 4. Frames. Segments (consecutive frames with one keyframe) are independent: each frame
+  // starts from the previous one's fit. Frames the class keyframe cannot reach (its fit stays
+  // below min_fit_psnr_db) are then served by a neighbouring run's keyframe or a keyframe of
+  // their own: the codec measures what SIM only predicts.
+  e.key_of.resize(n);
+  for (std::uint32_t f = 0; f < n; ++f) e.key_of[f] = e.dict.frame_class[f].value();
   e.frames.resize(n);
-  std::vector<Status> run_status(runs.size());
   progress.stage("fit", n);
-  auto code_run = [&](std::size_t r) {
-    const std::uint32_t c = e.dict.frame_class[runs[r].first].value();
-    const EncodedKeyframe& kf = e.keyframes[c];
-    const ReebGraph& key_graph = *graphs[kf.frame.value()];
-    for (std::uint32_t f = runs[r].first; f <= runs[r].second; ++f) {
-      auto mesh = read_mesh(capture.frame_paths[f]);
-      if (!mesh.ok()) {
-        run_status[r] = mesh.status();
-        return;
+  auto fit_segments = [&](const std::vector<Segment>& segs,
+                          std::vector<FrameResult>& out) -> Status {
+    std::vector<Status> status(segs.size());
+    auto code_segment = [&](std::size_t s) {
+      const EncodedKeyframe& kf = e.keyframes[segs[s].key];
+      const ReebGraph& key_graph = *graphs[kf.frame.value()];
+      for (std::uint32_t f = segs[s].first; f <= segs[s].last; ++f) {
+        auto mesh = read_mesh(capture.frame_paths[f]);
+        if (!mesh.ok()) {
+          status[s] = mesh.status();
+          return;
+        }
+        const std::vector<RigidTransform>* prev = f > segs[s].first ? &out[f - 1].fitted : nullptr;
+        auto res = code_frame(*mesh, *graphs[f], kf, key_graph, prev, o);
+        if (!res.ok()) {
+          status[s] = res.status().with_context(capture.frame_paths[f]);
+          return;
+        }
+        out[f] = std::move(res).value();
+        progress.step();
       }
-      const std::vector<RigidTransform>* prev =
-          f > runs[r].first ? &e.frames[f - 1].fitted : nullptr;
-      auto res = code_frame(*mesh, *graphs[f], kf, key_graph, prev, o);
-      if (!res.ok()) {
-        run_status[r] = res.status().with_context(capture.frame_paths[f]);
-        return;
-      }
-      e.frames[f] = std::move(res).value();
-      progress.step();
-    }
-  };
-  {
+    };
     tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
     arena.execute([&] {
-      tbb::parallel_for(std::size_t(0), runs.size(), code_run, tbb::simple_partitioner());
+      tbb::parallel_for(std::size_t(0), segs.size(), code_segment, tbb::simple_partitioner());
     });
-  }
-  for (const Status& s : run_status) T3DV_RETURN_IF_ERROR(s);
+    for (const Status& st : status) T3DV_RETURN_IF_ERROR(st);
+    return {};
+  };
+  T3DV_RETURN_IF_ERROR(fit_segments(segments_of(e.key_of, e.dict), e.frames));
+  T3DV_RETURN_IF_ERROR(refine_keyframes(e, capture, graphs, o, fit_segments, progress));
+  T3DV_RETURN_IF_ERROR(compact_keyframes(e));
 
   // 5. Skims with the real interpolation error.
   SkimOptions sopt;
   sopt.max_error = o.max_interpolation_error_mm;
+  std::vector<ClusterIndex> interpolation_runs(n);
+  {
+    std::uint32_t id = 0;
+    for (const Segment& s : segments_of(e.key_of, e.dict)) {
+      for (std::uint32_t f = s.first; f <= s.last; ++f) interpolation_runs[f] = ClusterIndex(id);
+      ++id;
+    }
+  }
+  sopt.interpolation_runs = &interpolation_runs;
   auto error = [&](FrameIndex f, FrameIndex a, FrameIndex b) {
-    const EncodedKeyframe& kf = e.keyframes[e.dict.frame_class[f.value()].value()];
+    const EncodedKeyframe& kf = e.keyframes[e.key_of[f.value()]];
     return interpolation_error_mm(kf, e.frames[f.value()].record, e.frames[a.value()].record,
                                   e.frames[b.value()].record, f, a, b);
   };
@@ -291,8 +431,9 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   wo.frame_count = n;
   wo.faststart = o.faststart;
   T3DV_ASSIGN_OR_RETURN(ContainerWriter w, ContainerWriter::create(out_path, wo));
-  for (const auto& t : e.textures.payloads())
-    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkTexture, t).status());
+  for (std::size_t t = 0; t < e.textures.payloads().size(); ++t)
+    if (e.texture_order[t] != format::kNone)
+      T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkTexture, e.textures.payloads()[t]).status());
   for (const auto& k : e.keyframes) {
     T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkKeyframe, k.kfrm).status());
     T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkin, k.skin_payload).status());
@@ -306,13 +447,14 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   FrameIndex chain_prev, chain_intra;
   std::uint32_t chain_length = 0;
   for (std::uint32_t f = 0; f < n; ++f) {
-    const bool run_start = f == 0 || e.dict.frame_class[f] != e.dict.frame_class[f - 1];
+    const bool run_start = f == 0 || e.dict.frame_class[f] != e.dict.frame_class[f - 1] ||
+                           e.key_of[f] != e.key_of[f - 1];
     if (run_start) {
       chain_prev = chain_intra = FrameIndex::invalid();
       chain_length = 0;
     }
     FrameRecordSpec spec;
-    spec.keyframe = KeyframeIndex(e.dict.frame_class[f].value());
+    spec.keyframe = KeyframeIndex(e.key_of[f]);
     spec.records.resize(format::kRecordSlots);
     const FrameResult& fr = e.frames[f];
     if (e.stored[f]) {
@@ -388,7 +530,9 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   summary.keyframe_count = std::uint32_t(e.keyframes.size());
   T3DV_ASSIGN_OR_RETURN(Decoder dec, Decoder::open(out_path));
   summary.file_bytes = dec.container().file_bytes();
-  summary.texture_bytes = e.textures.image_bytes();
+  for (const ChunkInfo& c : dec.container().chunks())
+    if (c.type == format::kChunkTexture)
+      summary.texture_bytes += c.payload_bytes - format::kTexturePrefixBytes;
   for (const ChunkInfo& c : dec.container().chunks())
     summary.chunk_bytes[format::type_name(c.type)] += c.payload_bytes;
   const std::uint32_t samples = std::min(o.psnr_samples, n);
