@@ -115,6 +115,19 @@ class RecognizeCli : public ::testing::Test {
       ASSERT_TRUE(write_obj(*m, (*dir_ / "capture" / name).string()).ok());
     }
     ASSERT_TRUE(write_analysis(capture, (*dir_ / "capture.t3da").string()).ok());
+    // Degenerate models: one frame, all frames identical, all frames different, no frames.
+    AnalysisFile single, same, different, none;
+    single.frames.push_back(capture.frames[0]);
+    for (int i = 0; i < 6; ++i) same.frames.push_back(capture.frames[3]);
+    for (const ReebGraph* g : {&gs, &gt, &gb}) {
+      FrameAnalysis f;
+      f.graph = *g;
+      different.frames.push_back(std::move(f));
+    }
+    ASSERT_TRUE(write_analysis(single, (*dir_ / "single.t3da").string()).ok());
+    ASSERT_TRUE(write_analysis(same, (*dir_ / "same.t3da").string()).ok());
+    ASSERT_TRUE(write_analysis(different, (*dir_ / "different.t3da").string()).ok());
+    ASSERT_TRUE(write_analysis(none, (*dir_ / "none.t3da").string()).ok());
     ASSERT_TRUE(write_obj(torus, (*dir_ / "one" / "frame_00000.obj").string()).ok());
     ASSERT_TRUE(write_obj(torus, (*dir_ / "torus.obj").string()).ok());
     ASSERT_TRUE(write_obj(box, (*dir_ / "box.obj").string()).ok());
@@ -161,7 +174,13 @@ class RecognizeCli : public ::testing::Test {
     fs::remove_all(*dir_, ec);
     delete dir_;
   }
-  static std::string path(const char* name) { return "\"" + (*dir_ / name).string() + "\""; }
+  // Built with += (GCC 12 warns falsely, -Wrestrict, on "\"" + std::string).
+  static std::string path(const char* name) {
+    std::string q = "\"";
+    q += (*dir_ / name).string();
+    q += '"';
+    return q;
+  }
   static fs::path* dir_;
 };
 fs::path* RecognizeCli::dir_ = nullptr;
@@ -258,15 +277,16 @@ TEST_F(RecognizeCli, FindByLabelAndByShape) {
   }
 }
 
-TEST_F(RecognizeCli, BadInput) {
-  // An empty capture directory, a one-frame capture.
+TEST_F(RecognizeCli, EmptyAndOneFrameCaptures) {
   ToolRun e = run_tool("recognize " + path("train.t3da") + " " + path("empty"));
   EXPECT_EQ(e.code, 1);
   EXPECT_NE(e.err.find("empty"), std::string::npos) << e.err;
   ToolRun one = run_tool("recognize " + path("model.t3dv") + " " + path("one") + " --json");
   ASSERT_EQ(one.code, 0) << one.err;
   EXPECT_EQ(json_of(one)["frames"].size(), 1u);
-  // Labels of the wrong frame count.
+}
+
+TEST_F(RecognizeCli, LabelsOfTheWrongFrameCount) {
   for (const char* cmd : {"recognize", "find"}) {
     const std::string extra =
         std::string(cmd) == "find" ? " --label ring" : " " + path("capture.t3da");
@@ -275,7 +295,9 @@ TEST_F(RecognizeCli, BadInput) {
     EXPECT_EQ(l.code, 1) << cmd;
     EXPECT_NE(l.err.find("27 frames"), std::string::npos) << l.err;
   }
-  // A .t3dv without a dictionary.
+}
+
+TEST_F(RecognizeCli, T3dvWithoutDictionary) {
   for (const char* cmd : {"describe", "recognize", "find"}) {
     std::string args = std::string(cmd) + " " + path("nodict.t3dv");
     if (std::string(cmd) == "recognize") args += " " + path("capture.t3da");
@@ -284,7 +306,9 @@ TEST_F(RecognizeCli, BadInput) {
     EXPECT_EQ(n.code, 1) << cmd;
     EXPECT_NE(n.err.find("nodict.t3dv has no dictionary (dict) chunk"), std::string::npos) << n.err;
   }
-  // Unknown labels, a model without labels, missing files.
+}
+
+TEST_F(RecognizeCli, UnknownLabelsAndMissingFiles) {
   ToolRun u = run_tool("find " + path("model.t3dv") + " --label jump");
   EXPECT_EQ(u.code, 1);
   EXPECT_NE(u.err.find("ball, ring"), std::string::npos) << u.err;
@@ -294,7 +318,34 @@ TEST_F(RecognizeCli, BadInput) {
   EXPECT_EQ(run_tool("find " + path("model.t3dv") + " --like " + path("missing.obj")).code, 1);
   EXPECT_EQ(run_tool("recognize " + path("missing.t3dv") + " " + path("capture")).code, 1);
   EXPECT_EQ(run_tool("recognize " + path("model.t3dv") + " " + path("missing")).code, 1);
-  // Bad usage.
+}
+
+TEST_F(RecognizeCli, DegenerateModels) {
+  // Defined results, or a clear error for no frames.
+  struct Case {
+    const char* file;
+    int classes;
+  };
+  for (const Case c : {Case{"single.t3da", 1}, Case{"same.t3da", 1}, Case{"different.t3da", 3}}) {
+    ToolRun d = run_tool("describe " + path(c.file) + " --json");
+    ASSERT_EQ(d.code, 0) << c.file << d.err;
+    EXPECT_EQ(json_of(d)["classes"].size(), std::size_t(c.classes)) << c.file;
+    ToolRun r = run_tool("recognize " + path(c.file) + " " + path("capture.t3da") + " --json");
+    ASSERT_EQ(r.code, 0) << c.file << r.err;
+    EXPECT_EQ(json_of(r)["frames"].size(), 10u);
+  }
+  for (const char* cmd : {"describe", "find"}) {
+    const std::string extra = std::string(cmd) == "find" ? " --like " + path("box.obj") : "";
+    ToolRun z = run_tool(std::string(cmd) + " " + path("none.t3da") + extra);
+    EXPECT_EQ(z.code, 1) << cmd;
+    EXPECT_NE(z.err.find("empty sequence"), std::string::npos) << z.err;
+  }
+  ToolRun z = run_tool("recognize " + path("train.t3da") + " " + path("none.t3da"));
+  EXPECT_EQ(z.code, 1);
+  EXPECT_NE(z.err.find("no frames"), std::string::npos) << z.err;
+}
+
+TEST_F(RecognizeCli, BadUsage) {
   EXPECT_EQ(run_tool("find " + path("model.t3dv")).code, 2);
   EXPECT_EQ(run_tool("find " + path("model.t3dv") + " --label a --like " + path("box.obj")).code,
             2);
