@@ -55,13 +55,14 @@ class Decoder:
         return recon.interpolate(xa[1], xa[2], xb[1], xb[2], i, a, b)
 
     def residual(self, i, kf):
-        """(r int64[V], step) or None, following the chain down to the intra record."""
+        """(r int64[V], step) or None: the chain of records from i down to its intra record,
+        summed from the intra end; every r_j of the chain must lie in [-32767, 32767]."""
         f = self.f
         if f.record(i, 1) is None:
             return None
         k = self._entry_keyframe(i)
         intra = int(f.frames[i]["intra"])
-        total = None
+        chain = []
         step = None
         j = i
         while True:
@@ -72,7 +73,7 @@ class Decoder:
                 step = h
             elif np.float32(h).view(np.uint32) != np.float32(step).view(np.uint32):
                 raise corrupt(w, "step differs from the predicted frame's")
-            total = values if total is None else total + values
+            chain.append((w, values))
             if kind == 0:
                 if j != intra:
                     raise corrupt(w, f"the chain of frame {i} ends at intra frame {j}, the "
@@ -85,29 +86,12 @@ class Decoder:
             if f.record(base, 1) is None:
                 raise corrupt(w, f"base frame {base} has no residual record")
             j = base
-        # r_i = r_base + value: every partial sum along the chain is a decoded residual too
-        # (each r_j must lie in range); checking the running totals from the intra end:
-        return total, step
-
-    def _chain_checked(self, i, kf):
-        """The decoded residual of i with the range rule applied to every r_j of the chain."""
-        f = self.f
-        chain = []
-        j = i
-        while True:
-            rec = f.record(j, 1)
-            kind, h, base, values = chunks.parse_resd(f, j, rec, kf.vertex_count)
-            chain.append((j, rec[1], values))
-            if kind == 0:
-                break
-            j = base
         r = None
-        for j, off, values in reversed(chain):
+        for w, values in reversed(chain):
             r = values if r is None else r + values
             if (np.abs(r) > 32767).any():
-                raise corrupt(f.where(off, b"RESD") + f": frame {j}",
-                              "decoded residual out of [-32767, 32767]")
-        return r
+                raise corrupt(w, "decoded residual out of [-32767, 32767]")
+        return r, step
 
     def frame(self, i):
         f = self.f
@@ -117,8 +101,7 @@ class Decoder:
         P = recon.skin(M, kf.positions, kf.ids, kf.weights)
         res = self.residual(i, kf)
         if res is not None:
-            r = self._chain_checked(i, kf)
             weld = recon.weld_classes(kf.positions)
             n = recon.normals(P, kf.triangles, weld)
-            P = recon.displace(P, r, res[1], n)
+            P = recon.displace(P, res[0], res[1], n)
         return P, kf.uvs, kf.triangles

@@ -5,7 +5,8 @@ usage: t3dv_decode.py IN FRAME OUT.ply [--skim L]
 
 Writes frame FRAME of the output timeline (the full timeline, or skim level L's) as a binary
 little-endian PLY (vertex x y z [s t], faces as uchar/uint lists). On any defect it prints the
-error, writes nothing and exits 1 (2 for a usage error)."""
+error, writes nothing and exits 1 (2 for a usage error, 3 for an internal error: a defect that
+no check of this decoder caught before Python did)."""
 
 import argparse
 import os
@@ -74,6 +75,10 @@ def main():
     except DecodeError as e:
         print(f"t3dv_decode: {e.kind}: {e}", file=sys.stderr)
         return 1
+    except Exception as e:  # noqa: BLE001 - a check this decoder lacks: still write nothing
+        print(f"t3dv_decode: internal error (a missing check of this decoder): "
+              f"{type(e).__name__}: {e}", file=sys.stderr)
+        return 3
     return 0
 
 
