@@ -87,10 +87,13 @@ int classes_mode(const std::string& t3da, const std::string& labels_path) {
         if (within.back() > worst) worst = within.back(), wi = i, wj = j;
       }
     }
-    std::printf("  hold %s [%zu, %zu): max %.4f (%zu, %zu)\n", labels[b].c_str(), b, e, worst, wi, wj);
+    std::printf("  hold %s [%zu, %zu): max %.4f (%zu, %zu)\n", labels[b].c_str(), b, e, worst, wi,
+                wj);
   }
   std::sort(within.begin(), within.end());
-  auto q = [&](double p) { return within.empty() ? 0 : within[std::size_t(p * double(within.size() - 1))]; };
+  auto q = [&](double p) {
+    return within.empty() ? 0 : within[std::size_t(p * double(within.size() - 1))];
+  };
   std::printf("holds: %zu runs, %zu pairs: median %.4f p95 %.4f max %.4f\n", holds.size(),
               within.size(), q(0.5), q(0.95), q(1.0));
   for (std::size_t x = 0; x < holds.size(); ++x) {
@@ -106,14 +109,42 @@ int classes_mode(const std::string& t3da, const std::string& labels_path) {
                   holds[x].first, labels[holds[y].first].c_str(), holds[y].first, least);
     }
   }
+  // The lower bound against SIM on evenly spaced pairs (a property: never above).
+  {
+    std::size_t pairs = 0, above = 0;
+    double lb_us = 0, sim_us = 0, gap = 0;
+    const std::size_t step = std::max<std::size_t>(1, n / 120);
+    for (std::size_t i = 0; i < n; i += step) {
+      for (std::size_t j = i + step; j < n; j += step) {
+        const double t0 = cpu_ms();
+        const double lb = reeb_dissimilarity_lower_bound(g(i), g(j));
+        const double t1 = cpu_ms();
+        const double d = reeb_dissimilarity(g(i), g(j));
+        lb_us += (t1 - t0) * 1e3;
+        sim_us += (cpu_ms() - t1) * 1e3;
+        above += lb > d;
+        gap += d - lb;
+        ++pairs;
+      }
+    }
+    std::printf(
+        "lower bound: %zu pairs, %zu above SIM, mean SIM - bound %.4f, %.2f us vs SIM %.2f us\n",
+        pairs, above, gap / double(pairs), lb_us / double(pairs), sim_us / double(pairs));
+  }
   // Leader rule at several tau: frame t joins the earliest class whose leader is < tau away.
   std::vector<std::vector<double>> cache(n);
   for (double tau : {0.03, 0.05, 0.07, 0.08, 0.09, 0.1, 0.11, 0.125, 0.15, 0.2, 0.3}) {
     std::vector<std::size_t> leaders, cls(n);
+    std::size_t tried = 0, pruned = 0;
     const double t0 = cpu_ms();
     for (std::size_t t = 0; t < n; ++t) {
       std::size_t c = 0;
       for (; c < leaders.size(); ++c) {
+        ++tried;
+        if (reeb_dissimilarity_lower_bound(g(leaders[c]), g(t)) >= tau) {
+          ++pruned;  // exact: the bound proves dissimilarity >= tau
+          continue;
+        }
         if (reeb_dissimilarity(g(leaders[c]), g(t)) < tau) break;
       }
       if (c == leaders.size()) leaders.push_back(t);
@@ -125,9 +156,12 @@ int classes_mode(const std::string& t3da, const std::string& labels_path) {
       std::vector<std::pair<std::string, int>> count;
       for (std::size_t t = 0; t < n; ++t) {
         if (cls[t] != c) continue;
-        auto it = std::find_if(count.begin(), count.end(),
-                               [&](auto& p) { return p.first == labels[t]; });
-        if (it == count.end()) count.push_back({labels[t], 1}); else ++it->second;
+        auto it =
+            std::find_if(count.begin(), count.end(), [&](auto& p) { return p.first == labels[t]; });
+        if (it == count.end())
+          count.push_back({labels[t], 1});
+        else
+          ++it->second;
       }
       int best = 0;
       for (auto& p : count) best = std::max(best, p.second);
@@ -142,9 +176,11 @@ int classes_mode(const std::string& t3da, const std::string& labels_path) {
       }
       split += " " + std::to_string(seen.size());
     }
-    std::printf("tau %.3f: %zu classes, mean size %.1f, purity %.3f, classes per hold%s (%.0f ms)\n",
-                tau, leaders.size(), double(n) / double(leaders.size()),
-                double(majority) / double(n), split.c_str(), ms);
+    std::printf(
+        "tau %.3f: %zu classes, mean size %.1f, purity %.3f, classes per hold%s, "
+        "lower bound prunes %.1f%% of %zu comparisons (%.0f ms)\n",
+        tau, leaders.size(), double(n) / double(leaders.size()), double(majority) / double(n),
+        split.c_str(), tried ? 100.0 * double(pruned) / double(tried) : 0.0, tried, ms);
   }
   return 0;
 }

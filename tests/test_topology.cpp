@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <random>
 
 #include "shapes.h"
 #include "t3dv/topology.h"
@@ -330,6 +331,59 @@ TEST(Sim, RemeshedPoseIsCloseDifferentPosesAreFar) {
   }
   // Calibration-free property: every re-meshing of a pose is closer than any other pose.
   EXPECT_LT(same_max, other_min);
+}
+
+TEST(Sim, LowerBoundNeverExceedsSim) {
+  // Many pairs: poses re-meshed with other grids and noise, other levels, two bodies, a torus,
+  // a sphere, an empty frame; default and random non-negative weights.
+  std::vector<ReebGraph> gs;
+  const Pose poses[] = {Pose::kStand, Pose::kArmsUp, Pose::kHandsOnHips, Pose::kSquat, Pose::kBow};
+  for (int k = 0; k < 2; ++k) {
+    for (Pose p : poses) {
+      TopologyOptions o;
+      o.levels = k == 0 ? 4 : 5;
+      gs.push_back(analyze(test::figure_mesh(p, 0.045f, Vec3f(0.13f * float(k), 0.29f, 0.07f),
+                                             0.003f, unsigned(k + 3)),
+                           o));
+    }
+  }
+  Mesh two = test::figure_mesh(Pose::kStand, 0.05f);
+  test::append_mesh(two, test::figure_mesh(Pose::kSquat, 0.05f, Vec3f::Zero(), 0, 1, 2.0f));
+  gs.push_back(analyze(two));
+  gs.push_back(analyze(test::make_torus(40, 20, 1, 0.3f)));
+  gs.push_back(analyze(test::make_sphere(20, 30, 1)));
+  gs.push_back(analyze(Mesh{}));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0, 1);
+  int pairs = 0, positive = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    SimWeights w;
+    if (trial > 0) {
+      w.area = u(rng);
+      w.length = trial == 3 ? 0 : u(rng);
+      w.cord = u(rng);
+      w.cord_scale = 0.05f + u(rng);
+    }
+    for (const ReebGraph& a : gs) {
+      for (const ReebGraph& b : gs) {
+        const double lb = reeb_dissimilarity_lower_bound(a, b, w);
+        const double d = reeb_dissimilarity(a, b, w);
+        ASSERT_LE(lb, d) << "pair " << pairs;
+        EXPECT_GE(lb, 0.0);
+        EXPECT_EQ(lb, reeb_dissimilarity_lower_bound(b, a, w));
+        if (&a == &b) {
+          EXPECT_EQ(lb, 0.0);
+        }
+        positive += lb > 0;
+        ++pairs;
+      }
+    }
+  }
+  std::printf("lower bound: %d pairs, %d with a positive bound\n", pairs, positive);
+  EXPECT_GT(positive, pairs / 4);  // the bound is not trivially 0
+  SimWeights negative;
+  negative.area = -1;
+  EXPECT_EQ(reeb_dissimilarity_lower_bound(gs[0], gs[1], negative), 0.0);
 }
 
 TEST(BadInput, EmptyMeshHasNoComponents) {

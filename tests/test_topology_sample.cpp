@@ -95,6 +95,24 @@ TEST(SampleCapture, DifferentActionsAreAboveTau) {
   }
 }
 
+TEST(SampleCapture, LowerBoundNeverExceedsSim) {
+  // 30 frames spread over the capture (every action), all ordered pairs.
+  std::vector<ReebGraph> gs;
+  const std::uint32_t n = capture().frame_count();
+  for (std::uint32_t f = 0; f < n; f += n / 30) gs.push_back(graph(f));
+  int pruned = 0, pairs = 0;
+  for (const ReebGraph& a : gs) {
+    for (const ReebGraph& b : gs) {
+      const double lb = reeb_dissimilarity_lower_bound(a, b);
+      ASSERT_LE(lb, reeb_dissimilarity(a, b));
+      pruned += lb >= 0.1;
+      ++pairs;
+    }
+  }
+  std::printf("lower bound >= tau on %d of %d pairs\n", pruned, pairs);
+  EXPECT_GT(pruned, pairs / 2);  // useful for the leader rule, not only correct
+}
+
 TEST(SampleCapture, InvariantToRigidMotionAndScale) {
   auto frame = capture().frame(FrameIndex(segment("bow")->first + 30));
   ASSERT_TRUE(frame.ok());

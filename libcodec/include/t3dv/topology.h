@@ -201,4 +201,14 @@ SimResult compare_reeb_graphs(const ReebGraph& a, const ReebGraph& b, const SimW
 /// The calibrated dissimilarity alone; allocation-free after the first call on a thread.
 double reeb_dissimilarity(const ReebGraph& a, const ReebGraph& b, const SimWeights& w = {});
 
+/// A lower bound of reeb_dissimilarity(a, b, w), proven for every pair of valid graphs and
+/// non-negative weights (spec/topology.md §4 "Lower bound"): level r's similarity is at most
+/// (w.area + w.cord)·Σ_k min(A_k, B_k) + w.length·Σ_k min(L_k, M_k), with A_k, B_k (L_k, M_k)
+/// the summed areas (lengths) of the level-r nodes of interval k, since flows join only nodes
+/// of one interval and never exceed a node's capacity. O(nodes), no sorting, no allocation:
+/// a caller (the dictionary's leader rule) can skip an exact comparison when the bound is
+/// already >= τ. Returns 0 for identical descriptors; with a negative weight, 0.
+double reeb_dissimilarity_lower_bound(const ReebGraph& a, const ReebGraph& b,
+                                      const SimWeights& w = {});
+
 }  // namespace t3dv

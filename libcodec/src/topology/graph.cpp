@@ -1,6 +1,7 @@
 #include "graph.h"
 
 #include <algorithm>
+#include <cstring>
 
 namespace t3dv::topology_detail {
 
@@ -34,41 +35,75 @@ CsrGraph make_csr(std::uint32_t n, std::vector<std::pair<std::uint64_t, float>>&
   return g;
 }
 
-// A min-heap on (d, v): ties broken by vertex index so results never depend on heap history.
+// Keys order as (distance, vertex): the pop order is that of a min-heap on (d, v) with ties
+// broken by vertex index, so results never depend on heap history.
 namespace {
-inline bool heap_less(float da, std::uint32_t va, float db, std::uint32_t vb) {
-  return da > db || (da == db && va > vb);
+inline std::uint64_t dist_key(float d, std::uint32_t v) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &d, 4);
+  return (std::uint64_t(bits) << 32) | v;
 }
 }  // namespace
 
-void Dijkstra::push(float d, std::uint32_t v) {
-  heap_.push_back({d, v});
-  std::push_heap(heap_.begin(), heap_.end(),
-                 [](const Item& a, const Item& b) { return heap_less(a.d, a.v, b.d, b.v); });
+Dijkstra::Item Dijkstra::item_of(std::uint64_t k) {
+  const std::uint32_t bits = std::uint32_t(k >> 32);
+  Item it;
+  std::memcpy(&it.d, &bits, 4);
+  it.v = std::uint32_t(k);
+  return it;
 }
 
-Dijkstra::Item Dijkstra::pop() {
-  std::pop_heap(heap_.begin(), heap_.end(),
-                [](const Item& a, const Item& b) { return heap_less(a.d, a.v, b.d, b.v); });
-  const Item it = heap_.back();
-  heap_.pop_back();
-  return it;
+void Dijkstra::key_push(std::uint64_t k) {
+  std::size_t i = keys_.size();
+  keys_.push_back(k);
+  while (i > 0) {
+    const std::size_t parent = (i - 1) / 4;
+    if (keys_[parent] <= k) break;
+    keys_[i] = keys_[parent];
+    i = parent;
+  }
+  keys_[i] = k;
+}
+
+std::uint64_t Dijkstra::key_pop() {
+  const std::uint64_t top = keys_[0];
+  const std::uint64_t last = keys_.back();
+  keys_.pop_back();
+  const std::size_t n = keys_.size();
+  if (n == 0) return top;
+  std::size_t i = 0;
+  for (;;) {
+    const std::size_t first = 4 * i + 1;
+    if (first >= n) break;
+    std::size_t best = first;
+    const std::size_t end = std::min(first + 4, n);
+    for (std::size_t c = first + 1; c < end; ++c) {
+      if (keys_[c] < keys_[best]) best = c;
+    }
+    if (keys_[best] >= last) break;
+    keys_[i] = keys_[best];
+    i = best;
+  }
+  keys_[i] = last;
+  return top;
 }
 
 void Dijkstra::run(const CsrGraph& g, std::uint32_t source, std::vector<float>& dist) {
   dist.assign(g.vertex_count(), kInfinity);
-  heap_.clear();
+  keys_.clear();
   dist[source] = 0;
-  push(0, source);
-  while (!heap_.empty()) {
-    const Item it = pop();
-    if (it.d > dist[it.v]) continue;
-    for (std::uint32_t e = g.offset[it.v]; e < g.offset[it.v + 1]; ++e) {
-      const float nd = it.d + g.weight[e];
+  key_push(dist_key(0, source));
+  while (!keys_.empty()) {
+    const Item it = item_of(key_pop());
+    const float d = it.d;
+    const std::uint32_t v = it.v;
+    if (d > dist[v]) continue;
+    for (std::uint32_t e = g.offset[v]; e < g.offset[v + 1]; ++e) {
+      const float nd = d + g.weight[e];
       const std::uint32_t t = g.target[e];
       if (nd < dist[t]) {
         dist[t] = nd;
-        push(nd, t);
+        key_push(dist_key(nd, t));
       }
     }
   }
@@ -76,13 +111,13 @@ void Dijkstra::run(const CsrGraph& g, std::uint32_t source, std::vector<float>& 
 
 void Dijkstra::run_bounded(const CsrGraph& g, std::uint32_t source, float radius,
                            std::vector<float>& dist, std::vector<std::uint32_t>& touched) {
-  heap_.clear();
+  keys_.clear();
   touched.clear();
   dist[source] = 0;
   touched.push_back(source);
-  push(0, source);
-  while (!heap_.empty()) {
-    const Item it = pop();
+  key_push(dist_key(0, source));
+  while (!keys_.empty()) {
+    const Item it = item_of(key_pop());
     if (it.d > dist[it.v]) continue;
     for (std::uint32_t e = g.offset[it.v]; e < g.offset[it.v + 1]; ++e) {
       const float nd = it.d + g.weight[e];
@@ -90,7 +125,7 @@ void Dijkstra::run_bounded(const CsrGraph& g, std::uint32_t source, float radius
       if (nd <= radius && nd < dist[t]) {
         if (dist[t] == kInfinity) touched.push_back(t);
         dist[t] = nd;
-        push(nd, t);
+        key_push(dist_key(nd, t));
       }
     }
   }
@@ -100,16 +135,16 @@ void Dijkstra::run_multi(const CsrGraph& g, const std::vector<std::uint32_t>& so
                          std::vector<float>& dist, std::vector<std::uint32_t>& label) {
   dist.assign(g.vertex_count(), kInfinity);
   label.assign(g.vertex_count(), 0xffffffffu);
-  heap_.clear();
+  keys_.clear();
   for (std::uint32_t i = 0; i < sources.size(); ++i) {
     const std::uint32_t s = sources[i];
     if (dist[s] == 0) continue;
     dist[s] = 0;
     label[s] = i;
-    push(0, s);
+    key_push(dist_key(0, s));
   }
-  while (!heap_.empty()) {
-    const Item it = pop();
+  while (!keys_.empty()) {
+    const Item it = item_of(key_pop());
     if (it.d > dist[it.v]) continue;
     for (std::uint32_t e = g.offset[it.v]; e < g.offset[it.v + 1]; ++e) {
       const float nd = it.d + g.weight[e];
@@ -118,7 +153,7 @@ void Dijkstra::run_multi(const CsrGraph& g, const std::vector<std::uint32_t>& so
         const bool improved = nd < dist[t];
         dist[t] = nd;
         label[t] = label[it.v];
-        if (improved) push(nd, t);
+        if (improved) key_push(dist_key(nd, t));
       }
     }
   }

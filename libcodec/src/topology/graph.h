@@ -40,9 +40,13 @@ class Dijkstra {
     float d;
     std::uint32_t v;
   };
-  std::vector<Item> heap_;
-  void push(float d, std::uint32_t v);
-  Item pop();
+  // The queue: a 4-ary min-heap of (distance bits << 32 | vertex) keys. Distances are
+  // non-negative, so their float bits order as the values; one integer compare per step. The
+  // distances Dijkstra finds do not depend on the order of equal keys.
+  std::vector<std::uint64_t> keys_;
+  void key_push(std::uint64_t k);
+  std::uint64_t key_pop();
+  static Item item_of(std::uint64_t k);
 };
 
 }  // namespace t3dv::topology_detail

@@ -43,7 +43,8 @@ Workspace& workspace() {
 // Position agreement κ ∈ [0,1] of two regions, from their place in their component's
 // principal frame (axial, radial): 1 when equal, 0 from cord_scale apart.
 inline float kappa(const ReebNode& m, const ReebNode& n, const SimWeights& w) {
-  return std::max(0.0f, 1.0f - std::hypot(m.axial - n.axial, m.radial - n.radial) / w.cord_scale);
+  const float da = m.axial - n.axial, dr = m.radial - n.radial;  // small: no overflow
+  return std::max(0.0f, 1.0f - std::sqrt(da * da + dr * dr) / w.cord_scale);
 }
 
 inline float topo_difference(const ReebNode& m, const ReebNode& n) {
@@ -299,6 +300,107 @@ SimResult compare_reeb_graphs(const ReebGraph& a, const ReebGraph& b, const SimW
 
 double reeb_dissimilarity(const ReebGraph& a, const ReebGraph& b, const SimWeights& w) {
   return calibrate_dissimilarity(raw_from_levels(compare_core(a, b, w, false)));
+}
+
+double reeb_dissimilarity_lower_bound(const ReebGraph& a, const ReebGraph& b, const SimWeights& w) {
+  if (!(w.area >= 0 && w.length >= 0 && w.cord >= 0 && w.cord_scale > 0)) return 0.0;
+  if (a.components.empty() || b.components.empty()) {
+    return a.components.empty() && b.components.empty() ? 0.0 : 1.0;  // SIM's exact value
+  }
+  const int R = std::min(a.levels, b.levels);
+  // U(m): the most κ' (the scored agreement, spec §4) can be for node m with any node of the
+  // other graph: the largest κ with a node it could be matched to (same level and interval,
+  // overlapping μ ranges), or the largest U of its children (κ' takes their mean), fine to
+  // coarse.
+  thread_local std::vector<float> upper[2];
+  const ReebGraph* g[2] = {&a, &b};
+  for (int side = 0; side < 2; ++side) upper[side].assign(g[side]->nodes.size(), 0.0f);
+  // Nodes of a level bucketed by interval (a counting sort), so only same-interval pairs are
+  // looked at.
+  constexpr int kBins = 1 << kMaxReebLevels;
+  thread_local std::vector<std::uint32_t> bucket[2];
+  for (int r = R; r >= 0; --r) {
+    std::uint32_t start[2][kBins + 1];
+    for (int side = 0; side < 2; ++side) {
+      const ReebGraph& x = *g[side];
+      const std::uint32_t lo = x.level_offset[std::size_t(r)];
+      const std::uint32_t hi = x.level_offset[std::size_t(r) + 1];
+      std::uint32_t count[kBins + 1] = {};
+      for (std::uint32_t i = lo; i < hi; ++i) ++count[x.nodes[i].interval + 1];
+      for (int k = 0; k < kBins; ++k) count[k + 1] += count[k];
+      std::copy(count, count + kBins + 1, start[side]);
+      bucket[side].resize(hi - lo);
+      for (std::uint32_t i = lo; i < hi; ++i) bucket[side][count[x.nodes[i].interval]++] = i;
+    }
+    // Plain pointers: the thread_local vectors would otherwise be reloaded in the inner loop.
+    float* const ua = upper[0].data();
+    float* const ub = upper[1].data();
+    const std::uint32_t* const ba = bucket[0].data();
+    const std::uint32_t* const bb = bucket[1].data();
+    for (int k = 0; k < (1 << r); ++k) {
+      for (std::uint32_t p = start[0][k]; p < start[0][k + 1]; ++p) {
+        const std::uint32_t m = ba[p];
+        const ReebNode& x = a.nodes[m];
+        float best = ua[m];
+        for (std::uint32_t q = start[1][k]; q < start[1][k + 1]; ++q) {
+          const std::uint32_t n = bb[q];
+          const ReebNode& y = b.nodes[n];
+          if (std::max(x.mu_min, y.mu_min) > std::min(x.mu_max, y.mu_max)) continue;
+          const float kap = kappa(x, y, w);
+          best = std::max(best, kap);
+          ub[n] = std::max(ub[n], kap);
+        }
+        ua[m] = best;
+      }
+    }
+    if (r < R) {
+      for (int side = 0; side < 2; ++side) {
+        const ReebGraph& x = *g[side];
+        for (std::uint32_t i = x.level_offset[std::size_t(r)];
+             i < x.level_offset[std::size_t(r) + 1]; ++i) {
+          const ReebNode& n = x.nodes[i];
+          for (std::uint32_t c = n.first_child; c < n.first_child + n.child_count; ++c) {
+            upper[side][i] = std::max(upper[side][i], upper[side][c]);
+          }
+        }
+      }
+    }
+  }
+  // Level r's similarity: flows join nodes of one interval only and never exceed a node's
+  // capacity (a component is paired at most once), so per interval k the area flow is at most
+  // min(A_k, B_k), the length flow min(L_k, M_k), and Σ f·κ' at most Σ_m a(m)·U(m) on either
+  // side.
+  double upper_sum = 0;
+  for (int r = 0; r <= R; ++r) {
+    double ha[2][kBins] = {}, hl[2][kBins] = {}, hk[2][kBins] = {};
+    for (int side = 0; side < 2; ++side) {
+      const ReebGraph& x = *g[side];
+      for (std::uint32_t i = x.level_offset[std::size_t(r)]; i < x.level_offset[std::size_t(r) + 1];
+           ++i) {
+        const ReebNode& n = x.nodes[i];
+        ha[side][n.interval] += double(n.area);
+        hl[side][n.interval] += double(n.length);
+        hk[side][n.interval] += double(n.area) * double(upper[side][i]);
+      }
+    }
+    double area_bound = 0, length_bound = 0, position_bound = 0;
+    for (int k = 0; k < (1 << r); ++k) {
+      const double area_k = std::min(ha[0][k], ha[1][k]);
+      area_bound += area_k;
+      length_bound += std::min(hl[0][k], hl[1][k]);
+      position_bound += std::min({area_k, hk[0][k], hk[1][k]});
+    }
+    // Flows are float: each capacity decrement rounds (relative 2^-24, a few hundred times at
+    // most) and each contribution is a float expression; the margin covers both.
+    const double upper_r = double(w.area) * area_bound + double(w.length) * length_bound +
+                           double(w.cord) * position_bound;
+    upper_sum += std::min(1.0, upper_r * (1 + 1e-4) + 1e-6);
+  }
+  const double raw = 1.0 - upper_sum / double(R + 1);
+  if (!(raw > 0)) return 0.0;
+  // SIM is 0 for identical descriptors whatever the weights (its shortcut).
+  if (canonical_compare(a, b, R) == 0) return 0.0;
+  return calibrate_dissimilarity(raw);
 }
 
 }  // namespace t3dv
