@@ -10,5 +10,6 @@ add_test(NAME conformance_t3dv
 add_test(NAME conformance_pydecoder
          COMMAND /usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/run --decoder
                  "/usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/pydecoder/t3dv_decode.py {in} {frame} {out} [--skim {skim}]")
-set_tests_properties(conformance_t3dv conformance_pydecoder PROPERTIES
+add_test(NAME conformance_selftest COMMAND /usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/selftest)
+set_tests_properties(conformance_t3dv conformance_pydecoder conformance_selftest PROPERTIES
                      LABELS conformance TIMEOUT 300)
