@@ -89,21 +89,68 @@ std::uint64_t Dijkstra::key_pop() {
 }
 
 void Dijkstra::run(const CsrGraph& g, std::uint32_t source, std::vector<float>& dist) {
-  dist.assign(g.vertex_count(), kInfinity);
-  keys_.clear();
+  // Distances do not depend on the queue discipline; an indexed heap with decrease-key keeps
+  // one entry per vertex instead of one per relaxation.
+  const std::uint32_t n = g.vertex_count();
+  dist.assign(n, kInfinity);
+  where_.assign(n, kNotQueued);
+  iheap_.clear();
+  const float* const d = dist.data();
+  auto less = [d](std::uint32_t a, std::uint32_t b) {
+    return d[a] < d[b] || (d[a] == d[b] && a < b);
+  };
+  auto sift_up = [&](std::size_t i, std::uint32_t v) {
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 4;
+      const std::uint32_t p = iheap_[parent];
+      if (!less(v, p)) break;
+      iheap_[i] = p;
+      where_[p] = std::uint32_t(i);
+      i = parent;
+    }
+    iheap_[i] = v;
+    where_[v] = std::uint32_t(i);
+  };
   dist[source] = 0;
-  key_push(dist_key(0, source));
-  while (!keys_.empty()) {
-    const Item it = item_of(key_pop());
-    const float d = it.d;
-    const std::uint32_t v = it.v;
-    if (d > dist[v]) continue;
+  iheap_.push_back(source);
+  where_[source] = 0;
+  while (!iheap_.empty()) {
+    const std::uint32_t v = iheap_[0];
+    where_[v] = kNotQueued;
+    const std::uint32_t last = iheap_.back();
+    iheap_.pop_back();
+    if (!iheap_.empty()) {  // sift `last` down from the root
+      const std::size_t size = iheap_.size();
+      std::size_t i = 0;
+      for (;;) {
+        const std::size_t first = 4 * i + 1;
+        if (first >= size) break;
+        std::size_t best = first;
+        const std::size_t end = std::min(first + 4, size);
+        for (std::size_t c = first + 1; c < end; ++c) {
+          if (less(iheap_[c], iheap_[best])) best = c;
+        }
+        if (!less(iheap_[best], last)) break;
+        iheap_[i] = iheap_[best];
+        where_[iheap_[i]] = std::uint32_t(i);
+        i = best;
+      }
+      iheap_[i] = last;
+      where_[last] = std::uint32_t(i);
+    }
+    const float dv = dist[v];
     for (std::uint32_t e = g.offset[v]; e < g.offset[v + 1]; ++e) {
-      const float nd = d + g.weight[e];
+      const float nd = dv + g.weight[e];
       const std::uint32_t t = g.target[e];
       if (nd < dist[t]) {
+        const bool queued = where_[t] != kNotQueued;
         dist[t] = nd;
-        key_push(dist_key(nd, t));
+        if (queued) {
+          sift_up(where_[t], t);
+        } else {
+          iheap_.push_back(t);
+          sift_up(iheap_.size() - 1, t);
+        }
       }
     }
   }
