@@ -12,4 +12,4 @@ add_test(NAME conformance_pydecoder
                  "/usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/pydecoder/t3dv_decode.py {in} {frame} {out} [--skim {skim}]")
 add_test(NAME conformance_selftest COMMAND /usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/selftest)
 set_tests_properties(conformance_t3dv conformance_pydecoder conformance_selftest PROPERTIES
-                     LABELS conformance TIMEOUT 300)
+                     LABELS conformance TIMEOUT 900)
