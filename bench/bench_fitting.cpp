@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   }
   if (int(keys.size()) > keyframes) keys.resize(std::size_t(keyframes));
   const std::uint32_t offsets[] = {1, 4, 12};
-  std::vector<double> bind_ms, target_ms, init_ms, fit_ms, along_ms;
+  std::vector<double> chain_ms, bind_ms, target_ms, init_ms, fit_ms, along_ms;
   std::vector<double> err_init[3], err_fit[3], rms_fit[3], max_fit[3], err_id[3], err_idfit[3];
   std::vector<double> along_hits;
   std::size_t vertices = 0, bones = 0;
@@ -74,22 +74,35 @@ int main(int argc, char** argv) {
     bones += binding->bone_count();
     const std::vector<Vec3f> normals = vertex_normals(*decoded);
     const BoneAdjacency adj = bone_adjacency(*graph);
+    // The encoder's tracking: frames k+1 ... k+12, each started from the previous fit (the
+    // keyframe's own transforms are the identity).
+    std::vector<RigidTransform> prev(binding->bone_count());
+    for (std::uint32_t d = 1; d <= 12; ++d) {
+      auto frame = capture->frame(FrameIndex(k + d));
+      if (!frame.ok()) return 1;
+      auto target = SurfaceTarget::build(frame->mesh);
+      if (!target.ok()) return 1;
+      FitOptions fo;
+      fo.rest_normals = normals;
+      fo.adjacency = adj;
+      t0 = cpu_ms();
+      auto fit = fit_node_transforms(decoded->positions, *binding, *target, prev, fo);
+      chain_ms.push_back(cpu_ms() - t0);
+      if (!fit.ok()) return 1;
+      prev = fit->transforms;
+      for (int oi = 0; oi < 3; ++oi) {
+        if (d == offsets[oi]) {
+          err_id[oi].push_back(fit->initial_mean_error * 1e3);
+          err_idfit[oi].push_back(fit->mean_error * 1e3);
+        }
+      }
+    }
     for (int oi = 0; oi < 3; ++oi) {
       auto frame = capture->frame(FrameIndex(k + offsets[oi]));
       if (!frame.ok()) return 1;
       auto fgraph = analyze_mesh(frame->mesh);
       if (!fgraph.ok()) return 1;
       const SimResult sim = compare_reeb_graphs(*graph, *fgraph);
-      if (std::getenv("DIAG")) {
-        std::printf("key %u +%u: %zu bones, %zu pairs:", k, offsets[oi], binding->bone_count(),
-                    sim.pairs.size());
-        for (const SimPair& p : sim.pairs) {
-          std::printf(
-              " %.0f",
-              1e3 * double((fgraph->node(p.b).centroid - graph->node(p.a).centroid).norm()));
-        }
-        std::printf("\n");
-      }
       t0 = cpu_ms();
       auto target = SurfaceTarget::build(frame->mesh);
       target_ms.push_back(cpu_ms() - t0);
@@ -111,12 +124,6 @@ int main(int argc, char** argv) {
       err_fit[oi].push_back(fit->mean_error * 1e3);
       rms_fit[oi].push_back(fit->rms_error * 1e3);
       max_fit[oi].push_back(fit->max_error * 1e3);
-      // From the identity (the keyframe unchanged), as the encoder's previous-frame start does.
-      const std::vector<RigidTransform> identity(binding->bone_count());
-      auto fit_id = fit_node_transforms(decoded->positions, *binding, *target, identity, fo);
-      if (!fit_id.ok()) return 1;
-      err_id[oi].push_back(fit_id->initial_mean_error * 1e3);
-      err_idfit[oi].push_back(fit_id->mean_error * 1e3);
       // The residual layer's query: every skinned vertex along its normal.
       const std::vector<Vec3f> skinned =
           skin_as_decoded(decoded->positions, *binding, fit->transforms);
@@ -136,6 +143,7 @@ int main(int argc, char** argv) {
   std::printf("  initial_transforms      %8.3f ms\n", median(init_ms));
   std::printf("  fit_node_transforms     %8.2f ms  (target + fit %.2f ms)\n", median(fit_ms),
               median(target_ms) + median(fit_ms));
+  std::printf("  fit, tracked frames     %8.2f ms\n", median(chain_ms));
   std::printf("  along, every vertex     %8.2f ms  (%.1f %% found within 3 cm)\n", median(along_ms),
               100 * median(along_hits));
   for (int oi = 0; oi < 3; ++oi) {
@@ -144,8 +152,10 @@ int main(int argc, char** argv) {
         "mm; rms %.2f, max distance %.1f mm (medians)\n",
         offsets[oi], median(err_init[oi]), median(err_fit[oi]), quantile(err_fit[oi], 0.9),
         quantile(err_fit[oi], 1.0), median(rms_fit[oi]), median(max_fit[oi]));
-    std::printf("             from identity: %.2f mm -> fitted median %.2f / max %.2f mm\n",
-                median(err_id[oi]), median(err_idfit[oi]), quantile(err_idfit[oi], 1.0));
+    std::printf(
+        "             tracked from the previous frame: start %.2f mm -> fitted median %.2f / "
+        "max %.2f mm\n",
+        median(err_id[oi]), median(err_idfit[oi]), quantile(err_idfit[oi], 1.0));
   }
   return 0;
 }

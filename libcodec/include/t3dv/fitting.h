@@ -123,22 +123,28 @@ Result<SkinBinding> build_skin_binding(std::span<const Vec3f> decoded, const Mes
 
 // --- node transforms -------------------------------------------------------------------------
 
-/// The starting transforms of a keyframe's bones for one frame, from SIM's matched pairs
-/// (compare_reeb_graphs(key, frame).pairs: a = keyframe node, b = frame node, finest level).
-/// Matched bone: translation = centroid_b − centroid_a, rotation identity (or, with
-/// `use_axes`, the smallest rotation taking the node's major principal axis to its match's,
-/// sign chosen by the smaller angle, only for clearly elongated regions). Unmatched bones
-/// inherit the rigid motion of the nearest matched bone by breadth-first search over the
-/// finest-level edges (sources in ascending bone order, so ties go to the lower id); bones that
-/// no search reaches take their component's centroid offset (frame component of the same
-/// index, else the frame's largest). Pairs naming nodes outside the finest levels are ignored;
-/// a keyframe node listed twice keeps its first pair. Preconditions: both graphs pass
-/// validate_reeb_graph.
+/// Options of initial_transforms.
 struct InitialTransformOptions {
+  /// A pair is kept only if its component's rigid motion carries the key node's centroid within
+  /// match_radius × sqrt(component area) of its match's (left and right limbs look alike to SIM).
+  float match_radius = 0.08f;
+  /// Major-axis swing for matched, clearly elongated nodes (sigma_0 ≥ elongation · sigma_1 in
+  /// both); off by default (a limb segment's region is often wider than long).
   bool use_axes = false;
-  /// Major-axis rotation only when sigma_0 ≥ elongation · sigma_1 in both nodes.
   float elongation = 1.8f;
 };
+
+/// The starting transforms of a keyframe's bones for one frame, from SIM's matched pairs
+/// (compare_reeb_graphs(key, frame).pairs: a = keyframe node, b = frame node, finest level).
+/// Each key component's rigid motion is fitted to its pairs' centroids (Kabsch, trimmed; a
+/// translation with fewer than six pairs; the component-centroid offset — frame component of
+/// the same index, else the largest — with fewer than three). A bone whose pair this motion
+/// confirms (see match_radius) gets the component's rotation and translation
+/// centroid_b − centroid_a. Other bones inherit the rigid motion of the nearest confirmed bone
+/// by breadth-first search over the finest-level edges (sources in ascending bone order, so
+/// ties go to the lower id); bones no search reaches take their component's motion. Pairs
+/// naming nodes outside the finest levels are ignored; a keyframe node listed twice keeps its
+/// first pair. Preconditions: both graphs pass validate_reeb_graph.
 std::vector<RigidTransform> initial_transforms(const ReebGraph& key, const ReebGraph& frame,
                                                std::span<const SimPair> pairs,
                                                const InitialTransformOptions& options = {});
@@ -149,6 +155,12 @@ struct FitOptions {
   /// `min_samples_per_bone` each when the bone has them).
   std::uint32_t sample_budget = 3000;
   std::uint32_t min_samples_per_bone = 24;
+  /// Before the ICP, each bone keeps the best (on a few samples) of its start, its neighbours'
+  /// mean start and the bones' median translation: one wrong SIM match does not derail it.
+  bool robust_start = true;
+  /// The per-bone ICP also uses every other sample of the bone's neighbours (half weight), so a
+  /// short limb segment is fitted as a piece of limb (tilt and large motions converge).
+  bool neighbour_window = true;
   /// Per-bone rigid ICP iterations (point-to-plane, on the vertices the bone dominates), then
   /// joint iterations under the real blended skinning.
   int bone_iterations = 4;
@@ -172,14 +184,14 @@ struct FitOptions {
   /// Pull of each bone toward the motion its neighbours predict for it (joint phase), relative
   /// to its data term. Bones with fewer than min_samples_per_bone accepted correspondences
   /// simply take their neighbours' mean motion.
-  float neighbour_weight = 0.02f;
+  float neighbour_weight = 0.2f;
   /// Bone adjacency (bone_adjacency(graph)); empty = bones sharing a vertex are adjacent.
   std::span<const std::vector<std::uint16_t>> adjacency;
   /// Translation step of the stored transforms (0 = evaluate unquantised translations).
   float translation_step = 0;
   /// Vertices over which the reported errors are measured: 0 = all, else an even stride
   /// subset of about this many.
-  std::uint32_t error_vertices = 0;
+  std::uint32_t error_vertices = 4000;
 };
 
 /// One frame's fitted transforms and how well the skinned keyframe matches the frame.

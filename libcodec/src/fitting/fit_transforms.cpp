@@ -118,7 +118,14 @@ struct Step {
   }
 };
 
-void apply_step(Motion& m, const V6& d) {
+/// Trust region: steps are scaled down to at most ~8.6° and 3 cm, so one bad set of
+/// correspondences cannot throw a bone far away (a later pass then rejects or corrects it).
+constexpr double kMaxStepRotation = 0.3, kMaxStepTranslation = 0.06;
+
+void apply_step(Motion& m, V6 d) {
+  const double k = std::max(
+      {1.0, d.head<3>().norm() / kMaxStepRotation, d.tail<3>().norm() / kMaxStepTranslation});
+  d /= k;
   m.R = exp_rotation(d.head<3>()) * m.R;
   // Orthonormalise against drift.
   Eigen::Quaterniond q(m.R);
@@ -288,37 +295,143 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
   for (std::size_t b = 0; b < B; ++b) M[b] = to_motion(initial[b], binding.bone_pivots[b]);
   auto rest_d = [&](std::uint32_t v) { return rest[v].cast<double>(); };
   const double cos_ok = double(o.normal_agreement);
+  // 1 for a unit rest normal, 0 for a zero one (a vertex without triangles: no normal test).
+  auto rn2 = [&](std::uint32_t v) { return double(o.rest_normals[v].squaredNorm()); };
   FrameFit fit;
+
+  // The mean rotation of each bone's neighbours (sign-aligned quaternion mean), the target of a
+  // pull on the bone's rotation. It fixes what the surface leaves free: the tilt and twist of a
+  // short limb segment (tangential sliding), the rotation of a rounded tip.
+  std::vector<Eigen::Matrix3d> prior_R(B, Eigen::Matrix3d::Identity());
+  auto compute_prior = [&]() {
+    for (std::size_t b = 0; b < B; ++b) {
+      if (adj[b].empty()) continue;
+      std::vector<const Motion*> ms;
+      for (std::uint16_t n : adj[b]) ms.push_back(&M[n]);
+      prior_R[b] = mean_motion(ms, pivot[b]).R;
+    }
+  };
+  auto add_prior = [&](std::size_t b, Step& st, const V3&) {
+    if (adj[b].empty() || !(o.neighbour_weight > 0) || st.rows == 0) return;
+    const Eigen::AngleAxisd d(prior_R[b] * M[b].R.transpose());
+    const V3 phi = d.angle() * d.axis();
+    const double lambda = double(o.neighbour_weight) * st.s_rot;
+    st.H.topLeftCorner<3, 3>() += lambda * Eigen::Matrix3d::Identity();
+    st.g.head<3>() -= lambda * phi;
+  };
+
+  // --- phase 0: robust start. A wrong node match (left/right limbs look alike to SIM) gives a
+  // bone a start far from its surface; each bone keeps the best of its own start, its
+  // neighbours' mean start and the bones' median translation, scored on a few samples. ---
+  if (o.robust_start && B > 1) {
+    std::vector<double> tx(B), ty(B), tz(B);
+    for (std::size_t b = 0; b < B; ++b) {
+      tx[b] = M[b].t.x();
+      ty[b] = M[b].t.y();
+      tz[b] = M[b].t.z();
+    }
+    const V3 med(median(tx), median(ty), median(tz));
+    const double cap = 0.05;
+    auto score = [&](std::size_t b, const Motion& m) {
+      double sum = 0;
+      const std::size_t n = std::min<std::size_t>(samples[b].size(), 16);
+      for (std::size_t j = 0; j < n; ++j) {
+        const std::uint32_t v = samples[b][j * samples[b].size() / n];
+        const V3 x = m.apply(rest_d(v));
+        const SurfaceHit h = target.closest(x.cast<float>());
+        const bool facing =
+            !use_normals || (m.R * o.rest_normals[v].cast<double>()).dot(h.normal.cast<double>()) >=
+                                cos_ok * rn2(v);
+        sum += facing ? std::min(double(h.distance), cap) : cap;
+      }
+      return sum;
+    };
+    const std::vector<Motion> start = M;
+    for (std::size_t b = 0; b < B; ++b) {
+      if (samples[b].empty()) continue;
+      std::vector<Motion> cands{start[b]};
+      std::vector<const Motion*> ms;
+      for (std::uint16_t n : adj[b]) ms.push_back(&start[n]);
+      if (!ms.empty()) cands.push_back(mean_motion(ms, pivot[b]));
+      Motion g;
+      g.c = pivot[b];
+      g.t = med;
+      cands.push_back(g);
+      double best = score(b, cands[0]);
+      for (std::size_t c = 1; c < cands.size(); ++c) {
+        const double sc = score(b, cands[c]);
+        if (sc < 0.8 * best) {  // a clear improvement only: keep the given start otherwise
+          best = sc;
+          M[b] = cands[c];
+        }
+      }
+    }
+  }
 
   // --- phase 1: per-bone rigid ICP ---
   std::vector<char> weak(B, 1);
   struct Corr {
     V3 x, q, n;
-    double d;
+    double d, w;
   };
+  // A bone's fitting window: its own samples and every other sample of its neighbours (at half
+  // weight). A limb segment alone is a short ring whose tilt the surface barely constrains; with
+  // its neighbours it is a piece of limb, and a large motion converges.
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> window(B);
+  for (std::size_t b = 0; b < B; ++b) {
+    for (std::uint32_t v : samples[b]) window[b].push_back({v, 1.0});
+    if (!o.neighbour_window) continue;
+    for (std::uint16_t n : adj[b]) {
+      for (std::size_t j = 0; j < samples[n].size(); j += 2) {
+        window[b].push_back({samples[n][j], 0.5});
+      }
+    }
+  }
   std::vector<Corr> corr;
   std::vector<double> dists;
-  for (int it = 0; it < o.bone_iterations; ++it) {
+  // Each pass scores the current transforms (mean distance capped at `cap`, rejected
+  // correspondences counting as `cap`); a bone whose score got worse goes back to its previous
+  // transform and stops. The last pass only scores.
+  const double cap = double(o.max_distance) / 3;
+  std::vector<double> last_score(B, INFINITY);
+  std::vector<Motion> last_motion = M;
+  std::vector<char> done(B, 0);
+  for (int it = 0; it <= o.bone_iterations && o.bone_iterations > 0; ++it) {
     ++fit.iterations;
+    compute_prior();
     for (std::size_t b = 0; b < B; ++b) {
+      if (done[b]) continue;
       corr.clear();
       dists.clear();
-      for (std::uint32_t v : samples[b]) {
+      double score = 0;
+      for (const auto& [v, w] : window[b]) {
         const V3 x = M[b].apply(rest_d(v));
         const SurfaceHit h = target.closest(x.cast<float>());
         const V3 n = h.normal.cast<double>();
-        if (use_normals && (M[b].R * o.rest_normals[v].cast<double>()).dot(n) < cos_ok) continue;
-        if (!(h.distance <= o.max_distance)) continue;
-        corr.push_back({x, h.point.cast<double>(), n, double(h.distance)});
+        if ((use_normals && (M[b].R * o.rest_normals[v].cast<double>()).dot(n) < cos_ok * rn2(v)) ||
+            !(h.distance <= o.max_distance)) {
+          score += w * cap;
+          continue;
+        }
+        score += w * std::min(double(h.distance), cap);
+        corr.push_back({x, h.point.cast<double>(), n, double(h.distance), w});
         dists.push_back(double(h.distance));
       }
+      if (score > last_score[b]) {
+        M[b] = last_motion[b];
+        done[b] = 1;
+        continue;
+      }
+      last_score[b] = score;
+      last_motion[b] = M[b];
+      if (it == o.bone_iterations) continue;
       const double cut =
           std::max(double(o.outlier_factor) * median(dists), double(o.min_outlier_distance));
       Step st;
       const V3 c = M[b].c + M[b].t;
       for (const Corr& k : corr) {
         if (k.d > cut) continue;
-        st.plane(1.0, k.x, c, k.n, k.n.dot(k.x - k.q));
+        st.plane(std::sqrt(k.w), k.x, c, k.n, std::sqrt(k.w) * k.n.dot(k.x - k.q));
       }
       // Too few accepted correspondences to trust a 6-DoF solve: neighbours decide.
       const int need = std::max<int>(
@@ -326,6 +439,7 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
       weak[b] = st.rows < need ? 1 : 0;
       V6 d;
       const V3 ax = M[b].R * axis[b];
+      if (!weak[b]) add_prior(b, st, c);
       if (!weak[b] && st.solve(double(o.damping), double(o.twist_damping), ax, d)) {
         apply_step(M[b], d);
       }
@@ -363,9 +477,13 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
   }
   std::vector<V3> xs(all_samples.size()), qs(all_samples.size()), ns(all_samples.size());
   std::vector<char> ok(all_samples.size());
-  for (int it = 0; it < o.joint_iterations && !all_samples.empty(); ++it) {
+  double joint_score = INFINITY;
+  std::vector<Motion> joint_motion = M;
+  for (int it = 0; it <= o.joint_iterations && o.joint_iterations > 0 && !all_samples.empty();
+       ++it) {
     ++fit.iterations;
     dists.clear();
+    double score = 0;
     std::vector<double> dd(all_samples.size());
     for (std::size_t i = 0; i < all_samples.size(); ++i) {
       const std::uint32_t v = all_samples[i];
@@ -382,30 +500,24 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
       qs[i] = h.point.cast<double>();
       ns[i] = h.normal.cast<double>();
       dd[i] = double(h.distance);
-      ok[i] =
-          h.distance <= o.max_distance &&
-          (!use_normals || (M[dom[v]].R * o.rest_normals[v].cast<double>()).dot(ns[i]) >= cos_ok);
+      ok[i] = h.distance <= o.max_distance &&
+              (!use_normals ||
+               (M[dom[v]].R * o.rest_normals[v].cast<double>()).dot(ns[i]) >= cos_ok * rn2(v));
       if (ok[i]) dists.push_back(dd[i]);
+      score += ok[i] ? std::min(dd[i], cap) : cap;
     }
+    // The same rule as the per-bone passes, for the whole sweep; the last pass only scores.
+    if (score > joint_score) {
+      M = joint_motion;
+      break;
+    }
+    joint_score = score;
+    joint_motion = M;
+    if (it == o.joint_iterations) break;
     const double cut =
         std::max(double(o.outlier_factor) * median(dists), double(o.min_outlier_distance));
     for (std::size_t i = 0; i < all_samples.size(); ++i) ok[i] = ok[i] && dd[i] <= cut;
-    // Where the neighbours would carry each bone (fixed during the sweep).
-    std::vector<std::array<V3, 4>> prior_src(B), prior_dst(B);
-    for (std::size_t b = 0; b < B; ++b) {
-      double L = 0;
-      for (std::uint32_t v : samples[b]) L += (rest_d(v) - pivot[b]).squaredNorm();
-      L = samples[b].empty() ? 0.05 : std::sqrt(L / double(samples[b].size()));
-      const std::array<V3, 4> src{pivot[b], pivot[b] + L * V3::UnitX(), pivot[b] + L * V3::UnitY(),
-                                  pivot[b] + L * V3::UnitZ()};
-      prior_src[b] = src;
-      for (int k = 0; k < 4; ++k) {
-        V3 acc = V3::Zero();
-        for (std::uint16_t n : adj[b]) acc += M[n].apply(src[std::size_t(k)]);
-        prior_dst[b][std::size_t(k)] =
-            adj[b].empty() ? V3::Zero() : V3(acc / double(adj[b].size()));
-      }
-    }
+    compute_prior();
     for (std::size_t b = 0; b < B; ++b) {
       Step st;
       const V3 c = M[b].c + M[b].t;
@@ -414,13 +526,7 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
         const V3 xb = M[b].apply(rest_d(all_samples[i]));
         st.plane(w, xb, c, ns[i], ns[i].dot(xs[i] - qs[i]));
       }
-      if (!adj[b].empty() && o.neighbour_weight > 0 && st.rows > 0) {
-        const double lambda = double(o.neighbour_weight) * st.s_tr / 4.0;
-        for (int k = 0; k < 4; ++k) {
-          st.point(lambda, M[b].apply(prior_src[b][std::size_t(k)]), c,
-                   prior_dst[b][std::size_t(k)]);
-        }
-      }
+      add_prior(b, st, c);
       V6 d;
       if (!st.solve(double(o.damping), double(o.twist_damping), M[b].R * axis[b], d)) continue;
       const Motion old = M[b];

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <deque>
 
+#include <Eigen/SVD>
+
 #include "geometry.h"
 #include "t3dv/fitting.h"
 
@@ -22,6 +24,69 @@ Eigen::Quaterniond swing(Eigen::Vector3d a, Eigen::Vector3d b) {
   return Eigen::Quaterniond::FromTwoVectors(a, b);
 }
 
+/// A rigid motion of a whole component from matched node centroids: Kabsch on the pairs,
+/// trimmed three times (residual ≤ max(2.5 × median, floor)); translation only with fewer than
+/// six pairs, the centroid offset with fewer than three.
+struct PairPoint {
+  Eigen::Vector3d a, b;
+  double w;
+};
+
+double median_of(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+Motion component_motion(const std::vector<PairPoint>& pts, const Eigen::Vector3d& ca,
+                        const Eigen::Vector3d& cb, double floor) {
+  Motion m;
+  m.c = ca;
+  m.t = cb - ca;
+  if (pts.size() < 3) return m;
+  // Start from the per-axis median displacement (robust to a minority of wrong pairs), then
+  // alternate trimming and a fit on the kept pairs: Kabsch with six or more, else translation.
+  std::vector<double> dx, dy, dz;
+  for (const PairPoint& p : pts) {
+    dx.push_back(p.b.x() - p.a.x());
+    dy.push_back(p.b.y() - p.a.y());
+    dz.push_back(p.b.z() - p.a.z());
+  }
+  m.t = Eigen::Vector3d(median_of(dx), median_of(dy), median_of(dz));
+  for (int round = 0; round < 3; ++round) {
+    std::vector<double> res;
+    for (const PairPoint& p : pts) res.push_back((m.apply(p.a) - p.b).norm());
+    const double cut = std::max(2.5 * median_of(res), floor);
+    double wsum = 0;
+    Eigen::Vector3d ma = Eigen::Vector3d::Zero(), mb = Eigen::Vector3d::Zero();
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (res[i] > cut) continue;
+      wsum += pts[i].w;
+      ma += pts[i].w * pts[i].a;
+      mb += pts[i].w * pts[i].b;
+      ++kept;
+    }
+    if (kept < 3 || !(wsum > 0)) break;
+    ma /= wsum;
+    mb /= wsum;
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    if (kept >= 6) {
+      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (res[i] <= cut) H += pts[i].w * (pts[i].a - ma) * (pts[i].b - mb).transpose();
+      }
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+      if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) D(2, 2) = -1;
+      R = svd.matrixV() * D * svd.matrixU().transpose();
+    }
+    m.R = R;
+    m.c = ma;
+    m.t = mb - ma;
+  }
+  return m;
+}
+
 }  // namespace
 
 std::vector<RigidTransform> initial_transforms(const ReebGraph& key, const ReebGraph& frame,
@@ -33,25 +98,58 @@ std::vector<RigidTransform> initial_transforms(const ReebGraph& key, const ReebG
   const std::uint32_t ffirst = frame.level_offset[std::size_t(rf)];
   const std::size_t fcount = frame.node_count(rf);
   std::vector<RigidTransform> out(bones);
-  std::vector<char> matched(bones, 0);
+  std::vector<int> match(bones, -1);  // frame node (global id) of each bone's first pair
   for (const SimPair& p : pairs) {
     if (!p.a.valid() || !p.b.valid()) continue;
     if (p.a.value() < kfirst || p.a.value() >= kfirst + bones) continue;
     if (p.b.value() < ffirst || p.b.value() >= ffirst + fcount) continue;
     const std::size_t b = p.a.value() - kfirst;
-    if (matched[b]) continue;
+    if (match[b] < 0) match[b] = int(p.b.value());
+  }
+  // Each key component's rigid motion from its pairs; a pair that this motion does not carry
+  // near its match (left and right limbs look alike to SIM) is dropped.
+  const std::size_t ncomp = key.components.size();
+  std::vector<Motion> comp(ncomp);
+  std::vector<double> radius(ncomp, 0);
+  for (std::size_t c = 0; c < ncomp; ++c) {
+    std::vector<PairPoint> pts;
+    for (std::size_t b = 0; b < bones; ++b) {
+      const ReebNode& na = key.nodes[kfirst + b];
+      if (match[b] < 0 || na.component != c) continue;
+      pts.push_back({na.centroid.cast<double>(),
+                     frame.nodes[std::size_t(match[b])].centroid.cast<double>(),
+                     double(std::max(na.area, 1e-6f))});
+    }
+    const double size = std::sqrt(std::max(key.kept_area * double(key.components[c].area), 1e-12));
+    radius[c] = double(options.match_radius) * size;
+    const Eigen::Vector3d ca = key.components[c].centroid.cast<double>();
+    const Eigen::Vector3d cb =
+        frame.components.empty()
+            ? ca
+            : frame.components[c < frame.components.size() ? c : 0].centroid.cast<double>();
+    comp[c] = component_motion(pts, ca, cb, 0.02 * size);
+  }
+  std::vector<char> matched(bones, 0);
+  for (std::size_t b = 0; b < bones; ++b) {
+    if (match[b] < 0) continue;
+    const ReebNode& na = key.nodes[kfirst + b];
+    const ReebNode& nb = frame.nodes[std::size_t(match[b])];
+    if (na.component >= ncomp) continue;
+    const Motion& g = comp[na.component];
+    if ((g.apply(na.centroid.cast<double>()) - nb.centroid.cast<double>()).norm() >
+        radius[na.component]) {
+      continue;
+    }
     matched[b] = 1;
-    const ReebNode& na = key.node(p.a);
-    const ReebNode& nb = frame.node(p.b);
-    RigidTransform t;
-    t.translation = nb.centroid - na.centroid;
+    Motion m = repivot(g, na.centroid.cast<double>());
+    m.t = (nb.centroid - na.centroid).cast<double>();
     if (options.use_axes && na.axis_sigma[0] >= options.elongation * na.axis_sigma[1] &&
         nb.axis_sigma[0] >= options.elongation * nb.axis_sigma[1]) {
       const Eigen::Quaterniond q =
           swing(na.axes[0].cast<double>().normalized(), nb.axes[0].cast<double>().normalized());
-      t.rotation = normalized(Quat{float(q.w()), float(q.x()), float(q.y()), float(q.z())});
+      m.R = q.toRotationMatrix();
     }
-    out[b] = t;
+    out[b] = to_transform(m);
   }
   // Multi-source BFS from the matched bones in ascending order: each unmatched bone takes the
   // rigid motion (re-expressed about its own pivot) of the bone that reached it first.
@@ -82,13 +180,10 @@ std::vector<RigidTransform> initial_transforms(const ReebGraph& key, const ReebG
       out[b] = to_transform(repivot(m, nb.centroid.cast<double>()));
       continue;
     }
-    // Not reached (a component without any match): its component's centroid offset.
-    RigidTransform t;
-    if (!frame.components.empty() && nb.component < key.components.size()) {
-      const std::size_t fc = nb.component < frame.components.size() ? nb.component : 0;
-      t.translation = frame.components[fc].centroid - key.components[nb.component].centroid;
+    // Not reached (a component without an accepted match): the component's motion.
+    if (nb.component < ncomp) {
+      out[b] = to_transform(repivot(comp[nb.component], nb.centroid.cast<double>()));
     }
-    out[b] = t;
   }
   return out;
 }

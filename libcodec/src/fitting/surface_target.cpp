@@ -36,6 +36,8 @@ struct SurfaceTarget::Impl {
   std::vector<Vec3f> positions;
   std::vector<Triangle> triangles;
   std::vector<Vec3f> triangle_normals;  // unit, zero for degenerate triangles
+  /// Per triangle: corner a and the edges b − a, c − a (contiguous: one cache line per test).
+  std::vector<std::array<Vec3f, 3>> corners;
   std::vector<Vec3f> vertex_normals;
   std::vector<std::uint32_t> incident_offset;  // CSR: vertex → triangles
   std::vector<std::uint32_t> incident;
@@ -109,6 +111,7 @@ Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh, const SurfaceTarget
   impl->triangles = mesh.triangles;
   impl->vertex_normals = t3dv::vertex_normals(mesh);
   impl->triangle_normals.resize(mesh.triangles.size());
+  impl->corners.resize(mesh.triangles.size());
   impl->incident_offset.assign(std::size_t(nv) + 1, 0);
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     const Triangle& t = mesh.triangles[i];
@@ -116,6 +119,7 @@ Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh, const SurfaceTarget
     const Vec3f c = (mesh.positions[t[1]] - a).cross(mesh.positions[t[2]] - a);
     const float len = c.norm();
     impl->triangle_normals[i] = len > 0 ? Vec3f(c / len) : Vec3f::Zero();
+    impl->corners[i] = {a, mesh.positions[t[1]], mesh.positions[t[2]]};
     for (int k = 0; k < 3; ++k) ++impl->incident_offset[t[k] + 1];
   }
   for (std::uint32_t v = 0; v < nv; ++v) impl->incident_offset[v + 1] += impl->incident_offset[v];
@@ -162,8 +166,8 @@ SurfaceHit SurfaceTarget::closest(const Vec3f& p) const {
   SurfaceHit best;
   float best_d2 = INFINITY;
   for (int i = 0; i < ntris; ++i) {
-    const Triangle& t = m.triangles[tris[i]];
-    const Vec3f q = closest_on_triangle(p, m.positions[t[0]], m.positions[t[1]], m.positions[t[2]]);
+    const auto& c = m.corners[tris[i]];
+    const Vec3f q = closest_on_triangle(p, c[0], c[1], c[2]);
     const float d2 = (q - p).squaredNorm();
     if (d2 < best_d2) {
       best_d2 = d2;
@@ -193,26 +197,28 @@ std::optional<float> SurfaceTarget::along(const Vec3f& p, const Vec3f& dir, floa
   std::uint32_t verts[kMaxCandidates];
   constexpr int kCap = 256;
   std::uint32_t tris[kCap];
-  int ntris = m.gather(verts, m.nearest(p, k, verts), tris, 0, kCap);
-  // Also search around where the line meets the tangent plane of the closest point: a vertex
-  // centimetres off the surface may cross it away from its nearest vertices.
+  std::optional<float> best;
+  auto test = [&](int from, int to) {
+    for (int i = from; i < to; ++i) {
+      const auto& c = m.corners[tris[i]];
+      float s = 0;
+      if (!line_triangle(p, dir, c[0], c[1], c[2], 1e-4f, s)) continue;
+      if (std::fabs(s) > max_s) continue;
+      if (!best || std::fabs(s) < std::fabs(*best)) best = s;
+    }
+  };
+  const int n1 = m.gather(verts, m.nearest(p, k, verts), tris, 0, kCap);
+  test(0, n1);
+  if (best) return best;
+  // Not near p: search around where the line meets the tangent plane of the closest point (a
+  // vertex centimetres off the surface may cross it away from its nearest vertices).
   const SurfaceHit hit = closest(p);
   const float nd = hit.normal.dot(dir);
-  if (std::fabs(nd) > 0.2f) {
-    const float s0 = std::clamp(hit.normal.dot(hit.point - p) / nd, -max_s, max_s);
-    const Vec3f p2 = p + s0 * dir;
-    ntris = m.gather(verts, m.nearest(p2, k, verts), tris, ntris, kCap);
-  }
-  std::optional<float> best;
-  for (int i = 0; i < ntris; ++i) {
-    const Triangle& t = m.triangles[tris[i]];
-    float s = 0;
-    if (!line_triangle(p, dir, m.positions[t[0]], m.positions[t[1]], m.positions[t[2]], 1e-4f, s)) {
-      continue;
-    }
-    if (std::fabs(s) > max_s) continue;
-    if (!best || std::fabs(s) < std::fabs(*best)) best = s;
-  }
+  if (!(std::fabs(nd) > 0.2f)) return best;
+  const float s0 = std::clamp(hit.normal.dot(hit.point - p) / nd, -max_s, max_s);
+  const Vec3f p2 = p + s0 * dir;
+  const int n2 = m.gather(verts, m.nearest(p2, k, verts), tris, n1, kCap);
+  test(n1, n2);
   return best;
 }
 
