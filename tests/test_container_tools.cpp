@@ -69,9 +69,12 @@ TEST(ContainerTools, InfoTextShowsTheChunkTable) {
 }
 
 TEST(ContainerTools, VerifyExitCodes) {
-  RunResult r = run("verify " + kGoldenDir + "/valid_faststart.t3dv");
+  // The golden container files carry placeholder codec payloads: their framing is checked.
+  RunResult r = run("verify --framing " + kGoldenDir + "/valid_faststart.t3dv");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(r.out.rfind("OK ", 0), 0u) << r.out;
+  r = run("verify " + kGoldenDir + "/valid_faststart.t3dv");
+  EXPECT_EQ(r.exit_code, 1) << r.out;  // its placeholder keyframe is not a Draco bitstream
   r = run("verify " + kGoldenDir + "/checksum_mismatch.t3dv");
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("TEXR chunk: payload checksum mismatch"), std::string::npos) << r.out;

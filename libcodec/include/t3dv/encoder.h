@@ -37,15 +37,19 @@ struct EncoderOptions {
   /// Residual records between two intra records of a run (random access reads at most this
   /// many records back).
   std::uint32_t intra_period = 8;
-  /// Level-1 interpolation error bound, mm (a frame is not stored only when interpolating its
-  /// transforms moves no sampled vertex farther than this from its own fit).
-  double max_interpolation_error_mm = 2.5;
-  /// Frames whose fit (before residuals) stays below this metric PSNR with their class's
-  /// keyframe are re-fitted against the neighbouring segments' keyframes, then against a
-  /// keyframe of their own, for up to refine_rounds rounds.
+  /// Level-1 interpolation error bound, mm: a frame is not stored only when interpolating its
+  /// transforms moves the sampled vertices by at most this (RMS) from its own fit. (RMS, not
+  /// max: independent per-frame fits jitter by about a millimetre at the extremities.)
+  double max_interpolation_error_mm = 4.0;
+  /// Frames whose fit (before residuals) stays below this metric PSNR — or 6 dB below the
+  /// capture's median fit, when that is lower — with their class's keyframe are re-fitted against
+  /// the neighbouring segments' keyframes, then against a keyframe of their own, for up to
+  /// refine_rounds rounds.
   double min_fit_psnr_db = 50.0;
   int refine_rounds = 2;
-  KeyframeEncodeOptions keyframe;
+  /// Keyframe bitstreams: 11-bit positions and 10-bit UVs (Draco's defaults: qp 11 ≈ 0.9 mm
+  /// over a 1.8 m body, corrected further by the residual layer), compression level 7.
+  KeyframeEncodeOptions keyframe{11, 10, 7};
   float translation_step = 2e-5f;  ///< metres per translation unit
   std::uint32_t psnr_samples = 8;  ///< frames decoded back and measured for the summary
   /// Called with a stage name, items done and total; calls are serialised but may come from

@@ -85,7 +85,7 @@ Status check_units(const AnalysisFile& analysis, const Capture& capture) {
   return {};
 }
 
-/// Largest distance (mm) between the sampled vertices skinned by f's own quantised transforms
+/// RMS normal distance (mm) between the sampled vertices skinned by f's own quantised transforms
 /// and by the transforms interpolated from stored frames a and b (decoder arithmetic).
 double interpolation_error_mm(const EncodedKeyframe& kf, const TransformRecord& rf,
                               const TransformRecord& ra, const TransformRecord& rb, FrameIndex f,
@@ -119,9 +119,15 @@ double interpolation_error_mm(const EncodedKeyframe& kf, const TransformRecord& 
       }
       p[which] = acc;
     }
-    worst = std::max(worst, double((p[0] - p[1]).norm()));
+    // Only the normal component counts: per-frame fits slide along the surface (a limb's
+    // twist, a translation along it) by centimetres without changing the surface, so the
+    // tangential difference says nothing about the interpolated frame's error.
+    const Quat& q = tf[kf.skin.bones[v][0]].rotation;  // slot 0 is the dominant bone
+    const Vec3f n = quat_to_eigen(q).normalized() * kf.rest_normals[v];
+    const double d = double((p[0] - p[1]).dot(n));
+    worst += d * d;
   }
-  return worst * 1000.0;
+  return kf.sample.empty() ? 0.0 : std::sqrt(worst / double(kf.sample.size())) * 1000.0;
 }
 
 class ProgressReporter {
@@ -222,8 +228,16 @@ Status refine_keyframes(Encoded& e, const Capture& capture,
                         const std::vector<const ReebGraph*>& graphs, const EncoderOptions& o,
                         const FitSegments& fit, ProgressReporter& progress) {
   const std::uint32_t n = std::uint32_t(e.key_of.size());
+  // What "badly fitted" means depends on what the capture allows (a coarse mesh re-meshed
+  // scores lower against itself): the bound is the option, or 6 dB under the median fit when
+  // that is lower.
+  std::vector<double> plain;
+  for (const FrameResult& r : e.frames)
+    plain.push_back(std::min(r.psnr_without_residual_db, 100.0));
+  std::nth_element(plain.begin(), plain.begin() + plain.size() / 2, plain.end());
+  const double bound = std::min(o.min_fit_psnr_db, plain[plain.size() / 2] - 6.0);
   for (int round = 0; round < o.refine_rounds; ++round) {
-    std::vector<Segment> bad = badly_fitted(e, o.min_fit_psnr_db);
+    std::vector<Segment> bad = badly_fitted(e, bound);
     if (bad.empty()) break;
     std::size_t frames = 0;
     for (const Segment& s : bad) frames += s.last - s.first + 1;
@@ -232,7 +246,7 @@ Status refine_keyframes(Encoded& e, const Capture& capture,
     // that the trials of a pass are disjoint.
     for (int side = 0; side < 2; ++side) {
       std::vector<Segment> trials;
-      for (const Segment& s : badly_fitted(e, o.min_fit_psnr_db)) {
+      for (const Segment& s : badly_fitted(e, bound)) {
         const std::uint32_t g = side == 0 ? (s.first > 0 ? s.first - 1 : n) : s.last + 1;
         if (g < n && e.key_of[g] != s.key) trials.push_back({s.first, s.last, e.key_of[g]});
       }
@@ -240,7 +254,7 @@ Status refine_keyframes(Encoded& e, const Capture& capture,
     }
     // Then a keyframe of their own: the segment's middle frame.
     std::vector<Segment> trials;
-    for (const Segment& s : badly_fitted(e, o.min_fit_psnr_db)) {
+    for (const Segment& s : badly_fitted(e, bound)) {
       const FrameIndex mid((s.first + s.last) / 2);
       const std::string& path = capture.frame_paths[mid.value()];
       T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
@@ -416,8 +430,10 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   sopt.interpolation_runs = &interpolation_runs;
   auto error = [&](FrameIndex f, FrameIndex a, FrameIndex b) {
     const EncodedKeyframe& kf = e.keyframes[e.key_of[f.value()]];
-    return interpolation_error_mm(kf, e.frames[f.value()].record, e.frames[a.value()].record,
-                                  e.frames[b.value()].record, f, a, b);
+    const double err =
+        interpolation_error_mm(kf, e.frames[f.value()].record, e.frames[a.value()].record,
+                               e.frames[b.value()].record, f, a, b);
+    return err;
   };
   T3DV_ASSIGN_OR_RETURN(e.skims, compute_skims(e.dict, sopt, error, &oracle));
   e.stored.assign(n, o.store_level == 0);

@@ -1,6 +1,7 @@
 #include "keyframes.h"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 
 #include "t3dv/codec_payloads.h"
@@ -47,6 +48,25 @@ Mesh extract_submesh(const Mesh& m, std::uint32_t first, std::uint32_t count) {
   s.materials.resize(1);
   s.submeshes.push_back({0, std::uint32_t(s.triangles.size()), MaterialIndex(0u)});
   return s;
+}
+
+/// Slots by decreasing weight (ties: smaller bone), unused slots pointing at bone 0: the same
+/// deformation, but the id and weight planes of SKIN become mostly constant, which zstd codes in
+/// almost nothing.
+void canonicalize_slots(SkinBinding& b) {
+  for (std::size_t v = 0; v < b.vertex_count(); ++v) {
+    std::array<std::pair<std::uint16_t, std::uint16_t>, kMaxBonesPerVertex> s;
+    for (int k = 0; k < kMaxBonesPerVertex; ++k) s[k] = {b.weights[v][k], b.bones[v][k]};
+    for (auto& x : s)
+      if (x.first == 0) x.second = 0;
+    std::sort(s.begin(), s.end(), [](const auto& a, const auto& c) {
+      return a.first != c.first ? a.first > c.first : a.second < c.second;
+    });
+    for (int k = 0; k < kMaxBonesPerVertex; ++k) {
+      b.weights[v][k] = s[k].first;
+      b.bones[v][k] = s[k].second;
+    }
+  }
 }
 
 }  // namespace
@@ -178,6 +198,7 @@ Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mes
   auto skin = build_skin_binding(kf.rest, mesh, graph);
   if (!skin.ok()) return skin.status().with_context(mesh_path + ": skin binding");
   kf.skin = std::move(skin).value();
+  canonicalize_slots(kf.skin);
   T3DV_ASSIGN_OR_RETURN(kf.skin_payload, encode_skin_chunk(kf.skin));
   kf.rest_normals.resize(kf.rest.size());
   weld_normals(kf.rest, kf.triangles, kf.weld, kf.rest_normals);
