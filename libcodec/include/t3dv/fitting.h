@@ -81,9 +81,9 @@ struct SkinBuildOptions {
   /// its node shares with adjacent nodes blends linearly toward them, reaching 50/50 on the
   /// boundary (0 = hard segmentation; at most 0.5 so that bands of one node never overlap).
   float blend_band = 0.5f;
-  /// Weights are multiples of 2^weight_step_bits (0 ... 14) except the largest, which takes
-  /// the remainder so that every vertex sums to exactly kSkinWeightSum. Coarser weights
-  /// compress better; 9 gives 64 levels.
+  /// Weights are multiples of 2^weight_step_bits (0 ... 14) except the vertex's own node's
+  /// (the largest), which takes the remainder so that every vertex sums to exactly
+  /// kSkinWeightSum. Coarser weights compress better; 9 gives 64 levels.
   int weight_step_bits = 9;
   /// Most bones per keyframe (format::BaselineProfile::max_bones).
   std::uint32_t max_bones = 256;
@@ -110,7 +110,9 @@ BoneAdjacency bone_adjacency(const ReebGraph& graph);
 /// Bones are the finest-level nodes, pivots their centroids. Weights: its own node, blended
 /// inside `blend_band` of an interval boundary toward the adjacent nodes across it (up to three,
 /// shared by inverse squared distance to their common border, so the field stays continuous at
-/// junctions), 50/50 on the boundary; slots sorted by decreasing weight (ties: lower bone id).
+/// junctions, up to the discreteness of the vertices), 50/50 on the boundary; weights other
+/// than the own node's are multiples of 2^weight_step_bits, the own node takes the remainder
+/// (it is the largest); slots sorted by decreasing weight (ties: lower bone id).
 /// Vertices of islands (no node) bind 100 % to the node whose centroid is nearest to their
 /// island's centroid, so an island moves rigidly.
 /// The result passes validate_skin_binding(·, decoded.size()).
@@ -174,23 +176,25 @@ struct FitOptions {
   /// the moved vertex normal are rejected (keeps an arm from snapping onto the torso).
   float normal_agreement = 0.3f;
   /// Unit normals of `rest` (e.g. vertex_normals of the decoded keyframe); empty = no normal
-  /// test. Size must match `rest` when given.
+  /// test; a zero normal skips the test for its vertex. Size must match `rest` when given.
   std::span<const Vec3f> rest_normals;
   /// Damping of each step toward the current transform (relative to the data term), and the
   /// extra damping of a limb's twist about its axis (the line through its neighbours' pivots),
   /// which point-to-plane data barely constrain.
   float damping = 1e-3f;
   float twist_damping = 0.05f;
-  /// Pull of each bone toward the motion its neighbours predict for it (joint phase), relative
-  /// to its data term. Bones with fewer than min_samples_per_bone accepted correspondences
-  /// simply take their neighbours' mean motion.
+  /// Pull of each bone's rotation toward its neighbours' mean rotation, relative to its data
+  /// term's rotational stiffness (both phases): it fixes what the surface leaves free (the
+  /// tilt and twist of a short limb segment, the turn of a rounded tip). Bones with too few
+  /// accepted correspondences simply take their neighbours' mean motion.
   float neighbour_weight = 0.2f;
   /// Bone adjacency (bone_adjacency(graph)); empty = bones sharing a vertex are adjacent.
   std::span<const std::vector<std::uint16_t>> adjacency;
   /// Translation step of the stored transforms (0 = evaluate unquantised translations).
   float translation_step = 0;
-  /// Vertices over which the reported errors are measured: 0 = all, else an even stride
-  /// subset of about this many.
+  /// Vertices over which the reported errors (and the never-worse-than-the-start guard) are
+  /// measured: 0 = all, else an even stride subset of this many (a closest-point query costs
+  /// ~1 µs; 4000 keeps the two evaluations under 10 ms on a 15k-vertex keyframe).
   std::uint32_t error_vertices = 4000;
 };
 
@@ -209,10 +213,14 @@ struct FrameFit {
 /// Fits the bones' rigid transforms so that the keyframe `rest` (its decoded positions) skinned by
 /// `binding` matches the target frame's surface. `initial` is the start (the previous frame's
 /// fit when it used the same keyframe, else initial_transforms).
-/// Method: per-bone point-to-plane ICP (damped linearised 6-DoF Gauss-Newton, Eigen) on a
-/// subsample of the vertices each bone dominates, with outlier rejection; bones with too few
-/// correspondences take their neighbours' motion; then a joint refinement under the blended
-/// skinning (block Gauss-Seidel in bone order) with a pull toward the neighbours' motion.
+/// Method: a robust start (see robust_start); per-bone point-to-plane ICP (damped linearised
+/// 6-DoF Gauss-Newton, Eigen, steps limited to ~17° and 6 cm) on a subsample of the vertices
+/// each bone dominates plus some of its neighbours', with outlier rejection, a pull toward the
+/// neighbours' rotation and a pass-by-pass check that reverts a bone whose score got worse;
+/// bones with too few correspondences take their neighbours' motion; then a joint refinement
+/// under the blended skinning (block Gauss-Seidel in bone order), checked the same way.
+/// Known weakness: from a poor start, a long straight limb segment may slide along the surface
+/// instead of tilting (surface error stays low; the rotation is then off by degrees).
 /// Errors: kInvalidArgument (sizes disagree, empty input, non-finite positions, normals or
 /// transforms, a binding failing validate_skin_binding, bad options).
 Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBinding& binding,
