@@ -248,6 +248,10 @@ TEST_F(RecognizeCli, DescribeStoredModel) {
   ToolRun t = run_tool("describe " + path("model.t3dv"));
   ASSERT_EQ(t.code, 0) << t.err;
   EXPECT_NE(t.out.find("stored dictionary"), std::string::npos) << t.out;
+  ToolRun d = run_tool("describe " + path("model.t3dv") + " --dot");
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_NE(d.out.find("c0 -> c1"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("ring"), std::string::npos) << d.out;
 }
 
 TEST_F(RecognizeCli, FindByLabelAndByShape) {
