@@ -1,5 +1,5 @@
-// bench_decode CAPTURE_OR_T3DV [--frames N] [--quality Q] [--draco-qp QP] [--seeks N] [--reps N]
-// [-j N] [--json]
+// bench_decode CAPTURE_OR_T3DV [--frames N] [--quality Q] [--t3dv FILE] [--draco-qp QP]
+// [--seeks N] [--reps N] [-j N] [--json]
 //
 // Decode speed of t3dv against per-frame Draco, side by side in one run (CPU time on one
 // thread; medians):
@@ -10,8 +10,9 @@
 //   process (bench_play) so its peak RSS is a player's;
 // - a cold seek (a new Decoder opened, then one random frame decoded) against one Draco frame
 //   decode.
-// Given a capture, it is encoded at --quality and the Draco frames are its source frames at
-// --draco-qp; given a .t3dv, the Draco frames are its decoded frames (same vertex count).
+// Given a capture, it is encoded at --quality (or --t3dv names an encoding of it) and the Draco
+// frames are its source frames at --draco-qp; given a .t3dv, the Draco frames are its decoded
+// frames (same vertex count).
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -52,7 +53,7 @@ bool ends_with(const std::string& s, const std::string& tail) {
 
 int main(int argc, char** argv) {
   CLI::App app{"t3dv decode speed against per-frame Draco, side by side"};
-  std::string input;
+  std::string input, given_t3dv;
   std::uint32_t max_frames = 0, seeks = 25, reps = 3;
   int quality = kDefaultQuality, qp = 11, threads = 2;
   bool json = false;
@@ -66,6 +67,8 @@ int main(int argc, char** argv) {
   app.add_option("--reps", reps, "playback repetitions (median)")->check(CLI::Range(1, 100));
   app.add_option("-j,--threads", threads, "encoder threads (decoding is single-threaded)")
       ->check(CLI::Range(1, 64));
+  app.add_option("--t3dv", given_t3dv,
+                 "with a capture: decode this encoding of it instead of encoding it here");
   app.add_flag("--json", json, "print JSON");
   CLI11_PARSE(app, argc, argv);
 
@@ -103,14 +106,18 @@ int main(int argc, char** argv) {
       capture->frame_paths.resize(max_frames);
       capture->labels_path.clear();
     }
-    t3dv_path = work + "/capture.t3dv";
-    EncoderOptions opt;
-    opt.quality = quality;
-    opt.threads = threads;
-    std::fprintf(stderr, "  encoding %zu frames at --quality %d\n", capture->frame_paths.size(),
-                 quality);
-    auto summary = encode_capture(*capture, t3dv_path, opt);
-    if (!summary.ok()) return fail("encode", summary.status());
+    if (!given_t3dv.empty()) {
+      t3dv_path = given_t3dv;
+    } else {
+      t3dv_path = work + "/capture.t3dv";
+      EncoderOptions opt;
+      opt.quality = quality;
+      opt.threads = threads;
+      std::fprintf(stderr, "  encoding %zu frames at --quality %d\n", capture->frame_paths.size(),
+                   quality);
+      auto summary = encode_capture(*capture, t3dv_path, opt);
+      if (!summary.ok()) return fail("encode", summary.status());
+    }
     for (const std::string& path : capture->frame_paths) {
       auto mesh = read_mesh(path);
       if (!mesh.ok()) return fail(path, mesh.status());
@@ -128,6 +135,10 @@ int main(int argc, char** argv) {
   Decoder decoder = std::move(*opened);
   const std::uint32_t frames = decoder.frame_count();
   const double fps = decoder.fps();
+  if (frames != draco_streams.size()) {
+    return fail(t3dv_path, invalid_argument(std::to_string(frames) + " frames, the capture has " +
+                                            std::to_string(draco_streams.size())));
+  }
 
   // 1. Non-keyframe frames: a warm-up pass loads the keyframes, the second pass is timed.
   struct FrameTimes {
@@ -211,7 +222,8 @@ int main(int argc, char** argv) {
   if (json) {
     nlohmann::json j;
     j["input"] = input;
-    j["t3dv"] = t3dv_path == input ? input : "encoded at --quality " + std::to_string(quality);
+    j["t3dv"] = t3dv_path.rfind(work, 0) == 0 ? "encoded at --quality " + std::to_string(quality)
+                                              : t3dv_path;
     j["draco_frames_from"] = draco_source;
     j["draco_qp"] = qp;
     j["frames"] = frames;
