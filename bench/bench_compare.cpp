@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
   std::string capture_path, qualities_arg = "0,1,3,5,7,9", qp_arg = "7..14", svg_path, work_arg;
   std::uint32_t max_frames = 0;
   int threads = 2;
+  std::uint32_t reps = 3;
   bool json = false, keep = false;
   app.add_option("capture", capture_path, "capture directory, frame list or mesh")->required();
   app.add_option("--frames", max_frames, "use the first N frames (0 = all)");
@@ -109,6 +110,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_option("--work", work_arg, "directory for the encoded files (default: a temp dir)");
   app.add_flag("--keep", keep, "keep the encoded files");
+  app.add_option("--reps", reps, "playback runs per mode (the median run is reported)")
+      ->check(CLI::Range(1, 100));
   CLI11_PARSE(app, argc, argv);
 
   std::vector<int> qualities, qps;
@@ -349,9 +352,15 @@ int main(int argc, char** argv) {
         }
       }
     }
-    auto play = run_playback_child(exe, m.t3dv ? "t3dv" : "draco", m.path);
-    if (!play.ok()) return fail(m.name + " playback", play.status());
-    m.play = std::move(*play);
+    std::vector<Playback> runs;
+    for (std::uint32_t r = 0; r < reps; ++r) {
+      auto play = run_playback_child(exe, m.t3dv ? "t3dv" : "draco", m.path);
+      if (!play.ok()) return fail(m.name + " playback", play.status());
+      runs.push_back(std::move(*play));
+    }
+    std::sort(runs.begin(), runs.end(),
+              [](const Playback& a, const Playback& b) { return a.cpu_ms_total < b.cpu_ms_total; });
+    m.play = std::move(runs[runs.size() / 2]);
   }
 
   // 4. Derived figures.
@@ -552,8 +561,10 @@ int main(int argc, char** argv) {
     std::printf(
         "enc ms/f: CPU time per frame (t3dv: the whole encode over all threads, including the "
         "shared analysis; Draco: one frame's encode).\n"
-        "dec ms/f, fps: sequential playback on one thread, CPU time (t3dv without normals; Draco "
-        "decoded to positions, UVs, triangles); RSS: that playback process's peak.\n");
+        "dec ms/f, fps: sequential playback on one thread, CPU time, median of %u runs (t3dv "
+        "without normals; Draco decoded to positions, UVs, triangles); RSS: that playback "
+        "process's peak.\n",
+        reps);
     for (const Mode& m : modes) {
       if (!m.t3dv) continue;
       std::printf(
