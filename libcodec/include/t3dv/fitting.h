@@ -155,7 +155,7 @@ std::vector<RigidTransform> initial_transforms(const ReebGraph& key, const ReebG
 struct FitOptions {
   /// Vertices used by the fit per frame (spread over the bones by vertex count, at least
   /// `min_samples_per_bone` each when the bone has them).
-  std::uint32_t sample_budget = 3000;
+  std::uint32_t sample_budget = 1500;
   std::uint32_t min_samples_per_bone = 24;
   /// Before the ICP, each bone keeps the best (on a few samples) of its start, its neighbours'
   /// mean start and the bones' median translation: one wrong SIM match does not derail it.
