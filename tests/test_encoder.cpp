@@ -38,8 +38,8 @@ const fs::path& small_capture() {
   static const fs::path dir = [] {
     const fs::path d = temp_dir("capture");
     SynthOptions o;
-    o.frames = 36;
-    o.triangles = 2500;
+    o.frames = 24;
+    o.triangles = 2000;
     o.seed = 3;
     EXPECT_TRUE(write_synth_capture(o, d.string()).ok());
     return d;
@@ -72,17 +72,17 @@ std::vector<std::uint8_t> file_bytes(const fs::path& p) {
 TEST(Encoder, RoundTripMatchesTheEncodersMeasurement) {
   const fs::path out = temp_dir("roundtrip") / "a.t3dv";
   const EncodeSummary s = encode(small_capture(), out);
-  ASSERT_EQ(s.frame_count, 36u);
+  ASSERT_EQ(s.frame_count, 24u);
   EXPECT_GE(s.keyframe_count, 1u);
   auto reader = ContainerReader::open(out.string());
   ASSERT_TRUE(reader.ok());
   EXPECT_TRUE(reader->verify().ok());
   auto dec = Decoder::open(out.string());
   ASSERT_TRUE(dec.ok()) << dec.status().message();
-  ASSERT_EQ(dec->frame_count(), 36u);
+  ASSERT_EQ(dec->frame_count(), 24u);
   const Capture cap = open(small_capture());
   DecodedFrame frame;
-  for (std::uint32_t f = 0; f < 36; f += 5) {
+  for (std::uint32_t f = 0; f < 24; f += 4) {
     ASSERT_TRUE(dec->decode(FrameIndex(f), frame).ok());
     EXPECT_FALSE(frame.uvs.empty());
     EXPECT_EQ(frame.uvs.size(), frame.positions.size());

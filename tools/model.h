@@ -12,25 +12,22 @@
 #include "t3dv/dictionary.h"
 #include "t3dv/skim.h"
 #include "t3dv/status.h"
+#include "t3dv/reeb_oracle.h"
 #include "t3dv/topology.h"
 
 namespace t3dv::cli {
 
-/// SIM over the frames of an analysis file. No lower bound is known for SIM, so learning is the
-/// exhaustive leader rule (exact by construction).
-class AnalysisOracle : public ShapeOracle {
+/// SIM over the frames of an analysis file, with its proven lower bound (exact pruning).
+class AnalysisOracle : public ReebOracle {
  public:
-  explicit AnalysisOracle(const AnalysisFile& file) : file_(file) {}
-  std::uint32_t frame_count() const override {
-    return static_cast<std::uint32_t>(file_.frames.size());
-  }
-  double dissimilarity(FrameIndex a, FrameIndex b) const override {
-    if (a == b) return 0.0;
-    return reeb_dissimilarity(file_.frames[a.value()].graph, file_.frames[b.value()].graph);
-  }
+  explicit AnalysisOracle(const AnalysisFile& file) : ReebOracle(graphs_of(file)) {}
 
  private:
-  const AnalysisFile& file_;
+  static std::vector<const ReebGraph*> graphs_of(const AnalysisFile& file) {
+    std::vector<const ReebGraph*> g;
+    for (const FrameAnalysis& f : file.frames) g.push_back(&f.graph);
+    return g;
+  }
 };
 
 /// labels.json: {"fps": F, "frames": [{"label": "..."}, ...]}; returns the labels and sets *fps

@@ -19,6 +19,7 @@
 #include "t3dv/encoder.h"
 #include "t3dv/quality.h"
 #include "t3dv/reeb_descriptor.h"
+#include "t3dv/reeb_oracle.h"
 #include "t3dv/skim.h"
 #include "t3dv/stored_dictionary.h"
 
@@ -32,17 +33,6 @@ double residual_step_mm(int quality) {
 
 namespace {
 
-class GraphOracle : public ShapeOracle {
- public:
-  explicit GraphOracle(const std::vector<const ReebGraph*>& g) : g_(g) {}
-  std::uint32_t frame_count() const override { return std::uint32_t(g_.size()); }
-  double dissimilarity(FrameIndex a, FrameIndex b) const override {
-    return a == b ? 0.0 : reeb_dissimilarity(*g_[a.value()], *g_[b.value()]);
-  }
-
- private:
-  const std::vector<const ReebGraph*>& g_;
-};
 
 Status check_options(const EncoderOptions& o) {
   if (!(o.tau > 0.0 && o.tau <= 1.0)) return invalid_argument("--tau must be in (0, 1]");
@@ -349,7 +339,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
 
   // 2. Dictionary.
   progress.stage("dictionary", 1);
-  GraphOracle oracle(graphs);
+  ReebOracle oracle(graphs);
   DictionaryOptions dopt;
   dopt.clustering.tau = o.tau;
   dopt.fps = capture.fps;
