@@ -36,11 +36,14 @@ fs::path temp_dir(const std::string& name) {
 /// A small capture shared by the tests of this binary (written once).
 const fs::path& small_capture() {
   static const fs::path dir = [] {
+    // Two poses, each held for a while: classes with several frames, as in a real capture.
     const fs::path d = temp_dir("capture");
+    std::ofstream(d / "two.script") << "stand 0.5\nraise_arms 0.5\n";
     SynthOptions o;
     o.frames = 24;
-    o.triangles = 2000;
+    o.triangles = 2500;
     o.seed = 3;
+    o.script_path = (d / "two.script").string();
     EXPECT_TRUE(write_synth_capture(o, d.string()).ok());
     return d;
   }();

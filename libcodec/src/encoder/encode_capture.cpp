@@ -33,7 +33,6 @@ double residual_step_mm(int quality) {
 
 namespace {
 
-
 Status check_options(const EncoderOptions& o) {
   if (!(o.tau > 0.0 && o.tau <= 1.0)) return invalid_argument("--tau must be in (0, 1]");
   if (o.levels < kMinReebLevels || o.levels > kMaxReebLevels)
@@ -245,6 +244,9 @@ Status refine_keyframes(Encoded& e, const Capture& capture,
     // Then a keyframe of their own: the segment's middle frame.
     std::vector<Segment> trials;
     for (const Segment& s : badly_fitted(e, bound)) {
+      // A keyframe for a single frame is that frame coded intra at several times the bytes of
+      // its residual; it is worth it only for runs.
+      if (s.last == s.first) continue;
       const FrameIndex mid((s.first + s.last) / 2);
       const std::string& path = capture.frame_paths[mid.value()];
       T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
