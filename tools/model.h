@@ -10,9 +10,9 @@
 #include "t3dv/analysis_file.h"
 #include "t3dv/container.h"
 #include "t3dv/dictionary.h"
+#include "t3dv/reeb_oracle.h"
 #include "t3dv/skim.h"
 #include "t3dv/status.h"
-#include "t3dv/reeb_oracle.h"
 #include "t3dv/topology.h"
 
 namespace t3dv::cli {

@@ -173,9 +173,9 @@ Result<SkimTables> compute_skims(const Dictionary& dict, const SkimOptions& opti
     return invalid_argument("skim: interpolation runs have " +
                             std::to_string(options.interpolation_runs->size()) + " frames, not " +
                             std::to_string(dict.frame_class.size()));
-  auto s1 = level1_stored(options.interpolation_runs ? *options.interpolation_runs
-                                                     : dict.frame_class,
-                          err, options, &tables.error_evaluations);
+  auto s1 =
+      level1_stored(options.interpolation_runs ? *options.interpolation_runs : dict.frame_class,
+                    err, options, &tables.error_evaluations);
   if (oracle_bad) return invalid_argument("shape oracle returned a value outside [0, 1]");
   if (!s1.ok()) return s1.status();
   SkimLevel l1;
