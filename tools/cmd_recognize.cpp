@@ -22,6 +22,7 @@ struct RecognizeOptions {
   double tau = 0.1;
   bool tau_given = false;
   std::string labels;
+  double label_transfer = 2.0;
   bool json = false;
 };
 
@@ -77,6 +78,7 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
   // A stored model recognises with its own tau unless --tau overrides it.
   ropt.tau = model->stored && !o.tau_given ? model->dict.tau : o.tau;
   ropt.depth = *depth;
+  ropt.label_transfer_factor = o.label_transfer;
   const auto& frames = capture->frames;
   const auto& leaders = model->leader_graphs;
   const LeaderComparator compare = [&](FrameIndex f, const ClassLeader& l) {
@@ -87,17 +89,20 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
   if (!result.ok()) return fail("recognize", result.status());
 
   std::uint64_t calls = 0;
-  std::uint32_t provisional_frames = 0, provisional_classes = 0;
+  std::uint32_t provisional_frames = 0, provisional_classes = 0, transferred_frames = 0;
   for (const RecognizedFrame& r : *result) {
     calls += r.sim_calls;
     if (r.provisional) {
       ++provisional_frames;
       provisional_classes = std::max(provisional_classes, r.id + 1);
+      transferred_frames += r.label_class != kNoLabelClass;
     }
   }
+  // A provisional class carries the label transferred from its nearest dictionary class (if
+  // any within the relaxed threshold; spec/dictionary.md §10).
   auto label_of = [&](const RecognizedFrame& r) -> const std::string& {
     static const std::string none;
-    return r.provisional ? none : model->dict.classes[r.id].label;
+    return r.label_class == kNoLabelClass ? none : model->dict.classes[r.label_class].label;
   };
   const double mean_calls = double(calls) / double(n);
   const std::uint32_t depth_shown = ropt.depth;
@@ -115,9 +120,20 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
     json fr = json::array();
     for (const RecognizedFrame& r : *result) {
       const std::string& label = label_of(r);
-      fr.push_back({{"class", r.provisional ? json(r.name()) : json(r.id)},
-                    {"label", label.empty() ? json(nullptr) : json(label)},
-                    {"sim_calls", r.sim_calls}});
+      json f = {{"class", r.provisional ? json(r.name()) : json(r.id)},
+                {"label", label.empty() ? json(nullptr) : json(label)},
+                {"sim_calls", r.sim_calls}};
+      // Where the label comes from: the frame's own class, or (provisional classes) the
+      // nearest dictionary class, with the dissimilarity of the two leaders.
+      if (!label.empty()) {
+        f["label_confidence"] = model->dict.classes[r.label_class].label_confidence;
+        f["label_source"] = r.provisional ? "transfer" : "class";
+        if (r.provisional) {
+          f["label_class"] = r.label_class;
+          f["label_dissimilarity"] = r.label_dissimilarity;
+        }
+      }
+      fr.push_back(std::move(f));
     }
     j["frames"] = fr;
     j["sim_calls"] = calls;
@@ -126,6 +142,8 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
     j["exhaustive_sim_calls_per_frame"] = model->dict.class_count();
     j["provisional_classes"] = provisional_classes;
     j["provisional_frames"] = provisional_frames;
+    j["label_transfer_factor"] = ropt.label_transfer_factor;
+    j["transferred_label_frames"] = transferred_frames;
     std::cout << j.dump(2) << "\n";
     return kExitOk;
   }
@@ -135,17 +153,24 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
                                                             : std::to_string(depth_shown).c_str());
   std::printf(
       "mean SIM calls per frame %.2f (exhaustive: up to %u), %u provisional classes "
-      "(%u frames)\n\nframes (first..last: class label):\n",
-      mean_calls, model->dict.class_count(), provisional_classes, provisional_frames);
+      "(%u frames, %u with a label transferred from the nearest class within %g tau)\n\n"
+      "frames (first..last: class label):\n",
+      mean_calls, model->dict.class_count(), provisional_classes, provisional_frames,
+      transferred_frames, ropt.label_transfer_factor);
   // Runs of one recognised class, so long captures print compactly.
   for (std::uint32_t t = 0; t < n;) {
     std::uint32_t e = t;
     while (e + 1 < n && (*result)[e + 1].provisional == (*result)[t].provisional &&
            (*result)[e + 1].id == (*result)[t].id)
       ++e;
-    const std::string& label = label_of((*result)[t]);
-    std::printf("  %5u..%5u: %-7s %s\n", t, e, (*result)[t].name().c_str(),
-                label.empty() ? "-" : label.c_str());
+    const RecognizedFrame& r = (*result)[t];
+    const std::string& label = label_of(r);
+    if (r.provisional && !label.empty())
+      std::printf("  %5u..%5u: %-7s %s (from class %u, dissimilarity %.3f)\n", t, e,
+                  r.name().c_str(), label.c_str(), r.label_class, r.label_dissimilarity);
+    else
+      std::printf("  %5u..%5u: %-7s %s\n", t, e, r.name().c_str(),
+                  label.empty() ? "-" : label.c_str());
     t = e + 1;
   }
   return kExitOk;
@@ -169,6 +194,19 @@ CommandRegistration reg("recognize", [](CLI::App& root, const CommonOptions& com
       ->each([opts](const std::string&) { opts->tau_given = true; });
   sub->add_option("--labels", opts->labels,
                   "labels.json of the model's training frames (class annotations)");
+  sub->add_option("--label-transfer", opts->label_transfer,
+                  "a provisional class takes the label of the nearest dictionary class within "
+                  "FACTOR * tau (default 2; 0: no label)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            try {
+              const double f = std::stod(v);
+              if (f == 0 || (f >= 1 && f <= 1000)) return {};
+            } catch (...) {
+            }
+            return "expected 0 or a factor in [1, 1000], got " + v;
+          },
+          "0|[1,1000]"));
   sub->add_flag("--json", opts->json, "print JSON (frames: class, label, sim_calls; totals)");
   return [opts, &common]() -> int { return run(*opts, common); };
 });

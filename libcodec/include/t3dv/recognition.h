@@ -44,17 +44,33 @@ struct RecognitionOptions {
   /// provisional class then means "a pose the dictionary does not know", not "a pose not near
   /// the previous one".
   bool global_fallback = true;
+  /// Label transfer (spec/dictionary.md §10): a provisional class carries the label of the
+  /// dictionary class nearest to its leader among those compared when it was created (with the
+  /// global fallback: every class), provided that dissimilarity is < label_transfer_factor *
+  /// tau. 0 disables the transfer (a provisional class has no label). Must be 0 or >= 1.
+  double label_transfer_factor = 2.0;
   /// recognize_sequence only: isolated patterns of the recognised timeline are reclassified as
   /// in training (spec/dictionary.md §4, §10), so that recognising the training sequence
   /// reproduces its reclassified frames too.
   IsolatedPatternOptions isolated;
 };
 
+/// "No class" in RecognizedFrame::label_class.
+inline constexpr std::uint32_t kNoLabelClass = 0xFFFFFFFFu;
+
 /// The result for one new frame.
 struct RecognizedFrame {
   bool provisional = false;  ///< a provisional class new-K
   std::uint32_t id = 0;      ///< class id, or K-1 for new-K
   std::uint32_t sim_calls = 0;
+  /// The dictionary class whose label the frame carries: `id` for a dictionary class; for a
+  /// provisional class the class its label was transferred from, or kNoLabelClass (no
+  /// dictionary class within label_transfer_factor * tau, or the transfer is off).
+  std::uint32_t label_class = kNoLabelClass;
+  /// Provisional classes with a transferred label: the dissimilarity of the provisional
+  /// class's leader to label_class's leader (in [tau, label_transfer_factor * tau)); 0
+  /// otherwise.
+  double label_dissimilarity = 0;
   /// "3" for class 3, "new-2" for the second provisional class (the DESIGN.md JSON form).
   std::string name() const;
 };
@@ -75,7 +91,7 @@ class Recognizer {
 
   /// Classifies the next new frame (index = number of frames fed so far).
   /// Errors: kInvalidArgument when compare returns a value outside [0, 1] or NaN, or for
-  /// options with tau outside (0, 1].
+  /// options with tau outside (0, 1] or label_transfer_factor neither 0 nor in [1, inf).
   Result<RecognizedFrame> next(const LeaderComparator& compare);
 
   std::uint32_t provisional_count() const {
@@ -85,6 +101,10 @@ class Recognizer {
   /// The leader (new-sequence frame) of provisional class new-(k+1). Precondition: k <
   /// provisional_count().
   FrameIndex provisional_leader(std::uint32_t k) const { return prov_leader_[k]; }
+  /// The dictionary class whose label provisional class new-(k+1) carries (kNoLabelClass for
+  /// none) and the dissimilarity of their leaders. Precondition: k < provisional_count().
+  std::uint32_t provisional_label_class(std::uint32_t k) const { return prov_label_[k].first; }
+  double provisional_label_dissimilarity(std::uint32_t k) const { return prov_label_[k].second; }
 
  private:
   // Node ids: dictionary class c -> c; provisional k -> class_count + k.
@@ -101,6 +121,7 @@ class Recognizer {
   std::uint32_t prev_ = kNone;
   std::uint64_t sim_calls_ = 0;
   std::vector<FrameIndex> prov_leader_;
+  std::vector<std::pair<std::uint32_t, double>> prov_label_;  // (label class, dissimilarity)
   // Edges with a provisional end, per node: (neighbour, count) out and in lists, and the number
   // of times the node was left towards a provisional class or from a provisional one.
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> extra_out_, extra_in_;
@@ -113,12 +134,15 @@ class Recognizer {
 };
 
 /// Recognizes a whole new sequence of `frame_count` frames with a Recognizer, then (when
-/// options.isolated.enabled) reclassifies isolated patterns of the result: a run of at most
-/// max_run frames between two runs of one class c of at least min_flank frames each joins c
-/// when every frame of it has compare(frame, leader(c)) < tau_factor * tau; a run holding the
+/// options.isolated.enabled) reclassifies isolated patterns of the result with the rules of
+/// training (spec/dictionary.md §4): a run of at most max_run frames between two runs of one
+/// class c of at least min_flank frames each is a candidate to join c when every frame of it
+/// has compare(frame, leader(c)) < tau_factor * tau; a candidate whose target c is itself the
+/// class of a candidate is dropped (no class both loses and gains frames); a run holding the
 /// leader of a provisional class with other frames stays. Decisions are taken on the runs
-/// before the pass; the calls are added to the frames' sim_calls. Provisional classes left
-/// without frames disappear and the others are renumbered new-1, new-2, ... in creation order.
+/// before the pass; the calls are added to the frames' sim_calls. Moved frames take their new
+/// class's label fields. Provisional classes left without frames disappear and the others are
+/// renumbered new-1, new-2, ... in creation order.
 Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
                                                         std::uint32_t frame_count,
                                                         const LeaderComparator& compare,

@@ -90,6 +90,9 @@ void Recognizer::visit(std::uint32_t node, std::vector<std::uint32_t>& out) {
 
 Result<RecognizedFrame> Recognizer::next(const LeaderComparator& compare) {
   if (!detail::valid_tau(options_.tau)) return detail::bad_tau(options_.tau);
+  const double transfer = options_.label_transfer_factor;
+  if (!(transfer == 0 || (transfer >= 1 && std::isfinite(transfer))))
+    return invalid_argument("label_transfer_factor must be 0 or a finite number >= 1");
   const FrameIndex frame(frames_);
   const std::uint32_t k = dict_.class_count();
   RecognizedFrame r;
@@ -102,6 +105,9 @@ Result<RecognizedFrame> Recognizer::next(const LeaderComparator& compare) {
     test_epoch_ = 1;
   }
   std::uint32_t match = kNone;
+  // The nearest dictionary class compared (the label a provisional class would carry).
+  std::uint32_t nearest = kNone;
+  double nearest_d = 2.0;
   std::vector<std::uint32_t> deferred;  // provisional classes held back (dictionary_first)
   auto test = [&](std::uint32_t node, bool& hit) -> Status {
     test_mark_[node] = test_epoch_;
@@ -109,6 +115,10 @@ Result<RecognizedFrame> Recognizer::next(const LeaderComparator& compare) {
     const ClassLeader leader = leader_of(node);
     const double d = compare(frame, leader);
     if (!detail::valid_dissimilarity(d)) return detail::bad_dissimilarity(d, frame, leader.frame);
+    if (node < k && (d < nearest_d || (d == nearest_d && node < nearest))) {
+      nearest = node;
+      nearest_d = d;
+    }
     hit = d < options_.tau;
     return {};
   };
@@ -190,6 +200,10 @@ Result<RecognizedFrame> Recognizer::next(const LeaderComparator& compare) {
   if (match == kNone) {
     match = k + static_cast<std::uint32_t>(prov_leader_.size());
     prov_leader_.push_back(frame);
+    if (nearest != kNone && nearest_d < transfer * options_.tau)
+      prov_label_.push_back({nearest, nearest_d});
+    else
+      prov_label_.push_back({kNoLabelClass, 0.0});
     extra_out_.emplace_back();
     extra_in_.emplace_back();
     extra_leave_.push_back(0);
@@ -202,6 +216,12 @@ Result<RecognizedFrame> Recognizer::next(const LeaderComparator& compare) {
   sim_calls_ += r.sim_calls;
   r.provisional = match >= k;
   r.id = r.provisional ? match - k : match;
+  if (r.provisional) {
+    r.label_class = prov_label_[r.id].first;
+    r.label_dissimilarity = prov_label_[r.id].second;
+  } else {
+    r.label_class = r.id;
+  }
   return r;
 }
 
@@ -238,18 +258,15 @@ Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
   std::vector<std::uint32_t> prov_frames(rec.provisional_count(), 0);
   for (const auto& f : out)
     if (f.provisional) ++prov_frames[f.id];
-  std::vector<std::pair<std::uint32_t, RecognizedFrame>> moves;  // (run, new class)
+  // The passes of training (spec/dictionary.md §4). Phase 1: runs matching the pattern whose
+  // every frame is within the relaxed threshold of the flanking class's leader.
+  std::vector<std::size_t> candidates;  // run indices
   for (std::size_t k = 1; k + 1 < runs.size(); ++k) {
     const Run &left = runs[k - 1], &mid = runs[k], &right = runs[k + 1];
     const std::uint32_t len = mid.last - mid.first + 1;
     if (!same(left.first, right.first) || len > iso.max_run) continue;
     if (left.last - left.first + 1 < iso.min_flank || right.last - right.first + 1 < iso.min_flank)
       continue;
-    const RecognizedFrame& m = out[mid.first];
-    if (m.provisional) {  // a provisional class founded here moves only as a whole
-      const std::uint32_t leader = rec.provisional_leader(m.id).value();
-      if (leader >= mid.first && leader <= mid.last && prov_frames[m.id] != len) continue;
-    }
     const RecognizedFrame& target = out[left.first];
     const ClassLeader leader{
         target.provisional, target.id,
@@ -262,12 +279,42 @@ Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
         return detail::bad_dissimilarity(d, FrameIndex(t), leader.frame);
       all = d < relaxed;
     }
-    if (all) moves.push_back({std::uint32_t(k), target});
+    if (all) candidates.push_back(k);
+  }
+  // Rule 2: a class that loses frames gains none (candidates whose target class is the class
+  // of a candidate are dropped).
+  auto key = [&](std::uint32_t t) {
+    return std::pair<bool, std::uint32_t>(out[t].provisional, out[t].id);
+  };
+  std::vector<std::pair<bool, std::uint32_t>> losing;
+  for (std::size_t k : candidates) losing.push_back(key(runs[k].first));
+  std::sort(losing.begin(), losing.end());
+  std::erase_if(candidates, [&](std::size_t k) {
+    return std::binary_search(losing.begin(), losing.end(), key(runs[k - 1].first));
+  });
+  // Rule 3: a run holding the leader of a provisional class moves only if every frame of that
+  // class lies in remaining candidate runs.
+  std::vector<std::uint32_t> candidate_frames(rec.provisional_count(), 0);
+  for (std::size_t k : candidates)
+    if (out[runs[k].first].provisional)
+      candidate_frames[out[runs[k].first].id] += runs[k].last - runs[k].first + 1;
+  std::vector<std::pair<std::uint32_t, RecognizedFrame>> moves;  // (run, new class)
+  for (std::size_t k : candidates) {
+    const Run& mid = runs[k];
+    const RecognizedFrame& m = out[mid.first];
+    if (m.provisional) {
+      const std::uint32_t leader = rec.provisional_leader(m.id).value();
+      if (leader >= mid.first && leader <= mid.last && candidate_frames[m.id] != prov_frames[m.id])
+        continue;
+    }
+    moves.push_back({std::uint32_t(k), out[runs[k - 1].first]});
   }
   for (const auto& [k, target] : moves)
     for (std::uint32_t t = runs[k].first; t <= runs[k].last; ++t) {
       out[t].provisional = target.provisional;
       out[t].id = target.id;
+      out[t].label_class = target.label_class;
+      out[t].label_dissimilarity = target.label_dissimilarity;
     }
   // Provisional classes left without frames disappear: renumber the others in creation order.
   std::fill(prov_frames.begin(), prov_frames.end(), 0);
