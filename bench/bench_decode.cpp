@@ -52,6 +52,7 @@ bool ends_with(const std::string& s, const std::string& tail) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  t3dv::bench::configure_player_allocator();
   CLI::App app{"t3dv decode speed against per-frame Draco, side by side"};
   std::string input, given_t3dv;
   std::uint32_t max_frames = 0, seeks = 25, reps = 3;

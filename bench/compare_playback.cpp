@@ -1,5 +1,6 @@
 #include "compare_playback.h"
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <chrono>
@@ -19,6 +20,11 @@ std::uint32_t get_u32(const std::uint8_t* p) {
          std::uint32_t(p[3]) << 24;
 }
 }  // namespace
+
+void configure_player_allocator() {
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
 
 double thread_cpu_ms() {
   timespec ts{};
@@ -123,6 +129,7 @@ int play_main(int argc, char** argv) {
     return 2;
   }
   const std::string kind = argv[1], path = argv[2];
+  configure_player_allocator();
   Result<Playback> r = kind == "draco"          ? play_draco(path)
                        : kind == "t3dv"         ? play_t3dv(path, false)
                        : kind == "t3dv-normals" ? play_t3dv(path, true)

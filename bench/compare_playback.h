@@ -14,6 +14,12 @@ namespace t3dv::bench {
 
 /// CPU time of the calling thread, ms (the machine is shared: CPU time is what a dedicated
 /// core would take; wall time is reported beside it where it matters).
+/// Configures glibc's allocator as a streaming player would: Draco allocates ~10 MB of tables
+/// per mesh decode, and with the default dynamic thresholds glibc returns them to the kernel
+/// and page-faults them back on the next decode (measured: 16 ms instead of 7 ms per keyframe).
+/// Both players of the benchmark (t3dv and Draco) run with the same settings.
+void configure_player_allocator();
+
 double thread_cpu_ms();
 /// CPU time of the whole process (all threads), ms.
 double process_cpu_ms();

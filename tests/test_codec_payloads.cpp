@@ -2,8 +2,10 @@
 // untrusted bytes must make, and the weld-class normal properties the decoder relies on.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <random>
 
 #include "shapes.h"
@@ -231,6 +233,47 @@ TEST(Residual, NormalsAreUnitAndSeamCopiesAgree) {
     if (normals[v].squaredNorm() > 0) {
       EXPECT_NEAR(q[v].norm(), 0.51f, 1e-3f);
     }
+  }
+}
+
+// The decoder's precomputed weld topology gives the reference normals bit for bit, also when
+// the copies of a weld class are skinned apart (a third-party encoder may weight them
+// differently), so face normals must use each corner's own position.
+TEST(Residual, PrecomputedWeldTopologyMatchesTheReference) {
+  Mesh m = test::make_sphere(10, 20, 0.5f);
+  for (std::size_t t = 0; t < m.triangles.size(); t += 3)
+    for (auto& v : m.triangles[t]) {
+      m.positions.push_back(m.positions[v]);
+      v = std::uint32_t(m.positions.size() - 1);
+    }
+  const auto weld = weld_classes(m.positions);
+  const WeldTopology topology = weld_topology(m.triangles, weld);
+  EXPECT_EQ(topology.roots.size() + topology.copies.size(), m.positions.size());
+  auto moved = m.positions;
+  for (std::size_t v = 0; v < moved.size(); ++v)
+    if (weld[v] != v) moved[v] += Vec3f(0.01f, -0.02f, 0.005f) * float(v % 3);
+  for (const auto* p : {&m.positions, &moved}) {
+    std::vector<Vec3f> want(p->size()), got(p->size(), Vec3f(9, 9, 9));
+    weld_normals(*p, m.triangles, weld, want);
+    weld_normals(*p, m.triangles, topology, got);
+    ASSERT_EQ(std::memcmp(want.data(), got.data(), want.size() * sizeof(Vec3f)), 0);
+  }
+}
+
+TEST(Residual, WeldClassesOnALargeMeshMatchASort) {
+  // Many exact duplicates (including -0 against +0) through the hash table's probing.
+  std::vector<Vec3f> p;
+  for (int i = 0; i < 20000; ++i) {
+    const float x = float(i % 997) * 0.001f;
+    p.push_back(Vec3f(i % 3 == 0 ? -0.0f : 0.0f, x, float(i % 5)));
+  }
+  const auto w = weld_classes(p);
+  std::map<std::array<std::uint32_t, 3>, std::uint32_t> first;
+  for (std::uint32_t v = 0; v < p.size(); ++v) {
+    std::array<std::uint32_t, 3> key;
+    std::memcpy(key.data(), p[v].data(), 12);
+    first.emplace(key, v);
+    ASSERT_EQ(w[v], first.at(key)) << v;
   }
 }
 

@@ -1,5 +1,6 @@
 // t3dv: the command-line tool. Each subcommand lives in its own tools/cmd_<name>.cpp and
 // registers itself; this file parses, sets up the shared thread pool and dispatches.
+#include <malloc.h>
 #include <tbb/global_control.h>
 
 #include <iostream>
@@ -10,6 +11,10 @@
 
 int main(int argc, char** argv) {
   using namespace t3dv::cli;
+  // Draco allocates ~10 MB per keyframe decode; glibc's default dynamic thresholds hand that
+  // back to the kernel and page-fault it in again on the next keyframe (16 ms instead of 7).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"t3dv — content-based compression, skimming and description of 3D video"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "t3dv 0.1.0");

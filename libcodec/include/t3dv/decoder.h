@@ -55,9 +55,9 @@ struct DecodedFrame {
   /// As a Mesh (uv_triangles = triangles; one material per submesh named "material_<i>",
   /// texture file `texture_name(t)` when it has one). Normals are not copied.
   Mesh to_mesh() const;
-  /// The SHA-256 input of the canonical layout: header (vertex count, triangle count, has_uvs,
-  /// submesh count: u32 LE each), positions (f32 LE), UVs (f32 LE), triangles (u32 LE),
-  /// submeshes (first, count, texture: u32 LE).
+  /// The SHA-256 input of the canonical layout (spec/reconstruction.md §5): vertex count,
+  /// triangle count, has_uvs and a reserved 0 (u32 LE each), positions (f32 LE), UVs (f32 LE,
+  /// when present), triangles (u32 LE). Normals and submeshes are not part of it.
   std::vector<std::uint8_t> canonical_bytes() const;
 
   // Identity of the connectivity currently held (set by the decoder).
@@ -76,6 +76,13 @@ struct EmbeddedTexture {
 };
 
 /// An opened .t3dv. Move-only; not thread-safe (use one Decoder per thread).
+///
+/// Performance note for players on glibc: a keyframe load runs Draco, which allocates ~10 MB of
+/// tables per decode. With glibc's default dynamic thresholds that memory goes back to the
+/// kernel after each keyframe and is page-faulted in again on the next one (measured: 16 ms
+/// instead of 7 ms per keyframe). A player that streams keyframes should raise the thresholds,
+/// e.g. `mallopt(M_MMAP_THRESHOLD, 64 << 20); mallopt(M_TRIM_THRESHOLD, 256 << 20);`, as the
+/// `t3dv` tool does; the library does not change process-wide allocator settings itself.
 class Decoder {
  public:
   /// Errors: those of ContainerReader::open; kUnsupported for a profile other than baseline;

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "t3dv/mesh.h"
@@ -25,6 +26,23 @@ std::vector<std::uint32_t> weld_classes(std::span<const Vec3f> rest);
 /// Preconditions: triangle indices < positions.size() == weld.size() == out.size().
 void weld_normals(std::span<const Vec3f> positions, std::span<const Triangle> triangles,
                   std::span<const std::uint32_t> weld, std::span<Vec3f> out);
+
+/// What weld_normals needs from a keyframe's connectivity, computed once per keyframe.
+struct WeldTopology {
+  std::vector<Triangle> targets;     ///< per triangle, the weld roots of its corners
+  std::vector<std::uint32_t> roots;  ///< v with weld[v] == v, increasing
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> copies;  ///< (v, weld[v]), weld[v] != v
+};
+
+/// Precondition: triangle indices < weld.size(); weld as weld_classes returns it.
+WeldTopology weld_topology(std::span<const Triangle> triangles,
+                           std::span<const std::uint32_t> weld);
+
+/// The same normals as weld_normals(positions, triangles, weld, out), bit for bit, from the
+/// precomputed topology of (triangles, weld).
+/// Preconditions: as weld_normals; `topology` was computed from these triangles.
+void weld_normals(std::span<const Vec3f> positions, std::span<const Triangle> triangles,
+                  const WeldTopology& topology, std::span<Vec3f> out);
 
 /// p_v += d_v · n_v per component, with d_v = float(values[v]) · step (float32).
 /// Preconditions: equal sizes.

@@ -26,7 +26,7 @@ struct Keyframe {
   std::vector<Triangle> triangles;
   std::vector<DecodedSubmesh> submeshes;
   SkinBinding skin;
-  std::vector<std::uint32_t> weld;
+  WeldTopology weld;
   std::uint64_t bytes = 0;
 };
 
@@ -105,9 +105,9 @@ Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeInd
   auto skin = parse_skin_chunk(skin_bytes, std::uint32_t(kf->rest.size()), options.limits);
   if (!skin.ok()) return skin.status().with_context(where + " (SKIN)");
   kf->skin = std::move(skin).value();
-  kf->weld = weld_classes(kf->rest);
-  kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 12 + 4) +
-              kf->triangles.size() * sizeof(Triangle) + kf->skin.bone_count() * 12;
+  kf->weld = weld_topology(kf->triangles, weld_classes(kf->rest));
+  kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 16 + 12) +
+              2 * kf->triangles.size() * sizeof(Triangle) + kf->skin.bone_count() * 12;
   ++stats.keyframe_loads;
   return std::shared_ptr<const Keyframe>(std::move(kf));
 }

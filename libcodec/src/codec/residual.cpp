@@ -8,26 +8,99 @@
 namespace t3dv {
 
 std::vector<std::uint32_t> weld_classes(std::span<const Vec3f> rest) {
+  // Open addressing on the three bit patterns, vertices visited in increasing order, so the
+  // first vertex seen with a key is its smallest index (linear, where a sort is n log n: this
+  // runs on every keyframe load).
   const std::size_t n = rest.size();
-  auto key = [&](std::uint32_t v) {
-    std::array<std::uint32_t, 3> k;
-    std::memcpy(k.data(), rest[v].data(), 12);
-    return k;
-  };
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    const auto ka = key(a), kb = key(b);
-    return ka != kb ? ka < kb : a < b;
-  });
   std::vector<std::uint32_t> weld(n);
-  for (std::size_t i = 0; i < n;) {
-    std::size_t j = i;
-    const auto k = key(order[i]);
-    while (j < n && key(order[j]) == k) weld[order[j++]] = order[i];
-    i = j;
+  if (n == 0) return weld;
+  std::size_t capacity = 16;
+  while (capacity < 2 * n) capacity *= 2;
+  constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+  std::vector<std::uint32_t> table(capacity, kEmpty);
+  auto bits = [&](std::uint32_t v, std::uint32_t out[3]) { std::memcpy(out, rest[v].data(), 12); };
+  for (std::uint32_t v = 0; v < n; ++v) {
+    std::uint32_t k[3];
+    bits(v, k);
+    std::uint64_t h = (std::uint64_t(k[0]) * 0x9E3779B97F4A7C15ull) ^
+                      (std::uint64_t(k[1]) * 0xC2B2AE3D27D4EB4Full) ^
+                      (std::uint64_t(k[2]) * 0x165667B19E3779F9ull);
+    h ^= h >> 29;
+    std::size_t slot = std::size_t(h) & (capacity - 1);
+    while (true) {
+      const std::uint32_t u = table[slot];
+      if (u == kEmpty) {
+        table[slot] = v;
+        weld[v] = v;
+        break;
+      }
+      std::uint32_t ku[3];
+      bits(u, ku);
+      if (ku[0] == k[0] && ku[1] == k[1] && ku[2] == k[2]) {
+        weld[v] = u;
+        break;
+      }
+      slot = (slot + 1) & (capacity - 1);
+    }
   }
   return weld;
+}
+
+WeldTopology weld_topology(std::span<const Triangle> triangles,
+                           std::span<const std::uint32_t> weld) {
+  WeldTopology t;
+  t.targets.resize(triangles.size());
+  for (std::size_t i = 0; i < triangles.size(); ++i)
+    for (int k = 0; k < 3; ++k) t.targets[i][k] = weld[triangles[i][k]];
+  for (std::uint32_t v = 0; v < weld.size(); ++v) {
+    if (weld[v] == v)
+      t.roots.push_back(v);
+    else
+      t.copies.push_back({v, weld[v]});
+  }
+  return t;
+}
+
+namespace {
+void normalise(float* q) {
+  const float l = (q[0] * q[0] + q[1] * q[1]) + q[2] * q[2];
+  if (l > 0.0f && std::isfinite(l)) {
+    const float s = std::sqrt(l);
+    q[0] = q[0] / s;
+    q[1] = q[1] / s;
+    q[2] = q[2] / s;
+  } else {
+    q[0] = q[1] = q[2] = 0.0f;
+  }
+}
+}  // namespace
+
+void weld_normals(std::span<const Vec3f> p, std::span<const Triangle> triangles,
+                  const WeldTopology& topology, std::span<Vec3f> out) {
+  // The reference's additions in the reference's order, with the weld lookups done once per
+  // keyframe instead of once per corner and frame.
+  for (std::uint32_t v : topology.roots) out[v] = Vec3f::Zero();
+  const std::size_t nt = triangles.size();
+  for (std::size_t i = 0; i < nt; ++i) {
+    const Triangle& t = triangles[i];
+    const float* a = p[t[0]].data();
+    const float* b = p[t[1]].data();
+    const float* c = p[t[2]].data();
+    const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
+    const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
+    const float nx = e1y * e2z - e1z * e2y;
+    const float ny = e1z * e2x - e1x * e2z;
+    const float nz = e1x * e2y - e1y * e2x;
+    const Triangle& w = topology.targets[i];
+    for (int k = 0; k < 3; ++k) {
+      float* acc = out[w[k]].data();
+      acc[0] = acc[0] + nx;
+      acc[1] = acc[1] + ny;
+      acc[2] = acc[2] + nz;
+    }
+  }
+  for (std::uint32_t v : topology.roots) normalise(out[v].data());
+  for (const auto& [copy, root] : topology.copies) out[copy] = out[root];
 }
 
 void weld_normals(std::span<const Vec3f> p, std::span<const Triangle> triangles,
@@ -52,16 +125,7 @@ void weld_normals(std::span<const Vec3f> p, std::span<const Triangle> triangles,
   }
   for (std::size_t v = 0; v < n; ++v) {
     if (weld[v] != v) continue;
-    float* q = out[v].data();
-    const float l = (q[0] * q[0] + q[1] * q[1]) + q[2] * q[2];
-    if (l > 0.0f && std::isfinite(l)) {
-      const float s = std::sqrt(l);
-      q[0] = q[0] / s;
-      q[1] = q[1] / s;
-      q[2] = q[2] / s;
-    } else {
-      q[0] = q[1] = q[2] = 0.0f;
-    }
+    normalise(out[v].data());
   }
   for (std::size_t v = 0; v < n; ++v)
     if (weld[v] != v) out[v] = out[weld[v]];
