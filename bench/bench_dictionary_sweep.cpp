@@ -165,6 +165,14 @@ std::vector<Variant> variants() {
       {"no label transfer", [](RecognitionOptions& o) { o.label_transfer_factor = 0; }},
       {"transfer 1.5 tau", [](RecognitionOptions& o) { o.label_transfer_factor = 1.5; }},
       {"transfer 3 tau", [](RecognitionOptions& o) { o.label_transfer_factor = 3; }},
+      {"recognise at 0.7 tau", [](RecognitionOptions& o) { o.tau *= 0.7; }},
+      {"recognise at 1.5 tau", [](RecognitionOptions& o) { o.tau *= 1.5; }},
+      {"no label smoothing", [](RecognitionOptions& o) { o.smooth_labels = false; }},
+      {"no transfer, no smoothing",
+       [](RecognitionOptions& o) {
+         o.label_transfer_factor = 0;
+         o.smooth_labels = false;
+       }},
       {"no isolated-pattern pass", [](RecognitionOptions& o) { o.isolated.enabled = false; }},
   };
 }
@@ -177,12 +185,14 @@ struct Score {
 Score score(const Dictionary& dict, const std::vector<RecognizedFrame>& r,
             const std::vector<std::string>& truth, const std::vector<bool>& blend) {
   Score s;
+  std::vector<std::string> label(r.size());
+  for (std::uint32_t t = 0; t < r.size(); ++t)
+    if (r[t].label_class != kNoLabelClass) label[t] = dict.classes[r[t].label_class].label;
   std::uint32_t ok = 0, ok_nb = 0, nb = 0;
   std::uint64_t c = 0;
   for (std::uint32_t t = 0; t < r.size(); ++t) {
     c += r[t].sim_calls;
-    const bool right =
-        r[t].label_class != kNoLabelClass && dict.classes[r[t].label_class].label == truth[t];
+    const bool right = !label[t].empty() && label[t] == truth[t];
     ok += right;
     if (!blend[t]) {
       ++nb;

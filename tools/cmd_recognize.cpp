@@ -123,12 +123,13 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
       json f = {{"class", r.provisional ? json(r.name()) : json(r.id)},
                 {"label", label.empty() ? json(nullptr) : json(label)},
                 {"sim_calls", r.sim_calls}};
-      // Where the label comes from: the frame's own class, or (provisional classes) the
-      // nearest dictionary class, with the dissimilarity of the two leaders.
+      // Where the label comes from: the frame's own class, (provisional classes) the nearest
+      // dictionary class, with the dissimilarity of the two leaders, or the temporal smoothing
+      // of labels (the class whose label the neighbouring frames carry).
       if (!label.empty()) {
         f["label_confidence"] = model->dict.classes[r.label_class].label_confidence;
-        f["label_source"] = r.provisional ? "transfer" : "class";
-        if (r.provisional) {
+        f["label_source"] = r.label_smoothed ? "smoothed" : r.provisional ? "transfer" : "class";
+        if (r.provisional || r.label_smoothed) {
           f["label_class"] = r.label_class;
           f["label_dissimilarity"] = r.label_dissimilarity;
         }
@@ -157,15 +158,16 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
       "frames (first..last: class label):\n",
       mean_calls, model->dict.class_count(), provisional_classes, provisional_frames,
       transferred_frames, ropt.label_transfer_factor);
-  // Runs of one recognised class, so long captures print compactly.
+  // Runs of one recognised class and label, so long captures print compactly.
   for (std::uint32_t t = 0; t < n;) {
     std::uint32_t e = t;
     while (e + 1 < n && (*result)[e + 1].provisional == (*result)[t].provisional &&
-           (*result)[e + 1].id == (*result)[t].id)
+           (*result)[e + 1].id == (*result)[t].id &&
+           (*result)[e + 1].label_class == (*result)[t].label_class)
       ++e;
     const RecognizedFrame& r = (*result)[t];
     const std::string& label = label_of(r);
-    if (r.provisional && !label.empty())
+    if (r.provisional && !label.empty() && !r.label_smoothed)
       std::printf("  %5u..%5u: %-7s %s (from class %u, dissimilarity %.3f)\n", t, e,
                   r.name().c_str(), label.c_str(), r.label_class, r.label_dissimilarity);
     else

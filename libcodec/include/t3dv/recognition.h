@@ -53,6 +53,11 @@ struct RecognitionOptions {
   /// in training (spec/dictionary.md §4, §10), so that recognising the training sequence
   /// reproduces its reclassified frames too.
   IsolatedPatternOptions isolated;
+  /// recognize_sequence only, after the isolated-pattern pass: the same pattern on the label
+  /// timeline (a run of at most isolated.max_run frames of one label, or of no label, between
+  /// two runs of one other label of at least isolated.min_flank frames each takes that label;
+  /// spec/dictionary.md §10). Classes are unchanged. Needs isolated.max_run > 0.
+  bool smooth_labels = true;
 };
 
 /// "No class" in RecognizedFrame::label_class.
@@ -71,6 +76,9 @@ struct RecognizedFrame {
   /// class's leader to label_class's leader (in [tau, label_transfer_factor * tau)); 0
   /// otherwise.
   double label_dissimilarity = 0;
+  /// The label was given by the temporal smoothing of labels (label_class is then the class
+  /// whose label the flanking frames carry, not necessarily the frame's own class).
+  bool label_smoothed = false;
   /// "3" for class 3, "new-2" for the second provisional class (the DESIGN.md JSON form).
   std::string name() const;
 };
@@ -142,7 +150,8 @@ class Recognizer {
 /// leader of a provisional class with other frames stays. Decisions are taken on the runs
 /// before the pass; the calls are added to the frames' sim_calls. Moved frames take their new
 /// class's label fields. Provisional classes left without frames disappear and the others are
-/// renumbered new-1, new-2, ... in creation order.
+/// renumbered new-1, new-2, ... in creation order. Then (options.smooth_labels) the labels are
+/// smoothed with the same pattern on the label timeline.
 Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
                                                         std::uint32_t frame_count,
                                                         const LeaderComparator& compare,

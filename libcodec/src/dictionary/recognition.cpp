@@ -225,21 +225,52 @@ Result<RecognizedFrame> Recognizer::next(const LeaderComparator& compare) {
   return r;
 }
 
-Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
-                                                        std::uint32_t frame_count,
-                                                        const LeaderComparator& compare,
-                                                        const RecognitionOptions& options) {
-  Recognizer rec(dict, options);
-  std::vector<RecognizedFrame> out;
-  out.reserve(frame_count);
-  for (std::uint32_t t = 0; t < frame_count; ++t) {
-    T3DV_ASSIGN_OR_RETURN(RecognizedFrame f, rec.next(compare));
-    out.push_back(f);
+namespace {
+
+/// The label of a recognised frame ("" for none).
+const std::string& label_of(const Dictionary& dict, const RecognizedFrame& f) {
+  static const std::string none;
+  return f.label_class == kNoLabelClass ? none : dict.classes[f.label_class].label;
+}
+
+/// Temporal smoothing of labels (spec/dictionary.md §10): the isolated pattern of §4 on the
+/// label timeline, one pass, decisions on the runs before it.
+void smooth_labels(const Dictionary& dict, const IsolatedPatternOptions& iso,
+                   std::vector<RecognizedFrame>& out) {
+  struct Run {
+    std::uint32_t first, last;
+  };
+  std::vector<Run> runs;
+  for (std::uint32_t t = 0; t < out.size(); ++t) {
+    if (runs.empty() || label_of(dict, out[t]) != label_of(dict, out[runs.back().first]))
+      runs.push_back({t, t});
+    else
+      runs.back().last = t;
   }
+  std::vector<std::pair<std::size_t, std::uint32_t>> moves;  // (run, label class)
+  for (std::size_t k = 1; k + 1 < runs.size(); ++k) {
+    const Run &left = runs[k - 1], &mid = runs[k], &right = runs[k + 1];
+    const std::string& l = label_of(dict, out[left.first]);
+    if (l.empty() || l != label_of(dict, out[right.first])) continue;
+    if (mid.last - mid.first + 1 > iso.max_run) continue;
+    if (left.last - left.first + 1 < iso.min_flank || right.last - right.first + 1 < iso.min_flank)
+      continue;
+    moves.push_back({k, out[left.last].label_class});
+  }
+  for (const auto& [k, cls] : moves)
+    for (std::uint32_t t = runs[k].first; t <= runs[k].last; ++t) {
+      out[t].label_class = cls;
+      out[t].label_dissimilarity = 0;
+      out[t].label_smoothed = true;
+    }
+}
+
+/// The isolated-pattern pass over a recognised sequence (spec/dictionary.md §10, with the
+/// rules of §4).
+Status reclassify_result(const Dictionary& dict, const Recognizer& rec,
+                         const LeaderComparator& compare, const RecognitionOptions& options,
+                         std::vector<RecognizedFrame>& out) {
   const IsolatedPatternOptions& iso = options.isolated;
-  if (!iso.enabled || iso.max_run == 0 || out.size() < 3) return out;
-  if (!std::isfinite(iso.tau_factor) || iso.tau_factor < 1.0 || iso.min_flank < 1)
-    return invalid_argument("invalid isolated-pattern options");
   // Runs of the recognised timeline.
   struct Run {
     std::uint32_t first, last;
@@ -325,7 +356,28 @@ Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
   for (std::size_t k = 0; k < prov_frames.size(); ++k) renumber[k] = prov_frames[k] ? next_id++ : 0;
   for (auto& f : out)
     if (f.provisional) f.id = renumber[f.id];
-  return out;
+  return {};
 }
 
+}  // namespace
+
+Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
+                                                        std::uint32_t frame_count,
+                                                        const LeaderComparator& compare,
+                                                        const RecognitionOptions& options) {
+  Recognizer rec(dict, options);
+  std::vector<RecognizedFrame> out;
+  out.reserve(frame_count);
+  for (std::uint32_t t = 0; t < frame_count; ++t) {
+    T3DV_ASSIGN_OR_RETURN(RecognizedFrame f, rec.next(compare));
+    out.push_back(f);
+  }
+  const IsolatedPatternOptions& iso = options.isolated;
+  if (iso.max_run == 0 || out.size() < 3) return out;
+  if (!std::isfinite(iso.tau_factor) || iso.tau_factor < 1.0 || iso.min_flank < 1)
+    return invalid_argument("invalid isolated-pattern options");
+  if (iso.enabled) T3DV_RETURN_IF_ERROR(reclassify_result(dict, rec, compare, options, out));
+  if (options.smooth_labels) smooth_labels(dict, iso, out);
+  return out;
+}
 }  // namespace t3dv
