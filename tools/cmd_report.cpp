@@ -89,7 +89,7 @@ int run(const ReportOptions& o, const CommonOptions& common) {
   }
   if (Status s = check_output(o.output); !s.ok()) return fail("report", s);
   auto opened = ContainerReader::open(o.input);
-  if (!opened.ok()) return fail("report", opened.status().with_context(o.input));
+  if (!opened.ok()) return fail("report", opened.status());  // names the file
   const ContainerReader& file = *opened;
   ModelOptions mo;
   mo.fps = common.fps;

@@ -19,13 +19,15 @@ std::string num(double v) {
   return s;
 }
 
+// The 1, 2, 5 × 10^k step nearest (in ratio) to range / target.
 double tick_step(double lo, double hi, int target) {
   const double raw = (hi - lo) / std::max(1, target);
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double best = mag;
   for (double m : {1.0, 2.0, 5.0, 10.0}) {
-    if (m * mag >= raw) return m * mag;
+    if (std::fabs(std::log(m * mag / raw)) < std::fabs(std::log(best / raw))) best = m * mag;
   }
-  return 10 * mag;
+  return best;
 }
 
 // A tick label: compact k/M suffixes for large values, else as many decimals as the step needs.
