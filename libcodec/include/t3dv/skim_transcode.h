@@ -5,9 +5,10 @@
 //   - an interpolated transform record whose anchors and every frame between them stay on the
 //     output timeline keeps its kind (anchors renumbered; the interpolation parameter is then
 //     unchanged); any other interpolated record is *materialised*: its transforms are computed
-//     as the decoder computes them and quantised into a stored record (the anchors' step), so
-//     that frame differs from the source decode by the quantisation of one rotation
-//     (≤ ~4.3e-5 per quaternion component) and translation (≤ step/2 per component);
+//     as the decoder computes them and quantised into a stored record (anchor a's step), so
+//     that frame differs from the source decode by the quantisation of its rotations
+//     (smallest-three, ≤ 2.5e-4 rad) and translations (≤ step/2 per component): each vertex by
+//     at most √3/2·step + 2.5e-4·|x − pivot|;
 //   - a predicted residual record whose base frame is on the output keeps its kind (base
 //     renumbered); otherwise it is re-coded intra from the decoded integer residual (exact).
 // Every other frame decodes byte-identically to its source frame.
