@@ -151,6 +151,97 @@ TEST(Recognition, IsolatedPatternsOfTheResultAreReclassified) {
   EXPECT_EQ((*r2)[2].name(), "new-1");
 }
 
+TEST(Recognition, ResultPassKeepsTrainingsRuleTwo) {
+  // Training A A B A A B B A B B with d(A, B) = 0.15 (< 2 tau): the lone B run (-> A) and the
+  // lone A run (-> B) are both candidates, but each target class is itself the class of a
+  // candidate, so training moves nothing (spec §4 rule 2). Recognising the same frames must not
+  // move them either, or the training sequence would not reproduce its own classes.
+  const std::vector<int> shape{0, 0, 1, 0, 0, 1, 1, 0, 1, 1};
+  LabelOracle oracle(shape, {{0, 0.15}, {0.15, 0}});
+  auto d = learn_dictionary(oracle, {});
+  ASSERT_TRUE(d.ok());
+  ASSERT_EQ(d->class_count(), 2u);
+  for (std::uint32_t t = 0; t < shape.size(); ++t)
+    ASSERT_EQ(d->frame_class[t].value(), std::uint32_t(shape[t])) << t;
+  LeaderComparator cmp = [&](FrameIndex f, const ClassLeader& l) {
+    return oracle.dissimilarity(f, l.frame);
+  };
+  RecognitionOptions o;
+  o.smooth_labels = false;
+  auto r = recognize_sequence(*d, std::uint32_t(shape.size()), cmp, o);
+  ASSERT_TRUE(r.ok());
+  for (std::uint32_t t = 0; t < shape.size(); ++t)
+    EXPECT_EQ((*r)[t].name(), std::to_string(shape[t])) << t;
+}
+
+TEST(Recognition, ProvisionalClassesTakeTheNearestLabelWithinTheRelaxedThreshold) {
+  // Training A A B B labelled "a", "b". New: A A C C D D, with d(C, B) = 0.15, d(C, A) = 0.5:
+  // C founds new-1 and carries B's label (0.15 < 2 tau); D is 0.5 from everything: new-2, no
+  // label.
+  const std::vector<int> train_shape{0, 0, 1, 1}, shape{0, 0, 2, 2, 3, 3};
+  const std::vector<std::vector<double>> table{
+      {0, 0.5, 0.5, 0.5}, {0.5, 0, 0.15, 0.5}, {0.5, 0.15, 0, 0.5}, {0.5, 0.5, 0.5, 0}};
+  LabelOracle train(train_shape, table);
+  auto d = learn_dictionary(train, {});
+  ASSERT_TRUE(d.ok());
+  ASSERT_TRUE(annotate_classes(*d, {"a", "a", "b", "b"}).ok());
+  LeaderComparator cmp = [&](FrameIndex f, const ClassLeader& l) {
+    const int other = l.provisional ? shape[l.frame.value()] : train_shape[l.frame.value()];
+    const int self = shape[f.value()];
+    return self == other ? 0.0 : table[self][other];
+  };
+  RecognitionOptions o;
+  o.smooth_labels = false;  // the transfer alone
+  auto r = recognize_sequence(*d, 6, cmp, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ((*r)[0].label_class, 0u);
+  EXPECT_EQ((*r)[2].name(), "new-1");
+  EXPECT_EQ((*r)[3].name(), "new-1");
+  EXPECT_EQ((*r)[2].label_class, 1u);
+  EXPECT_EQ((*r)[3].label_class, 1u);
+  EXPECT_DOUBLE_EQ((*r)[3].label_dissimilarity, 0.15);
+  EXPECT_EQ((*r)[4].name(), "new-2");
+  EXPECT_EQ((*r)[4].label_class, kNoLabelClass);
+  EXPECT_EQ((*r)[5].label_class, kNoLabelClass);
+  // A tighter relaxed threshold (1.2 tau = 0.12 <= 0.15) or none: no label.
+  for (double factor : {1.2, 0.0}) {
+    o.label_transfer_factor = factor;
+    auto r2 = recognize_sequence(*d, 6, cmp, o);
+    ASSERT_TRUE(r2.ok());
+    EXPECT_EQ((*r2)[2].name(), "new-1");
+    EXPECT_EQ((*r2)[2].label_class, kNoLabelClass) << factor;
+  }
+  // A factor in (0, 1) is an error.
+  o.label_transfer_factor = 0.5;
+  EXPECT_FALSE(recognize_sequence(*d, 6, cmp, o).ok());
+}
+
+TEST(Recognition, IsolatedLabelsAreSmoothed) {
+  // Training A x4 "a", B x4 "b". New: A A A X A A A, where X matches B only (d(X, A) = 0.5, too
+  // far for the class pass): X stays in class B, but its label is the flanks' "a".
+  const std::vector<int> train_shape{0, 0, 0, 0, 1, 1, 1, 1}, shape{0, 0, 0, 1, 0, 0, 0};
+  LabelOracle train(train_shape);
+  auto d = learn_dictionary(train, {});
+  ASSERT_TRUE(d.ok());
+  ASSERT_TRUE(annotate_classes(*d, {"a", "a", "a", "a", "b", "b", "b", "b"}).ok());
+  LeaderComparator cmp = [&](FrameIndex f, const ClassLeader& l) {
+    const int other = l.provisional ? shape[l.frame.value()] : train_shape[l.frame.value()];
+    return shape[f.value()] == other ? 0.0 : 0.5;
+  };
+  auto r = recognize_sequence(*d, 7, cmp, {});
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ((*r)[3].name(), "1");
+  EXPECT_EQ((*r)[3].label_class, 0u);
+  EXPECT_TRUE((*r)[3].label_smoothed);
+  EXPECT_FALSE((*r)[2].label_smoothed);
+  RecognitionOptions off;
+  off.smooth_labels = false;
+  auto r2 = recognize_sequence(*d, 7, cmp, off);
+  ASSERT_TRUE(r2.ok());
+  EXPECT_EQ((*r2)[3].label_class, 1u);
+  EXPECT_FALSE((*r2)[3].label_smoothed);
+}
+
 TEST(Recognition, BadComparatorAndOptions) {
   LabelOracle train({0, 1});
   auto d = learn_dictionary(train, {});
