@@ -122,6 +122,16 @@ std::string label_color(const std::string& label) {
   return color_of_hash(mix64(h));
 }
 
+std::string text_color_on(const std::string& hex) {
+  if (hex.size() != 7 || hex[0] != '#') return "#000000";
+  auto channel = [&](int i) {
+    return double(std::stoi(hex.substr(std::size_t(1 + 2 * i), 2), nullptr, 16)) / 255.0;
+  };
+  // Rec. 709 luma of the sRGB values: good enough to pick black or white text.
+  const double y = 0.2126 * channel(0) + 0.7152 * channel(1) + 0.0722 * channel(2);
+  return y > 0.5 ? "#000000" : "#ffffff";
+}
+
 std::string fixed(double v, int decimals) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);

@@ -29,6 +29,9 @@ std::string class_color(std::uint32_t class_id);
 /// The same for a label string (FNV-1a of its bytes); the empty label is light grey.
 std::string label_color(const std::string& label);
 
+/// "#000000" or "#ffffff", whichever reads better on the background colour `hex` ("#rrggbb").
+std::string text_color_on(const std::string& hex);
+
 /// "1.23 MB", "456 kB", "789 B" (decimal units).
 std::string human_bytes(double bytes);
 /// printf-style "%.*f".

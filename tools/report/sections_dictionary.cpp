@@ -31,7 +31,11 @@ std::string dot_quote(const std::string& s) {
   std::string o = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') o += '\\';
-    o += (static_cast<unsigned char>(c) < 0x20) ? ' ' : c;
+    if (c == '\n') {
+      o += "\\n";  // dot's centred line break
+    } else {
+      o += (static_cast<unsigned char>(c) < 0x20) ? ' ' : c;
+    }
   }
   return o + "\"";
 }
@@ -104,7 +108,7 @@ Result<Section> markov_section(const Dictionary& dict) {
   std::ostringstream d;
   d << "digraph markov {\n  rankdir=LR;\n  graph [fontname=\"DejaVu Sans\", bgcolor=\"white\", "
        "nodesep=0.25, ranksep=0.4];\n  node [shape=circle, style=filled, fontname=\"DejaVu "
-       "Sans\", fontsize=10, fontcolor=\"white\", color=\"#333333\"];\n  edge [fontname=\"DejaVu "
+       "Sans\", fontsize=10, color=\"#333333\"];\n  edge [fontname=\"DejaVu "
        "Sans\", fontsize=8, color=\"#555555\", arrowsize=0.6];\n";
   for (std::uint32_t c = 0; c < dict.class_count(); ++c) {
     const DictionaryClass& cls = dict.classes[c];
@@ -116,7 +120,8 @@ Result<Section> markov_section(const Dictionary& dict) {
     if (stay > 0) label += "\nstay " + fixed(stay, 2);
     d << "  c" << c << " [label=" << dot_quote(label)
       << ", width=" << fixed(0.45 + 1.1 * std::sqrt(frac), 2)
-      << ", fillcolor=" << dot_quote(class_color(c)) << ", tooltip="
+      << ", fillcolor=" << dot_quote(class_color(c))
+      << ", fontcolor=" << dot_quote(text_color_on(class_color(c))) << ", tooltip="
       << dot_quote(class_name(dict, c) + ": " + std::to_string(cls.size) + " frames") << "];\n";
   }
   for (const TransitionCount& t : g.counts()) {

@@ -210,7 +210,8 @@ std::string band_chart(const std::vector<Band>& bands, std::uint32_t frame_count
       if (!seg.tooltip.empty()) s += "<title>" + html_escape(seg.tooltip) + "</title>";
       s += "</rect>";
       if (!seg.text.empty() && w > 7.0 * double(seg.text.size()) + 6) {
-        s += text(x + w / 2, y + band_h / 2 + 4, seg.text, "middle", " fill=\"#fff\"");
+        s += text(x + w / 2, y + band_h / 2 + 4, seg.text, "middle",
+                  " fill=\"" + text_color_on(seg.color) + "\"");
       }
     }
   }
