@@ -15,6 +15,8 @@ std::uint64_t chunk_total_bytes(const ChunkInfo& c) {
   return format::kChunkHeaderBytes + c.payload_bytes + ((8 - (c.payload_bytes & 7)) & 7);
 }
 
+constexpr std::uint32_t kMaxPlotPoints = 2000;
+
 std::string frame_count_text(std::size_t n) {
   return std::to_string(n) + (n == 1 ? " frame" : " frames");
 }
@@ -86,7 +88,7 @@ Section per_frame_section(const ContainerReader& file, const std::vector<FramePs
     po.x_label = "frame";
     po.y_label = "PSNR (dB)";
     po.x_min = 0;
-    po.x_max = std::max(1.0, double(n - 1));
+    po.x_max = n > 1 ? double(n - 1) : 1.0;
     s.body +=
         "<p>Conformance metric (spec/conformance.md: 5 mm voxel grid on the reference "
         "frame) of each decoded frame against <code>" +
@@ -101,26 +103,36 @@ Section per_frame_section(const ContainerReader& file, const std::vector<FramePs
   }
   LineSeries bytes{"", "#1f77b4", {}, {}, n <= 300};
   std::uint64_t total = 0, peak = 0;
-  for (std::uint32_t t = 0; t < n; ++t) {
-    const FrameEntry e = file.frame(FrameIndex(t));
-    std::uint64_t b = 0;
-    for (const RecordRef& r : e.records) b += r.present() ? r.bytes : 0;
-    bytes.x.push_back(double(t));
-    bytes.y.push_back(double(b));
-    total += b;
-    peak = std::max(peak, b);
+  // Beyond kMaxPlotPoints frames, each point is the largest frame of a bucket (the plot is
+  // ~1000 px wide; this keeps spikes visible and the page small).
+  const std::uint32_t bucket =
+      std::max<std::uint32_t>(1, (n + kMaxPlotPoints - 1) / kMaxPlotPoints);
+  for (std::uint32_t t0 = 0; t0 < n; t0 += bucket) {
+    std::uint64_t bucket_max = 0;
+    for (std::uint32_t t = t0; t < n && t < t0 + bucket; ++t) {
+      const FrameEntry e = file.frame(FrameIndex(t));
+      std::uint64_t b = 0;
+      for (const RecordRef& r : e.records) b += r.present() ? r.bytes : 0;
+      total += b;
+      peak = std::max(peak, b);
+      bucket_max = std::max(bucket_max, b);
+    }
+    bytes.x.push_back(double(t0));
+    bytes.y.push_back(double(bucket_max));
   }
   PlotOptions po;
   po.x_label = "frame";
   po.y_label = "record bytes";
   po.x_min = 0;
-  po.x_max = std::max(1.0, double(n - 1));
+  po.x_max = n > 1 ? double(n - 1) : 1.0;
   po.y_min = 0;
   s.body +=
       "<p>Bytes of each frame's records (node transforms, residuals) from the frame index; "
       "keyframes and textures are shared and counted in the chunk table. Mean " +
       human_bytes(n ? double(total) / double(n) : 0.0) + " per frame, peak " +
-      human_bytes(double(peak)) + ".</p>\n<figure>" + line_plot({bytes}, po) +
+      human_bytes(double(peak)) + "." +
+      (bucket > 1 ? " Each point is the largest of " + std::to_string(bucket) + " frames." : "") +
+      "</p>\n<figure>" + line_plot({bytes}, po) +
       "<figcaption>Record bytes per frame.</figcaption></figure>";
   return s;
 }
