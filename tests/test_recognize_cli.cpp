@@ -201,7 +201,14 @@ void expect_capture_recognised(const nlohmann::json& j) {
       EXPECT_TRUE(f["label"].is_null()) << i;
     }
     EXPECT_GE(f["sim_calls"].get<int>(), 1);
+    // Where a label comes from; the box is beyond the relaxed threshold of every class, so
+    // its provisional class gets no transferred label.
+    if (i < 8)
+      EXPECT_EQ(f["label_source"], "class") << i;
+    else
+      EXPECT_FALSE(f.contains("label_source")) << i;
   }
+  EXPECT_EQ(j["transferred_label_frames"], 0);
   EXPECT_EQ(j["provisional_classes"], 1);
   EXPECT_GT(j["mean_sim_calls"].get<double>(), 0.0);
 }
