@@ -71,6 +71,12 @@ std::string check_page(const fs::path& page, std::size_t svgs, std::size_t imgs)
   EXPECT_EQ(count_of(html, "<svg"), svgs);
   EXPECT_EQ(count_of(html, "</svg>"), svgs);
   EXPECT_EQ(count_of(html, "<img"), imgs);
+  for (const char* tag : {"section", "figure", "table", "p", "text"}) {
+    EXPECT_EQ(
+        count_of(html, std::string("<") + tag + ">") + count_of(html, std::string("<") + tag + " "),
+        count_of(html, std::string("</") + tag + ">"))
+        << tag;  // every element closed
+  }
   // Self-contained: every image inline, nothing to fetch.
   EXPECT_EQ(count_of(html, "<img"), count_of(html, "src=\"data:image/png;base64,"));
   EXPECT_FALSE(std::regex_search(
