@@ -173,6 +173,7 @@ std::vector<Variant> variants() {
          o.label_transfer_factor = 0;
          o.smooth_labels = false;
        }},
+      {"dictionary classes first", [](RecognitionOptions& o) { o.dictionary_first = true; }},
       {"no isolated-pattern pass", [](RecognitionOptions& o) { o.isolated.enabled = false; }},
   };
 }

@@ -1,6 +1,7 @@
 // Recognition with the real aMRG/SIM on small synth captures (spec/dictionary.md §10): the
 // training capture reproduces its own classes, and on another performance the label transfer
 // and smoothing raise the frame label accuracy at a fraction of the exhaustive SIM calls.
+// (The acceptance figures on 750-frame captures are bench_dictionary_sweep's.)
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
 
@@ -18,7 +19,7 @@
 namespace t3dv {
 namespace {
 
-constexpr std::uint32_t kFrames = 200;
+constexpr std::uint32_t kFrames = 200;  // the label-transfer captures (a short script)
 
 struct Capture {
   std::vector<ReebGraph> graphs;
@@ -34,18 +35,19 @@ std::string script_file() {
   return path.string();
 }
 
-Capture make_capture(std::uint64_t seed, const std::string& script) {
+Capture make_capture(std::uint64_t seed, const std::string& script, std::uint32_t frames,
+                     std::uint32_t triangles) {
   SynthOptions o;
   o.seed = seed;
   o.script_path = script;
-  o.frames = kFrames;
-  o.triangles = 2000;
+  o.frames = frames;
+  o.triangles = triangles;
   auto cap = SynthCapture::create(o);
   EXPECT_TRUE(cap.ok());
   Capture c;
-  c.graphs.resize(kFrames);
-  for (std::uint32_t f = 0; f < kFrames; ++f) c.labels.push_back(cap->label(FrameIndex(f)));
-  tbb::parallel_for(std::uint32_t(0), kFrames, [&](std::uint32_t f) {
+  c.graphs.resize(frames);
+  for (std::uint32_t f = 0; f < frames; ++f) c.labels.push_back(cap->label(FrameIndex(f)));
+  tbb::parallel_for(std::uint32_t(0), frames, [&](std::uint32_t f) {
     auto frame = cap->frame(FrameIndex(f));
     ASSERT_TRUE(frame.ok());
     auto g = analyze_mesh(frame->mesh);
@@ -55,48 +57,52 @@ Capture make_capture(std::uint64_t seed, const std::string& script) {
   return c;
 }
 
+Dictionary learn_from(const Capture& c) {
+  std::vector<const ReebGraph*> g;
+  for (const auto& x : c.graphs) g.push_back(&x);
+  ReebOracle oracle(g);
+  auto d = learn_dictionary(oracle, {});
+  EXPECT_TRUE(d.ok());
+  EXPECT_TRUE(annotate_classes(*d, c.labels).ok());
+  return std::move(d).value();
+}
+
 class RecognitionSynth : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const std::string script = script_file();
-    train_ = new Capture(make_capture(1, script));
-    test_ = new Capture(make_capture(2, script));
+    train_ = new Capture(make_capture(1, script, kFrames, 2000));
+    test_ = new Capture(make_capture(2, script, kFrames, 2000));
     std::filesystem::remove(script);
   }
   static void TearDownTestSuite() {
     delete train_;
     delete test_;
   }
-  static Dictionary learn() {
-    std::vector<const ReebGraph*> g;
-    for (const auto& x : train_->graphs) g.push_back(&x);
-    ReebOracle oracle(g);
-    auto d = learn_dictionary(oracle, {});
-    EXPECT_TRUE(d.ok());
-    EXPECT_TRUE(annotate_classes(*d, train_->labels).ok());
-    return std::move(d).value();
-  }
+  static Dictionary learn() { return learn_from(*train_); }
   static Capture* train_;
   static Capture* test_;
 };
 Capture* RecognitionSynth::train_ = nullptr;
 Capture* RecognitionSynth::test_ = nullptr;
 
-TEST_F(RecognitionSynth, TrainingCaptureReproducesItsClasses) {
-  const Dictionary d = learn();
+TEST(RecognitionSynthSelf, TrainingCaptureReproducesItsClasses) {
+  // The built-in script, seed 2, 300 frames at 4,000 triangles: a capture on which the result
+  // pass without training's rule 2 (spec §4) reproduced only 292 of 300 frames.
+  const Capture c = make_capture(2, "", 300, 4000);
+  const std::uint32_t n = std::uint32_t(c.graphs.size());
+  const Dictionary d = learn_from(c);
   LeaderComparator self = [&](FrameIndex f, const ClassLeader& l) {
-    return f == l.frame
-               ? 0.0
-               : reeb_dissimilarity(train_->graphs[f.value()], train_->graphs[l.frame.value()]);
+    return f == l.frame ? 0.0 : reeb_dissimilarity(c.graphs[f.value()], c.graphs[l.frame.value()]);
   };
-  auto r = recognize_sequence(d, kFrames, self, {});
+  auto r = recognize_sequence(d, n, self, {});
   ASSERT_TRUE(r.ok());
   std::uint32_t same = 0;
-  for (std::uint32_t t = 0; t < kFrames; ++t)
+  for (std::uint32_t t = 0; t < n; ++t)
     same += !(*r)[t].provisional && (*r)[t].id == d.frame_class[t].value();
-  std::printf("self-recognition: %u of %u frames in their own class (%u classes)\n", same, kFrames,
+  std::printf("self-recognition: %u of %u frames in their own class (%u classes)\n", same, n,
               d.class_count());
-  EXPECT_GE(double(same), 0.99 * kFrames);
+  EXPECT_GE(double(same), 0.99 * n);
 }
 
 TEST_F(RecognitionSynth, LabelTransferAndSmoothingOnAnotherPerformance) {

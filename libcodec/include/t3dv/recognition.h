@@ -90,8 +90,10 @@ struct RecognizedFrame {
 /// enumerated; rings 0..depth are searched and the first match ends the search (then refined,
 /// see RecognitionOptions::refine_earliest). No match (after the optional global fallback): a
 /// provisional class new-K (leader = this frame) is created, linked to c, and can be matched by
-/// later frames. Links and transitions that involve provisional classes are counted and take
-/// part in later cascades; the dictionary's own counts never change.
+/// later frames; it carries the label of the nearest dictionary class compared for this frame
+/// when that is within label_transfer_factor * tau (RecognizedFrame::label_class). Links and
+/// transitions that involve provisional classes are counted and take part in later cascades; the
+/// dictionary's own counts never change.
 class Recognizer {
  public:
   /// `dict` must outlive the recognizer.
