@@ -95,7 +95,8 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
     if (r.provisional) {
       ++provisional_frames;
       provisional_classes = std::max(provisional_classes, r.id + 1);
-      transferred_frames += r.label_class != kNoLabelClass;
+      transferred_frames += r.label_class != kNoLabelClass && !r.label_smoothed &&
+                            !model->dict.classes[r.label_class].label.empty();
     }
   }
   // A provisional class carries the label transferred from its nearest dictionary class (if
