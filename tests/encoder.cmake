@@ -6,3 +6,7 @@ t3dv_add_test(test_encoder SOURCES test_encoder.cpp MODULES ${T3DV_ENCODER_TEST_
 t3dv_add_test(test_encoder_properties SOURCES test_encoder.cpp
               MODULES ${T3DV_ENCODER_TEST_MODULES} LABELS slow)
 target_compile_definitions(test_encoder_properties PRIVATE T3DV_ENCODER_SLOW_TESTS)
+# The keyframe merge's decision rules, against a stand-in fit (internal encoder header).
+t3dv_add_test(test_keyframe_merge SOURCES test_keyframe_merge.cpp
+              MODULES ${T3DV_ENCODER_TEST_MODULES})
+target_include_directories(test_keyframe_merge PRIVATE ${PROJECT_SOURCE_DIR}/libcodec/src/encoder)

@@ -47,6 +47,16 @@ struct EncoderOptions {
   /// refine_rounds rounds.
   double min_fit_psnr_db = 50.0;
   int refine_rounds = 2;
+  /// Rate–distortion keyframe merging (after refinement): a keyframe's segments are re-fitted
+  /// with the keyframe their temporal neighbours use most, and the change is adopted when the
+  /// bytes saved (its KFRM + SKIN, and the change in residual bytes) exceed
+  /// merge_bytes_per_db_frame × the PSNR lost, summed over its frames, and no frame falls below
+  /// the refinement bound. Up to merge_rounds rounds; 0 turns merging off.
+  int merge_rounds = 2;
+  /// λ of the merge, bytes per dB per frame; 0 = from the quality: 2000 · 2^(q/2.5) (the slope
+  /// of the codec's rate–distortion curve grows with quality: ~2 kB/dB/frame near q0, over
+  /// 10 kB near q9 on the sample).
+  double merge_bytes_per_db_frame = 0;
   /// Keyframe bitstreams: 11-bit positions and 10-bit UVs (Draco's defaults: qp 11 ≈ 0.9 mm
   /// over a 1.8 m body, corrected further by the residual layer), compression level 7.
   KeyframeEncodeOptions keyframe{11, 10, 7};

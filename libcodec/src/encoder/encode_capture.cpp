@@ -12,7 +12,9 @@
 #include <numeric>
 
 #include "frame_coding.h"
+#include "keyframe_merge.h"
 #include "keyframes.h"
+#include "segments.h"
 #include "t3dv/analysis_file.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
@@ -45,6 +47,9 @@ Status check_options(const EncoderOptions& o) {
   if (!(o.max_interpolation_error_mm >= 0)) return invalid_argument("bad interpolation bound");
   if (!(o.translation_step > 0) || !std::isfinite(o.translation_step))
     return invalid_argument("bad translation step");
+  if (o.merge_rounds < 0) return invalid_argument("merge rounds must be >= 0");
+  if (!(o.merge_bytes_per_db_frame >= 0) || !std::isfinite(o.merge_bytes_per_db_frame))
+    return invalid_argument("merge bytes per dB must be a finite value >= 0");
   return {};
 }
 
@@ -142,21 +147,6 @@ class ProgressReporter {
   std::size_t total_ = 0, done_ = 0;
 };
 
-/// Consecutive frames of one class and one keyframe: the unit the fit runs over in order.
-struct Segment {
-  std::uint32_t first = 0, last = 0, key = 0;
-};
-
-std::vector<Segment> segments_of(const std::vector<std::uint32_t>& key_of, const Dictionary& dict) {
-  std::vector<Segment> segs;
-  for (std::uint32_t f = 0; f < key_of.size(); ++f) {
-    if (f == 0 || key_of[f] != key_of[f - 1] || dict.frame_class[f] != dict.frame_class[f - 1])
-      segs.push_back({f, f, key_of[f]});
-    segs.back().last = f;
-  }
-  return segs;
-}
-
 struct Encoded {
   AnalysisFile analysis;
   Dictionary dict;
@@ -169,8 +159,6 @@ struct Encoded {
   SkimTables skims;
   std::vector<bool> stored;
 };
-
-using FitSegments = std::function<Status(const std::vector<Segment>&, std::vector<FrameResult>&)>;
 
 double mean_plain_psnr(const std::vector<FrameResult>& r, const Segment& s) {
   double sum = 0;
@@ -213,18 +201,22 @@ Result<std::size_t> try_segments(Encoded& e, const std::vector<Segment>& trials,
   return adopted;
 }
 
-Status refine_keyframes(Encoded& e, const Capture& capture,
-                        const std::vector<const ReebGraph*>& graphs, const EncoderOptions& o,
-                        const FitSegments& fit, ProgressReporter& progress) {
-  const std::uint32_t n = std::uint32_t(e.key_of.size());
-  // What "badly fitted" means depends on what the capture allows (a coarse mesh re-meshed
-  // scores lower against itself): the bound is the option, or 6 dB under the median fit when
-  // that is lower.
+/// What "badly fitted" means depends on what the capture allows (a coarse mesh re-meshed scores
+/// lower against itself): the bound is the option, or 6 dB under the median fit when that is
+/// lower.
+double fit_bound(const Encoded& e, const EncoderOptions& o) {
   std::vector<double> plain;
   for (const FrameResult& r : e.frames)
     plain.push_back(std::min(r.psnr_without_residual_db, 100.0));
   std::nth_element(plain.begin(), plain.begin() + plain.size() / 2, plain.end());
-  const double bound = std::min(o.min_fit_psnr_db, plain[plain.size() / 2] - 6.0);
+  return std::min(o.min_fit_psnr_db, plain[plain.size() / 2] - 6.0);
+}
+
+Status refine_keyframes(Encoded& e, const Capture& capture,
+                        const std::vector<const ReebGraph*>& graphs, const EncoderOptions& o,
+                        const FitSegments& fit, ProgressReporter& progress) {
+  const std::uint32_t n = std::uint32_t(e.key_of.size());
+  const double bound = fit_bound(e, o);
   for (int round = 0; round < o.refine_rounds; ++round) {
     std::vector<Segment> bad = badly_fitted(e, bound);
     if (bad.empty()) break;
@@ -406,6 +398,18 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   };
   T3DV_RETURN_IF_ERROR(fit_segments(segments_of(e.key_of, e.dict), e.frames));
   T3DV_RETURN_IF_ERROR(refine_keyframes(e, capture, graphs, o, fit_segments, progress));
+  if (o.merge_rounds > 0) {
+    progress.stage("merge keyframes", 1);
+    MergeOptions mo;
+    mo.bytes_per_db_frame = o.merge_bytes_per_db_frame > 0
+                                ? o.merge_bytes_per_db_frame
+                                : 2000.0 * std::exp2(double(o.quality) / 2.5);
+    mo.min_psnr_db = fit_bound(e, o);
+    mo.rounds = o.merge_rounds;
+    T3DV_RETURN_IF_ERROR(
+        merge_keyframes(e.dict, e.keyframes, e.key_of, e.frames, fit_segments, mo).status());
+    progress.step();
+  }
   T3DV_RETURN_IF_ERROR(compact_keyframes(e));
 
   // 5. Skims with the real interpolation error.
