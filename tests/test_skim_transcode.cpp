@@ -42,13 +42,14 @@ fs::path temp_dir(const std::string& name) {
 /// The source file at store level 1 (or 0: every frame stored, with predicted residual chains),
 /// encoded once per build of this binary (ctest runs every case in its own process; the cache
 /// directory is keyed by the binary's modification time).
-fs::path encode_source(std::uint32_t store_level) {
+fs::path encode_source(std::uint32_t store_level, bool per_frame_atlas = false) {
   {
     struct stat st {};
     ::stat("/proc/self/exe", &st);
     const fs::path d = fs::temp_directory_path() /
                        ("t3dv_skim_fixture_" + std::to_string(std::int64_t(st.st_mtime)));
-    const fs::path out = d / ("source" + std::to_string(store_level) + ".t3dv");
+    const fs::path out =
+        d / ("source" + std::to_string(store_level) + (per_frame_atlas ? "_atlas" : "") + ".t3dv");
     if (ContainerReader::open(out.string()).ok()) return out;
     fs::create_directories(d);
     const fs::path cap = d / ("capture_" + std::to_string(::getpid()));
@@ -60,6 +61,7 @@ fs::path encode_source(std::uint32_t store_level) {
     so.triangles = 1500;
     so.seed = 1;
     so.script_path = (cap / "two.script").string();
+    so.per_frame_atlas = per_frame_atlas;  // one texture per keyframe
     EXPECT_TRUE(write_synth_capture(so, cap.string()).ok());
     auto capture = open_capture(cap.string());
     EXPECT_TRUE(capture.ok());
@@ -170,14 +172,26 @@ double max_vertex_distance(const DecodedFrame& a, const DecodedFrame& b) {
 }
 
 /// Output frame k decodes to source frame timeline[k]: byte-identically, or within the bound
-/// when materialised. Returns the largest deviation of a materialised frame.
+/// when materialised. A texture ordinal may differ (unused textures are dropped) when the two
+/// textures are the same image. Returns the largest deviation of a materialised frame.
 double expect_frames_match(const fs::path& src, const fs::path& out,
                            const SkimTranscodeSummary& s) {
-  const auto a = decode_frames(src), b = decode_frames(out);
+  const auto a = decode_frames(src);
+  auto b = decode_frames(out);
+  auto da = Decoder::open(src.string()), db = Decoder::open(out.string());
+  EXPECT_TRUE(da.ok() && db.ok());
   EXPECT_EQ(b.size(), s.timeline.size());
   double worst = 0;
   for (std::size_t k = 0; k < std::min(b.size(), s.timeline.size()); ++k) {
     const DecodedFrame& ref = a[s.timeline[k].value()];
+    EXPECT_EQ(b[k].submeshes.size(), ref.submeshes.size());
+    for (std::size_t i = 0; i < std::min(b[k].submeshes.size(), ref.submeshes.size()); ++i) {
+      std::uint32_t& t = b[k].submeshes[i].texture;
+      if (t == ref.submeshes[i].texture || t == format::kNone) continue;
+      auto ta = da->texture(ref.submeshes[i].texture), tb = db->texture(t);
+      EXPECT_TRUE(ta.ok() && tb.ok() && ta->bytes == tb->bytes) << out << " frame " << k;
+      t = ref.submeshes[i].texture;
+    }
     if (!s.materialised[k]) {
       EXPECT_EQ(b[k].canonical_bytes(), ref.canonical_bytes()) << out << " frame " << k;
     } else {
@@ -371,6 +385,41 @@ TEST(SkimTranscode, ExplicitTimelinesMaterialiseAndMakeResidualsIntra) {
     EXPECT_FALSE(s.ok());
     EXPECT_FALSE(fs::exists(dir / "bad.t3dv"));
   }
+}
+
+TEST(SkimTranscode, TexturesOfDroppedKeyframesAreDropped) {
+  const fs::path src = encode_source(0, true);
+  const fs::path dir = temp_dir("textures");
+  auto in = Decoder::open(src.string());
+  ASSERT_TRUE(in.ok());
+  ASSERT_GE(in->keyframe_count(), 2u);
+  ASSERT_EQ(in->texture_count(), in->keyframe_count());
+  // The frames of the last keyframe only.
+  const KeyframeIndex last(in->keyframe_count() - 1);
+  SkimTranscodeOptions o;
+  o.timeline.emplace();
+  for (std::uint32_t f = 0; f < in->frame_count(); ++f)
+    if (in->container().frame(FrameIndex(f)).keyframe == last) o.timeline->push_back(FrameIndex(f));
+  ASSERT_FALSE(o.timeline->empty());
+  const fs::path out = dir / "last.t3dv";
+  const SkimTranscodeSummary s = transcode(src, out, o);
+  EXPECT_EQ(s.keyframes_out, 1u);
+  EXPECT_EQ(s.textures_out, 1u);
+  EXPECT_EQ(s.textures_in, in->texture_count());
+  expect_verifies(out);
+  expect_frames_match(src, out, s);  // the same frames, texture ordinals renumbered
+  auto o_dec = Decoder::open(out.string());
+  ASSERT_TRUE(o_dec.ok());
+  DecodedFrame a, b;
+  ASSERT_TRUE(in->decode(s.timeline[0], a, false).ok());
+  ASSERT_TRUE(o_dec->decode(FrameIndex(0), b, false).ok());
+  ASSERT_FALSE(a.submeshes.empty());
+  const std::uint32_t t_in = a.submeshes[0].texture, t_out = b.submeshes[0].texture;
+  ASSERT_NE(t_in, format::kNone);
+  EXPECT_EQ(t_out, 0u);
+  auto ti = in->texture(t_in), to = o_dec->texture(t_out);
+  ASSERT_TRUE(ti.ok() && to.ok());
+  EXPECT_EQ(ti->bytes, to->bytes);
 }
 
 // --- the command line --------------------------------------------------------------------------

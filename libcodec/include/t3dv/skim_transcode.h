@@ -11,7 +11,8 @@
 //     at most √3/2·step + 2.5e-4·|x − pivot|;
 //   - a predicted residual record whose base frame is on the output keeps its kind (base
 //     renumbered); otherwise it is re-coded intra from the decoded integer residual (exact).
-// Every other frame decodes byte-identically to its source frame.
+// Every other frame decodes byte-identically to its source frame (canonical bytes; a texture
+// ordinal is renumbered when unused textures were dropped, the image being the same).
 #pragma once
 
 #include <cstdint>
