@@ -96,8 +96,9 @@ def skin_bone_past_set(data):
     m = Model(data)
     c = m.of_type(b"SKIN")[m.frames[0].keyframe]
     bones, v, head, planes = _skin_planes(c)
-    w = np.frombuffer(bytes(planes), np.uint8).reshape(12, v)
-    weights = w[4:8].astype(np.int32) | (w[8:12].astype(np.int32) << 8)
+    w = np.frombuffer(bytes(planes), np.uint8).reshape(10, v)
+    others = w[4:7].astype(np.int32) | (w[7:10].astype(np.int32) << 8)
+    weights = np.concatenate([(1 << 15) - others.sum(axis=0, keepdims=True), others])
     zero = np.argwhere(weights == 0)  # prefer an unused slot: its id must still be valid
     slot, vtx = (int(zero[0][0]), int(zero[0][1])) if len(zero) else (0, 0)
     planes[slot * v + vtx] = bones
@@ -110,18 +111,18 @@ def skin_weight_sum(data):
     m = Model(data)
     c = m.of_type(b"SKIN")[m.frames[0].keyframe]
     bones, v, head, planes = _skin_planes(c)
-    lo = planes[4 * v + 5]
-    planes[4 * v + 5] = (lo + 1) & 0xFF if lo != 0xFF else 0xFE
+    planes[4 * v + 5] = 0x01  # slot 1 of vertex 5: 2^15 + 1 on its own
+    planes[7 * v + 5] = 0x80
     _set_skin(c, head, planes)
-    return m.write(), 0, "corrupt", "SKIN: vertex 5's weights do not sum to 2^15"
+    return m.write(), 0, "corrupt", "SKIN: vertex 5's stored weights (slots 1-3) sum over 2^15"
 
 
 def skin_zstd_size(data):
     m = Model(data)
     c = m.of_type(b"SKIN")[m.frames[0].keyframe]
     bones, v, head, planes = _skin_planes(c)
-    _set_skin(c, head, planes, declared=bytes(planes) + bytes(12))
-    return m.write(), 0, "corrupt", "SKIN: the zstd frame declares 12 V + 12 bytes"
+    _set_skin(c, head, planes, declared=bytes(planes) + bytes(10))
+    return m.write(), 0, "corrupt", "SKIN: the zstd frame declares 10 V + 10 bytes"
 
 
 def xfrm_nan_step(data):

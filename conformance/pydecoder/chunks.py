@@ -282,17 +282,18 @@ def parse_skin(f, k, vertex_count):
     pivots = np.frombuffer(p, dtype="<f4", count=3 * bones, offset=16).reshape(bones, 3)
     if not np.isfinite(pivots).all():
         raise corrupt(w, "non-finite pivot")
-    planes = zstd_exact(p[16 + 12 * bones:], 12 * v, w)
-    a = np.frombuffer(planes, dtype=np.uint8).reshape(12, v)
+    planes = zstd_exact(p[16 + 12 * bones:], 10 * v, w)
+    a = np.frombuffer(planes, dtype=np.uint8).reshape(10, v)
     ids = a[0:4].T.astype(np.int64)
-    weights = (a[4:8].astype(np.uint32) | (a[8:12].astype(np.uint32) << 8)).T
+    others = (a[4:7].astype(np.uint32) | (a[7:10].astype(np.uint32) << 8)).T
     if (ids >= bones).any():
         vtx = int(np.flatnonzero((ids >= bones).any(axis=1))[0])
         raise corrupt(w, f"vertex {vtx}: bone id past the bone set ({bones} bones)")
-    sums = weights.sum(axis=1)
-    if (sums != 1 << 15).any():
-        vtx = int(np.flatnonzero(sums != 1 << 15)[0])
-        raise corrupt(w, f"vertex {vtx}: weights sum to {sums[vtx]}, not 32768")
+    sums = others.sum(axis=1)
+    if (sums > 1 << 15).any():
+        vtx = int(np.flatnonzero(sums > 1 << 15)[0])
+        raise corrupt(w, f"vertex {vtx}: weights of slots 1-3 sum to {sums[vtx]}, over 32768")
+    weights = np.concatenate([((1 << 15) - sums)[:, None], others], axis=1).astype(np.uint32)
     return pivots.astype(np.float32), ids, weights
 
 

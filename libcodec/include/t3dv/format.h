@@ -151,9 +151,11 @@ inline constexpr std::uint64_t kSubmeshEntryBytes = 48;
 // --- SKIN -----------------------------------------------------------------------------------
 /// SKIN payload: bone_count u32, vertex_count u32, weight_bits u32 (= 15), packed_bytes u32,
 /// bone_count pivots (3 x f32), then a zstd frame of packed_bytes bytes that decompresses to
-/// exactly 12 * vertex_count bytes: four planes of bone ids (u8, slot 0..3), then four planes
-/// of weight low bytes, then four planes of weight high bytes.
+/// exactly 10 * vertex_count bytes: four planes of bone ids (u8, slot 0..3), then three planes
+/// of the low bytes and three of the high bytes of slots 1..3's weights; slot 0's weight is
+/// 2^15 minus their sum (which must not exceed 2^15).
 inline constexpr std::uint64_t kSkinPrefixBytes = 16;
+inline constexpr std::uint32_t kSkinPlanes = 10;  ///< 4 bone-id planes, slots 1-3 weight lo/hi
 inline constexpr std::uint32_t kSkinWeightBits = 15;
 
 // --- XFRM records -----------------------------------------------------------------------------
