@@ -103,6 +103,24 @@ TEST(KeyframeMerge, NoFrameFallsBelowTheBound) {
   EXPECT_EQ(s.key_of[4], 1u);
 }
 
+TEST(KeyframeMerge, AFrameAlreadyBelowTheBoundLosesNothing) {
+  Scene s = make({0, 0, 0, 0, 1, 1, 0, 0, 0, 0});
+  s.frames[5].psnr_db = 45.0;  // already under the 50 dB bound with its own keyframe
+  int calls = 0;
+  auto fit = fake_fit({{0, 44.9}, {1, 40.0}}, &calls);
+  MergeOptions o = lambda(1);
+  auto merged = merge_keyframes(s.dict, s.keyframes, s.key_of, s.frames, fit, o);
+  ASSERT_TRUE(merged.ok());
+  EXPECT_EQ(*merged, 0u);
+  // At 45 dB or better it may go (the other frame stays above the bound).
+  Scene t = make({0, 0, 0, 0, 1, 1, 0, 0, 0, 0});
+  t.frames[4].psnr_db = t.frames[5].psnr_db = 45.0;
+  auto fit2 = fake_fit({{0, 45.0}, {1, 40.0}}, &calls);
+  auto merged2 = merge_keyframes(t.dict, t.keyframes, t.key_of, t.frames, fit2, o);
+  ASSERT_TRUE(merged2.ok());
+  EXPECT_EQ(*merged2, 1u);
+}
+
 TEST(KeyframeMerge, TwoKeyframesNeverSwapTheirFrames) {
   // Two classes of equal size that each fit perfectly with the other's keyframe: one merge
   // only (the other keyframe must stay to serve the frames).

@@ -103,6 +103,9 @@ CommandRegistration reg("encode", [](CLI::App& root, const CommonOptions& common
                   "0 = every frame stores transforms, 1 = only the skim level-1 frames")
       ->check(CLI::Range(0, 1));
   sub->add_option("--labels", o->encoder.labels_path, "labels.json to annotate classes with");
+  sub->add_option("--max-interpolation-error", o->encoder.max_interpolation_error_mm,
+                  "level-1 skim: a frame is interpolated only within this RMS error, mm")
+      ->check(CLI::Range(0.0, 1000.0));
   sub->add_option("--merge-rounds", o->encoder.merge_rounds,
                   "rate-distortion keyframe merging rounds (0: off)")
       ->check(CLI::Range(0, 8));

@@ -404,7 +404,12 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
     mo.bytes_per_db_frame = o.merge_bytes_per_db_frame > 0
                                 ? o.merge_bytes_per_db_frame
                                 : 2000.0 * std::exp2(double(o.quality) / 2.5);
-    mo.min_psnr_db = fit_bound(e, o);
+    // The floor: the refinement bound, or 5 dB under the median frame when that is higher
+    // (merging trades mean quality for bytes; it should not make the worst frames worse).
+    std::vector<double> psnr;
+    for (const FrameResult& r : e.frames) psnr.push_back(std::min(r.psnr_db, 100.0));
+    std::nth_element(psnr.begin(), psnr.begin() + psnr.size() / 2, psnr.end());
+    mo.min_psnr_db = std::max(fit_bound(e, o), psnr[psnr.size() / 2] - 5.0);
     mo.rounds = o.merge_rounds;
     T3DV_RETURN_IF_ERROR(
         merge_keyframes(e.dict, e.keyframes, e.key_of, e.frames, fit_segments, mo).status());

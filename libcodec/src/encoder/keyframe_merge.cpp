@@ -95,8 +95,9 @@ Result<std::size_t> merge_keyframes(const Dictionary& dict,
           bytes_before += residual_bytes(frames[f]);
           bytes_after += residual_bytes(out[f]);
           db_loss += capped(frames[f].psnr_db) - capped(out[f].psnr_db);
-          if (out[f].psnr_db < o.min_psnr_db && !(frames[f].psnr_db < o.min_psnr_db))
-            breaks_bound = true;
+          // Below the bound a frame may not lose anything; above it, not fall under it.
+          const double floor = std::min(o.min_psnr_db, frames[f].psnr_db);
+          if (out[f].psnr_db < floor) breaks_bound = true;
         }
       }
       c.gain = breaks_bound ? -1.0 : (bytes_before - bytes_after) - o.bytes_per_db_frame * db_loss;

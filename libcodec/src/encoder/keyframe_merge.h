@@ -15,7 +15,7 @@ struct MergeOptions {
   /// Bytes one dB of PSNR on one frame is worth (the Lagrangian λ of J = R + λ·D, D in
   /// dB·frames). > 0.
   double bytes_per_db_frame = 2000;
-  /// Frames that fit at or above this PSNR may not fall below it by a merge.
+  /// A merge may not take a frame below this PSNR, nor lower a frame already below it.
   double min_psnr_db = 50;
   int rounds = 2;
 };
@@ -24,7 +24,7 @@ struct MergeOptions {
 /// neighbours use most, and adopts the change, greedily by decreasing gain, when
 ///   (B_k + Σ residual bytes before) − (Σ residual bytes after) > λ · Σ (PSNR before − after)
 /// (B_k: the keyframe's KFRM + SKIN bytes; residual bytes estimated as intra records), no frame
-/// drops below min_psnr_db that was above it, and within a round no keyframe both gives and
+/// ends below min(min_psnr_db, its PSNR before), and within a round no keyframe both gives and
 /// receives frames. Returns the number of keyframes left unused (compact them afterwards).
 Result<std::size_t> merge_keyframes(const Dictionary& dict,
                                     const std::vector<EncodedKeyframe>& keyframes,
