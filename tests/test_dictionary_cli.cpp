@@ -13,38 +13,15 @@
 
 #include "shapes.h"
 #include "t3dv/analysis_file.h"
+#include "tool_run.h"
 
 namespace t3dv {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct ToolRun {
-  int code = -1;
-  std::string out, err;
-};
-
-ToolRun run_tool(const std::string& args) {
-  // Per-process names: ctest runs the cases of this binary in parallel processes.
-  const fs::path dir = fs::temp_directory_path();
-  const std::string pid = std::to_string(::getpid());
-  const std::string out = (dir / ("t3dv_dict_cli_out_" + pid + ".txt")).string();
-  const std::string err = (dir / ("t3dv_dict_cli_err_" + pid + ".txt")).string();
-  const std::string cmd = std::string("\"") + T3DV_TOOL + "\" " + args + " >" + out + " 2>" + err;
-  const int st = std::system(cmd.c_str());
-  ToolRun r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream o(out), e(err);
-  std::stringstream so, se;
-  so << o.rdbuf();
-  se << e.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  std::error_code ec;
-  fs::remove(out, ec);
-  fs::remove(err, ec);
-  return r;
-}
+using ::t3dv::test::run_tool;
+using ::t3dv::test::ToolRun;
 
 // 8 spheres, 8 tori, 8 spheres, 4 tori.
 class DescribeCli : public ::testing::Test {

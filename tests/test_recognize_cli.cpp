@@ -17,37 +17,15 @@
 #include "t3dv/reeb_descriptor.h"
 #include "t3dv/stored_dictionary.h"
 #include "test_container_util.h"
+#include "tool_run.h"
 
 namespace t3dv {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct ToolRun {
-  int code = -1;
-  std::string out, err;
-};
-
-ToolRun run_tool(const std::string& args) {
-  const fs::path dir = fs::temp_directory_path();
-  const std::string pid = std::to_string(::getpid());
-  const std::string out = (dir / ("t3dv_recog_cli_out_" + pid + ".txt")).string();
-  const std::string err = (dir / ("t3dv_recog_cli_err_" + pid + ".txt")).string();
-  const std::string cmd = std::string("\"") + T3DV_TOOL + "\" " + args + " >" + out + " 2>" + err;
-  const int st = std::system(cmd.c_str());
-  ToolRun r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream o(out), e(err);
-  std::stringstream so, se;
-  so << o.rdbuf();
-  se << e.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  std::error_code ec;
-  fs::remove(out, ec);
-  fs::remove(err, ec);
-  return r;
-}
+using ::t3dv::test::run_tool;
+using ::t3dv::test::ToolRun;
 
 nlohmann::json json_of(const ToolRun& r) {
   auto j = nlohmann::json::parse(r.out, nullptr, false);

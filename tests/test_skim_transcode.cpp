@@ -25,6 +25,7 @@
 #include "t3dv/skim_transcode.h"
 #include "t3dv/stored_dictionary.h"
 #include "t3dv/synth.h"
+#include "tool_run.h"
 
 namespace t3dv {
 namespace {
@@ -424,31 +425,8 @@ TEST(SkimTranscode, TexturesOfDroppedKeyframesAreDropped) {
 
 // --- the command line --------------------------------------------------------------------------
 
-struct ToolRun {
-  int code = -1;
-  std::string out, err;
-};
-
-ToolRun run_tool(const std::string& args) {
-  const fs::path dir = fs::temp_directory_path();
-  const std::string pid = std::to_string(::getpid());
-  const std::string out = (dir / ("t3dv_skim_cli_out_" + pid + ".txt")).string();
-  const std::string err = (dir / ("t3dv_skim_cli_err_" + pid + ".txt")).string();
-  const std::string cmd = std::string("\"") + T3DV_TOOL + "\" " + args + " >" + out + " 2>" + err;
-  const int st = std::system(cmd.c_str());
-  ToolRun r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  std::ifstream o(out), e(err);
-  std::stringstream so, se;
-  so << o.rdbuf();
-  se << e.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  std::error_code ec;
-  fs::remove(out, ec);
-  fs::remove(err, ec);
-  return r;
-}
+using ::t3dv::test::run_tool;
+using ::t3dv::test::ToolRun;
 
 TEST(SkimCli, JsonSummaryAndVerify) {
   const fs::path dir = temp_dir("cli");
