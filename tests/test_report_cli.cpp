@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <cstring>
 #include <nlohmann/json.hpp>
-#include <regex>
 
 #include "report_test_util.h"
 #include "t3dv/io.h"
@@ -63,6 +65,27 @@ std::vector<Image> embedded_images(const std::string& html) {
   return images;
 }
 
+// True when a src= or href= attribute (any case, optional spaces and quote) points at http:,
+// https:, file: or a protocol-relative //. (Plain string scanning: GCC 12's <regex> trips
+// -Wmaybe-uninitialized under the sanitizers.)
+bool references_outside(const std::string& page) {
+  std::string h(page);
+  for (char& c : h) c = char(std::tolower(static_cast<unsigned char>(c)));
+  for (const std::string attr : {"src", "href"}) {
+    for (std::size_t at = h.find(attr); at != std::string::npos; at = h.find(attr, at + 1)) {
+      std::size_t k = at + attr.size();
+      while (k < h.size() && std::isspace(static_cast<unsigned char>(h[k]))) ++k;
+      if (k >= h.size() || h[k] != '=') continue;
+      ++k;
+      while (k < h.size() && std::isspace(static_cast<unsigned char>(h[k]))) ++k;
+      if (k < h.size() && h[k] == '"') ++k;
+      for (const char* bad : {"http:", "https:", "//", "file:"})
+        if (h.compare(k, std::strlen(bad), bad) == 0) return true;
+    }
+  }
+  return false;
+}
+
 /// Checks what every page must satisfy and returns it.
 std::string check_page(const fs::path& page, std::size_t svgs, std::size_t imgs) {
   const std::string html = read_text(page);
@@ -79,8 +102,10 @@ std::string check_page(const fs::path& page, std::size_t svgs, std::size_t imgs)
   }
   // Self-contained: every image inline, nothing to fetch.
   EXPECT_EQ(count_of(html, "<img"), count_of(html, "src=\"data:image/png;base64,"));
-  EXPECT_FALSE(std::regex_search(
-      html, std::regex(R"((src|href)\s*=\s*"?(https?:|//|file:))", std::regex::icase)));
+  EXPECT_TRUE(references_outside("<p><img SRC = \"HTTPS://x/y.png\"></p>"));  // the check works
+  EXPECT_TRUE(references_outside("<a href=//cdn/x>"));
+  EXPECT_FALSE(references_outside("<img src=\"data:image/png;base64,AAAA\">"));
+  EXPECT_FALSE(references_outside(html));
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("<link"), std::string::npos);
   EXPECT_EQ(html.find("url("), std::string::npos);
@@ -139,9 +164,9 @@ TEST(ReportCli, PageWithReferenceAddsPsnrAndAFrameMatrix) {
   EXPECT_NE(html.find("PSNR per decoded frame"), std::string::npos);
   EXPECT_NE(html.find("frames of the reference capture: 16 × 16"), std::string::npos);
   EXPECT_NE(html.find("Every frame."), std::string::npos);
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(html, m, std::regex(R"(Mean PSNR ([0-9.]+) dB)")));
-  EXPECT_GT(std::stod(m[1]), 35.0);
+  const std::size_t mean = html.find("Mean PSNR ");
+  ASSERT_NE(mean, std::string::npos);
+  EXPECT_GT(std::strtod(html.c_str() + mean + 10, nullptr), 35.0);
   EXPECT_EQ(embedded_images(html)[0].width, 16);
 }
 
