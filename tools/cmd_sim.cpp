@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "report/heatmap.h"
 #include "t3dv/analysis_file.h"
 
 namespace t3dv::cli {
@@ -74,17 +75,6 @@ int run_pair(const SimOptions& o) {
   return kExitOk;
 }
 
-// A dark-to-light ramp (black, purple, orange, pale yellow) for t in [0,1].
-void ramp(double t, std::uint8_t* rgb) {
-  static const double stops[5][3] = {
-      {0, 0, 4}, {87, 16, 110}, {188, 55, 84}, {249, 142, 9}, {252, 255, 164}};
-  t = std::clamp(t, 0.0, 1.0) * 4;
-  const int i = std::min(3, int(t));
-  const double f = t - i;
-  for (int c = 0; c < 3; ++c)
-    rgb[c] = std::uint8_t(std::lround(stops[i][c] + f * (stops[i + 1][c] - stops[i][c])));
-}
-
 int run_matrix(const SimOptions& o, const CommonOptions& common) {
   if (o.output.empty() || o.max_frames < 1) {
     std::fprintf(stderr, "t3dv sim: --matrix needs -o M.png and --max-frames >= 1\n");
@@ -126,7 +116,7 @@ int run_matrix(const SimOptions& o, const CommonOptions& common) {
   img.width = img.height = int(n);
   img.channels = 3;
   img.pixels.resize(n * n * 3);
-  for (std::size_t k = 0; k < n * n; ++k) ramp(std::sqrt(d[k]), &img.pixels[k * 3]);
+  for (std::size_t k = 0; k < n * n; ++k) report::heat_ramp(std::sqrt(d[k]), &img.pixels[k * 3]);
   const Status s = write_image(img, o.output);
   if (!s.ok()) return fail("sim", s);
   std::size_t below = 0;

@@ -9,10 +9,7 @@
 #include <optional>
 
 namespace t3dv::report {
-namespace {
-
-// The same dark-to-light ramp as `t3dv sim --matrix` (black, purple, orange, pale yellow).
-void ramp(double t, std::uint8_t* rgb) {
+void heat_ramp(double t, std::uint8_t* rgb) {
   static const double stops[5][3] = {
       {0, 0, 4}, {87, 16, 110}, {188, 55, 84}, {249, 142, 9}, {252, 255, 164}};
   t = std::clamp(t, 0.0, 1.0) * 4;
@@ -21,8 +18,6 @@ void ramp(double t, std::uint8_t* rgb) {
   for (int c = 0; c < 3; ++c)
     rgb[c] = std::uint8_t(std::lround(stops[i][c] + f * (stops[i + 1][c] - stops[i][c])));
 }
-
-}  // namespace
 
 std::vector<std::uint32_t> even_sample(std::size_t total, std::size_t max_items) {
   const std::size_t n = std::min(total, max_items);
@@ -53,7 +48,7 @@ Result<HeatMap> sim_heat_map(const std::vector<const ReebGraph*>& graphs, std::s
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < n; ++j) {
       // sqrt spreads the small dissimilarities that matter (tau = 0.1 is ~0.32 on the ramp).
-      ramp(std::sqrt(d[i * n + j]), &h.image.pixels[(i * n + j) * 3]);
+      heat_ramp(std::sqrt(d[i * n + j]), &h.image.pixels[(i * n + j) * 3]);
       if (i != j && d[i * n + j] < tau) ++below;
     }
   }

@@ -14,6 +14,10 @@
 
 namespace t3dv::report {
 
+/// The dark-to-light ramp of every similarity picture (`t3dv sim --matrix` and the report):
+/// black, purple, orange, pale yellow for t in [0, 1] (clamped); writes 3 bytes of RGB.
+void heat_ramp(double t, std::uint8_t* rgb);
+
 struct HeatMap {
   Image image;                       ///< n × n RGB, row i / column j = item picks[i] / picks[j]
   std::vector<std::uint32_t> picks;  ///< sampled items (class ids or frame numbers), increasing

@@ -62,6 +62,18 @@ WeldTopology weld_topology(std::span<const Triangle> triangles,
 }
 
 namespace {
+// cross(p_b − p_a, p_c − p_a), per component in the spec's order (§4).
+inline void face_normal(std::span<const Vec3f> p, const Triangle& t, float* n) {
+  const float* a = p[t[0]].data();
+  const float* b = p[t[1]].data();
+  const float* c = p[t[2]].data();
+  const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
+  const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
+  n[0] = e1y * e2z - e1z * e2y;
+  n[1] = e1z * e2x - e1x * e2z;
+  n[2] = e1x * e2y - e1y * e2x;
+}
+
 void normalise(float* q) {
   const float l = (q[0] * q[0] + q[1] * q[1]) + q[2] * q[2];
   if (l > 0.0f && std::isfinite(l)) {
@@ -83,20 +95,14 @@ void weld_normals(std::span<const Vec3f> p, std::span<const Triangle> triangles,
   const std::size_t nt = triangles.size();
   for (std::size_t i = 0; i < nt; ++i) {
     const Triangle& t = triangles[i];
-    const float* a = p[t[0]].data();
-    const float* b = p[t[1]].data();
-    const float* c = p[t[2]].data();
-    const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
-    const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
-    const float nx = e1y * e2z - e1z * e2y;
-    const float ny = e1z * e2x - e1x * e2z;
-    const float nz = e1x * e2y - e1y * e2x;
+    float n[3];
+    face_normal(p, t, n);
     const Triangle& w = topology.targets[i];
     for (int k = 0; k < 3; ++k) {
       float* acc = out[w[k]].data();
-      acc[0] = acc[0] + nx;
-      acc[1] = acc[1] + ny;
-      acc[2] = acc[2] + nz;
+      acc[0] = acc[0] + n[0];
+      acc[1] = acc[1] + n[1];
+      acc[2] = acc[2] + n[2];
     }
   }
   for (std::uint32_t v : topology.roots) normalise(out[v].data());
@@ -108,19 +114,13 @@ void weld_normals(std::span<const Vec3f> p, std::span<const Triangle> triangles,
   const std::size_t n = p.size();
   for (std::size_t v = 0; v < n; ++v) out[v] = Vec3f::Zero();
   for (const Triangle& t : triangles) {
-    const float* a = p[t[0]].data();
-    const float* b = p[t[1]].data();
-    const float* c = p[t[2]].data();
-    const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
-    const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
-    const float nx = e1y * e2z - e1z * e2y;
-    const float ny = e1z * e2x - e1x * e2z;
-    const float nz = e1x * e2y - e1y * e2x;
+    float n[3];
+    face_normal(p, t, n);
     for (int k = 0; k < 3; ++k) {
       float* acc = out[weld[t[k]]].data();
-      acc[0] = acc[0] + nx;
-      acc[1] = acc[1] + ny;
-      acc[2] = acc[2] + nz;
+      acc[0] = acc[0] + n[0];
+      acc[1] = acc[1] + n[1];
+      acc[2] = acc[2] + n[2];
     }
   }
   for (std::size_t v = 0; v < n; ++v) {
