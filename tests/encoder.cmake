@@ -10,3 +10,7 @@ target_compile_definitions(test_encoder_properties PRIVATE T3DV_ENCODER_SLOW_TES
 t3dv_add_test(test_keyframe_merge SOURCES test_keyframe_merge.cpp
               MODULES ${T3DV_ENCODER_TEST_MODULES})
 target_include_directories(test_keyframe_merge PRIVATE ${PROJECT_SOURCE_DIR}/libcodec/src/encoder)
+# Refinement and the tail guard's decision rules, against a stand-in fit.
+t3dv_add_test(test_segment_trials SOURCES test_segment_trials.cpp
+              MODULES ${T3DV_ENCODER_TEST_MODULES})
+target_include_directories(test_segment_trials PRIVATE ${PROJECT_SOURCE_DIR}/libcodec/src/encoder)

@@ -14,6 +14,7 @@
 #include "frame_coding.h"
 #include "keyframe_merge.h"
 #include "keyframes.h"
+#include "segment_trials.h"
 #include "segments.h"
 #include "t3dv/analysis_file.h"
 #include "t3dv/container.h"
@@ -48,6 +49,10 @@ Status check_options(const EncoderOptions& o) {
   if (!(o.translation_step > 0) || !std::isfinite(o.translation_step))
     return invalid_argument("bad translation step");
   if (o.merge_rounds < 0) return invalid_argument("merge rounds must be >= 0");
+  if (o.tail_rounds < 0) return invalid_argument("tail rounds must be >= 0");
+  if (!(o.tail_margin_db >= 0) || !std::isfinite(o.tail_margin_db) || !(o.tail_share >= 0) ||
+      !(o.tail_share <= 1))
+    return invalid_argument("tail margin must be finite and >= 0, tail share in [0, 1]");
   if (!(o.merge_bytes_per_db_frame >= 0) || !std::isfinite(o.merge_bytes_per_db_frame))
     return invalid_argument("merge bytes per dB must be a finite value >= 0");
   return {};
@@ -160,95 +165,33 @@ struct Encoded {
   std::vector<bool> stored;
 };
 
-double mean_plain_psnr(const std::vector<FrameResult>& r, const Segment& s) {
-  double sum = 0;
-  for (std::uint32_t f = s.first; f <= s.last; ++f)
-    sum += std::min(r[f].psnr_without_residual_db, 100.0);
-  return sum / double(s.last - s.first + 1);
-}
-
-/// Maximal runs of consecutive frames of one class and keyframe whose fit is below the bound.
-std::vector<Segment> badly_fitted(const Encoded& e, double min_psnr) {
-  std::vector<Segment> bad;
-  for (std::uint32_t f = 0; f < e.key_of.size(); ++f) {
-    if (!(e.frames[f].psnr_without_residual_db < min_psnr)) continue;
-    if (!bad.empty() && bad.back().last + 1 == f && bad.back().key == e.key_of[f] &&
-        e.dict.frame_class[f] == e.dict.frame_class[f - 1]) {
-      bad.back().last = f;
-    } else {
-      bad.push_back({f, f, e.key_of[f]});
-    }
-  }
-  return bad;
-}
-
-/// Fits `trials` (disjoint segments with a candidate keyframe) and adopts each one whose mean
-/// fit PSNR beats the current assignment by at least 0.5 dB. Returns the number adopted.
-Result<std::size_t> try_segments(Encoded& e, const std::vector<Segment>& trials,
-                                 const FitSegments& fit) {
-  if (trials.empty()) return std::size_t(0);
-  std::vector<FrameResult> out(e.frames.size());
-  T3DV_RETURN_IF_ERROR(fit(trials, out));
-  std::size_t adopted = 0;
-  for (const Segment& t : trials) {
-    if (mean_plain_psnr(out, t) < mean_plain_psnr(e.frames, t) + 0.5) continue;
-    for (std::uint32_t f = t.first; f <= t.last; ++f) {
-      e.frames[f] = std::move(out[f]);
-      e.key_of[f] = t.key;
-    }
-    ++adopted;
-  }
-  return adopted;
-}
-
 /// What "badly fitted" means depends on what the capture allows (a coarse mesh re-meshed scores
 /// lower against itself): the bound is the option, or 6 dB under the median fit when that is
 /// lower.
-double fit_bound(const Encoded& e, const EncoderOptions& o) {
+double fit_bound(const std::vector<FrameResult>& frames, const EncoderOptions& o) {
   std::vector<double> plain;
-  for (const FrameResult& r : e.frames)
-    plain.push_back(std::min(r.psnr_without_residual_db, 100.0));
+  for (const FrameResult& r : frames) plain.push_back(frame_psnr(r, Measure::kFit));
   std::nth_element(plain.begin(), plain.begin() + plain.size() / 2, plain.end());
   return std::min(o.min_fit_psnr_db, plain[plain.size() / 2] - 6.0);
 }
 
-Status refine_keyframes(Encoded& e, const Capture& capture,
-                        const std::vector<const ReebGraph*>& graphs, const EncoderOptions& o,
+/// Frames the class keyframe cannot reach: the neighbouring segments' keyframes, then (runs
+/// only) keyframes of their own.
+Status refine_keyframes(Assignment& a, const EncoderOptions& o, const NewKeyframe& new_keyframe,
                         const FitSegments& fit, ProgressReporter& progress) {
-  const std::uint32_t n = std::uint32_t(e.key_of.size());
-  const double bound = fit_bound(e, o);
+  const double bound = fit_bound(a.frames, o);
   for (int round = 0; round < o.refine_rounds; ++round) {
-    std::vector<Segment> bad = badly_fitted(e, bound);
+    const std::vector<Segment> bad = frames_below(a, bound, Measure::kFit);
     if (bad.empty()) break;
-    std::size_t frames = 0;
-    for (const Segment& s : bad) frames += s.last - s.first + 1;
-    progress.stage("refine " + std::to_string(round + 1), 2 * frames);
-    // First the keyframes of the neighbouring segments (no new bytes), one side at a time so
-    // that the trials of a pass are disjoint.
-    for (int side = 0; side < 2; ++side) {
-      std::vector<Segment> trials;
-      for (const Segment& s : badly_fitted(e, bound)) {
-        const std::uint32_t g = side == 0 ? (s.first > 0 ? s.first - 1 : n) : s.last + 1;
-        if (g < n && e.key_of[g] != s.key) trials.push_back({s.first, s.last, e.key_of[g]});
-      }
-      T3DV_RETURN_IF_ERROR(try_segments(e, trials, fit).status());
-    }
-    // Then a keyframe of their own: the segment's middle frame.
-    std::vector<Segment> trials;
-    for (const Segment& s : badly_fitted(e, bound)) {
-      // A keyframe for a single frame is that frame coded intra at several times the bytes of
-      // its residual; it is worth it only for runs.
-      if (s.last == s.first) continue;
-      const FrameIndex mid((s.first + s.last) / 2);
-      const std::string& path = capture.frame_paths[mid.value()];
-      T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
-      T3DV_ASSIGN_OR_RETURN(EncodedKeyframe k,
-                            encode_keyframe(mesh, path, *graphs[mid.value()], o, e.textures));
-      k.frame = mid;
-      trials.push_back({s.first, s.last, std::uint32_t(e.keyframes.size())});
-      e.keyframes.push_back(std::move(k));
-    }
-    T3DV_ASSIGN_OR_RETURN(std::size_t adopted, try_segments(e, trials, fit));
+    progress.stage("refine " + std::to_string(round + 1), 2 * frames_in(bad));
+    T3DV_RETURN_IF_ERROR(try_neighbour_keyframes(a, bound, Measure::kFit, fit));
+    // A keyframe for a single frame is that frame coded intra at several times the bytes of
+    // its residual; here it is worth it only for runs (the tail guard may still spend it).
+    std::vector<Segment> runs;
+    for (const Segment& s : frames_below(a, bound, Measure::kFit))
+      if (s.size() > 1) runs.push_back(s);
+    T3DV_ASSIGN_OR_RETURN(std::size_t adopted,
+                          try_own_keyframes(a, runs, Measure::kFit, new_keyframe, fit));
     if (adopted == 0) break;
   }
   return {};
@@ -397,7 +340,17 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
     return {};
   };
   T3DV_RETURN_IF_ERROR(fit_segments(segments_of(e.key_of, e.dict), e.frames));
-  T3DV_RETURN_IF_ERROR(refine_keyframes(e, capture, graphs, o, fit_segments, progress));
+  Assignment assignment{e.dict, e.key_of, e.frames};
+  const NewKeyframe new_keyframe = [&](FrameIndex f) -> Result<std::uint32_t> {
+    const std::string& path = capture.frame_paths[f.value()];
+    T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
+    T3DV_ASSIGN_OR_RETURN(EncodedKeyframe k,
+                          encode_keyframe(mesh, path, *graphs[f.value()], o, e.textures));
+    k.frame = f;
+    e.keyframes.push_back(std::move(k));
+    return std::uint32_t(e.keyframes.size() - 1);
+  };
+  T3DV_RETURN_IF_ERROR(refine_keyframes(assignment, o, new_keyframe, fit_segments, progress));
   if (o.merge_rounds > 0) {
     progress.stage("merge keyframes", 1);
     MergeOptions mo;
@@ -409,11 +362,21 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
     std::vector<double> psnr;
     for (const FrameResult& r : e.frames) psnr.push_back(std::min(r.psnr_db, 100.0));
     std::nth_element(psnr.begin(), psnr.begin() + psnr.size() / 2, psnr.end());
-    mo.min_psnr_db = std::max(fit_bound(e, o), psnr[psnr.size() / 2] - 5.0);
+    mo.min_psnr_db = std::max(fit_bound(e.frames, o), psnr[psnr.size() / 2] - 5.0);
     mo.rounds = o.merge_rounds;
     T3DV_RETURN_IF_ERROR(
         merge_keyframes(e.dict, e.keyframes, e.key_of, e.frames, fit_segments, mo).status());
     progress.step();
+  }
+  if (o.tail_rounds > 0) {
+    TailOptions to;
+    to.margin_db = o.tail_margin_db;
+    to.share = o.tail_share;
+    to.rounds = o.tail_rounds;
+    T3DV_RETURN_IF_ERROR(
+        lift_tail(assignment, to, new_keyframe, fit_segments, [&](int round, std::size_t frames) {
+          progress.stage("tail " + std::to_string(round + 1), 2 * frames);
+        }).status());
   }
   T3DV_RETURN_IF_ERROR(compact_keyframes(e));
 
