@@ -32,19 +32,30 @@ bool contains(const std::vector<FrameIndex>& v, FrameIndex f) {
   return std::binary_search(v.begin(), v.end(), f);
 }
 
-void check_common_invariants(const Dictionary& d, const SkimTables& t) {
+void check_common_invariants(const Dictionary& d, const SkimTables& t, const SkimOptions& o = {}) {
   ASSERT_EQ(t.levels.size(), 4u);
   const std::uint32_t n = d.frame_count();
   EXPECT_EQ(t.levels[0].stored.size(), n);
   EXPECT_EQ(t.levels[0].timeline.size(), n);
   EXPECT_EQ(t.levels[1].timeline.size(), n);
-  std::set<std::uint32_t> all_classes;
-  for (auto c : d.frame_class) all_classes.insert(c.value());
+  std::set<std::uint32_t> all_classes, kept_at_level3;
+  std::vector<std::uint32_t> size(d.class_count(), 0);
+  for (auto c : d.frame_class) {
+    all_classes.insert(c.value());
+    ++size[c.value()];
+  }
+  for (std::uint32_t c : all_classes)
+    if (size[c] >= o.level3_min_class_seconds * d.fps) kept_at_level3.insert(c);
   for (const auto& lv : t.levels) {
-    // Never removes a class's last output frame.
+    // Never removes a class's last output frame (level 3: of a class of at least
+    // level3_min_class_seconds; smaller ones may vanish).
     std::set<std::uint32_t> seen;
     for (FrameIndex f : lv.timeline) seen.insert(d.frame_class[f.value()].value());
-    EXPECT_EQ(seen, all_classes) << "level " << lv.level;
+    if (lv.level == 3) {
+      for (std::uint32_t c : kept_at_level3) EXPECT_TRUE(seen.count(c)) << "class " << c;
+    } else {
+      EXPECT_EQ(seen, all_classes) << "level " << lv.level;
+    }
     EXPECT_TRUE(std::is_sorted(lv.timeline.begin(), lv.timeline.end()));
     EXPECT_TRUE(std::is_sorted(lv.stored.begin(), lv.stored.end()));
     // Every timeline frame is stored or has stored anchors in its class run.
@@ -188,14 +199,17 @@ TEST(Skim, GoldenShortCycleCut) {
 }
 
 TEST(Skim, NeverRemovesTheLastFrameOfAClass) {
-  // A B A: the only B frames lie inside the only occurrence: it must not be cut.
+  // A B A: the only B frames lie inside the only occurrence: it must not be cut (level 3 keeps
+  // every class here; by default it may drop a class of fewer than 0.5 s, test_skim_levels).
   std::vector<int> shape{0, 0, 0, 1, 1, 0, 0, 0};
   LabelOracle oracle(shape);
   DictionaryOptions o;
   o.isolated.enabled = false;
   auto d = learn_dictionary(oracle, o);
   ASSERT_TRUE(d.ok());
-  auto t = compute_skims(*d, {}, {}, &oracle);
+  SkimOptions keep_all;
+  keep_all.level3_min_class_seconds = 0;
+  auto t = compute_skims(*d, keep_all, {}, &oracle);
   ASSERT_TRUE(t.ok());
   EXPECT_TRUE(t->cuts.empty());
   EXPECT_EQ(t->levels[3].timeline.size(), shape.size());

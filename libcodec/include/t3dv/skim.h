@@ -4,7 +4,8 @@
 //   level 0: every frame stored, full timeline;
 //   level 1: intraclass redundant frames not stored (recovered by interpolation), full timeline;
 //   level 2: level 1 plus the cycle occurrences shorter than 2 s cut from the timeline;
-//   level 3: level 2 plus the largest occurrences cut, greedily, until a target ratio.
+//   level 3: level 2 plus the largest occurrences of the current timeline cut, greedily, until
+//            a target ratio (classes of fewer than level3_min_class_seconds may vanish).
 #pragma once
 
 #include <cstdint>
@@ -39,6 +40,13 @@ struct SkimOptions {
   std::uint32_t max_gap = 16;
   double short_cycle_seconds = 2.0;  ///< level 2 cuts occurrences with size < this * fps
   double target_ratio = 5.0;         ///< level 3 stops cutting once ratio >= target (> 1)
+  /// Level 3: a class with at least this many seconds of frames (N_i >= seconds * fps) keeps at
+  /// least one timeline frame; a smaller class (a transitional pose, P(c_i) << 1) may be cut
+  /// away entirely. 0 keeps every class, as level 2 does. Finite, >= 0.
+  double level3_min_class_seconds = 0.5;
+  /// Level 3: cap on the cut search's work (timeline runs visited); when it is reached, level 3
+  /// is the timeline reached so far and SkimTables::level3_truncated is set.
+  std::uint64_t max_level3_work = std::uint64_t(1) << 28;
   /// Level 1 interpolates within maximal runs of equal values of this per-frame labelling
   /// instead of the class runs (the codec passes each frame's keyframe, whose runs lie inside
   /// class runs). Null: the class runs. Must have one entry per frame.
@@ -53,12 +61,15 @@ struct SkimCut {
   std::uint32_t removed = 0;  ///< timeline frames removed by this cut
 };
 
-/// Every level plus the ordered cuts (the cuts of level 2, then those of level 3).
+/// Every level plus the ordered cuts (the cuts of level 2, then those of level 3). Applying a
+/// prefix of `cuts` in order (each removes the timeline frames strictly between its junctions)
+/// reproduces the timeline after it.
 struct SkimTables {
   std::vector<SkimLevel> levels;  ///< levels 0..3
   std::vector<SkimCut> cuts;
   std::uint32_t level2_cut_count = 0;  ///< cuts[0, level2_cut_count) make level 2
   std::uint64_t error_evaluations = 0;
+  bool level3_truncated = false;  ///< the level-3 search stopped at max_level3_work
 };
 
 /// The level-1 stored set: per maximal class run, its first and last frames are stored; from a

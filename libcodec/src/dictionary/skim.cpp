@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <unordered_map>
 
 #include "oracle_check.h"
@@ -51,6 +50,22 @@ class Timeline {
     return total;
   }
 
+  bool on(std::uint32_t f) const { return on_[f] != 0; }
+  std::uint32_t class_frames(std::uint32_t c) const { return per_class_[c]; }
+
+  // Removes one timeline frame (the caller has checked that the cut is allowed).
+  void remove(std::uint32_t f) {
+    if (!on_[f]) return;
+    on_[f] = 0;
+    --per_class_[cls_[f].value()];
+    --kept_;
+  }
+
+  // Replays a recorded cut: removes every timeline frame strictly between p and q.
+  void replay_cut(std::uint32_t p, std::uint32_t q) {
+    for (std::uint32_t f = p + 1; f < q && f < on_.size(); ++f) remove(f);
+  }
+
   std::vector<FrameIndex> frames() const {
     std::vector<FrameIndex> v;
     v.reserve(kept_);
@@ -67,6 +82,95 @@ class Timeline {
   std::uint32_t kept_;
 };
 
+// A maximal run of one class on the current timeline: frames [begin, end) of the timeline's
+// frame list (after splices, its source frames need not be consecutive).
+struct TimelineRun {
+  std::uint32_t cls = 0, begin = 0, end = 0;
+};
+
+// Level 3 (spec/dictionary.md §7): rounds over the cycle occurrences of the *current* timeline
+// (consecutive visits of a junction class on it; cuts splice runs together, so occurrences the
+// source does not have appear), largest on the timeline first, until the target ratio. Pass 1
+// skips cuts that would keep fewer than floor(T / target) frames; pass 2 allows them. A class of
+// at least `protect_min` frames keeps a timeline frame; smaller ones may vanish. Cuts remove
+// whole timeline runs, so the state of a round is its run list plus a dead flag per run.
+void cut_level3(Timeline& tl, const std::vector<ClusterIndex>& cls,
+                const std::vector<std::uint32_t>& class_size, double protect_min,
+                const SkimOptions& options, SkimTables& tables) {
+  const auto n = static_cast<std::uint32_t>(cls.size());
+  const auto min_kept = static_cast<std::uint32_t>(std::floor(double(n) / options.target_ratio));
+  auto reached = [&] { return double(n) >= options.target_ratio * double(tl.kept()); };
+  std::vector<std::uint32_t> count(class_size.size(), 0), touched, last_run(class_size.size());
+  std::uint64_t work = 0;
+  struct Candidate {
+    std::uint32_t a, b, size, p;
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    while (!reached()) {
+      const std::vector<FrameIndex> frames = tl.frames();
+      std::vector<TimelineRun> runs;
+      for (std::uint32_t i = 0; i < frames.size(); ++i) {
+        const std::uint32_t c = cls[frames[i].value()].value();
+        if (runs.empty() || runs.back().cls != c)
+          runs.push_back({c, i, i + 1});
+        else
+          runs.back().end = i + 1;
+      }
+      work += runs.size();
+      if (work > options.max_level3_work) {
+        tables.level3_truncated = true;
+        return;
+      }
+      std::vector<Candidate> cand;
+      std::fill(last_run.begin(), last_run.end(), 0xFFFFFFFFu);
+      for (std::uint32_t b = 0; b < runs.size(); ++b) {
+        const std::uint32_t a = last_run[runs[b].cls];
+        last_run[runs[b].cls] = b;
+        if (a == 0xFFFFFFFFu) continue;
+        // Size on the timeline: its frames from p (last of run a) to q (first of run b).
+        cand.push_back(
+            {a, b, runs[b].begin - (runs[a].end - 1) + 1, frames[runs[a].end - 1].value()});
+      }
+      std::sort(cand.begin(), cand.end(), [](const Candidate& x, const Candidate& y) {
+        return x.size != y.size ? x.size > y.size : x.p < y.p;
+      });
+      std::vector<std::uint8_t> dead(runs.size(), 0);
+      bool applied = false;
+      for (const Candidate& k : cand) {
+        if (reached()) break;
+        if (dead[k.a] || dead[k.b]) continue;  // a junction frame was cut away this round
+        work += k.b - k.a - 1;
+        if (work > options.max_level3_work) {
+          tables.level3_truncated = true;
+          return;
+        }
+        std::uint32_t total = 0;
+        touched.clear();
+        for (std::uint32_t r = k.a + 1; r < k.b; ++r) {
+          if (dead[r]) continue;
+          if (count[runs[r].cls] == 0) touched.push_back(runs[r].cls);
+          count[runs[r].cls] += runs[r].end - runs[r].begin;
+          total += runs[r].end - runs[r].begin;
+        }
+        bool ok = total > 0 && (pass == 1 || total <= tl.kept() - std::min(tl.kept(), min_kept));
+        for (std::uint32_t c : touched) {
+          if (double(class_size[c]) >= protect_min && count[c] >= tl.class_frames(c)) ok = false;
+          count[c] = 0;
+        }
+        if (!ok) continue;
+        for (std::uint32_t r = k.a + 1; r < k.b; ++r) {
+          if (dead[r]) continue;
+          dead[r] = 1;
+          for (std::uint32_t i = runs[r].begin; i < runs[r].end; ++i) tl.remove(frames[i].value());
+        }
+        tables.cuts.push_back({FrameIndex(k.p), frames[runs[k.b].begin], total});
+        applied = true;
+      }
+      if (!applied) break;
+    }
+  }
+}
+
 Status check_options(const SkimOptions& o) {
   if (!std::isfinite(o.max_error) || o.max_error < 0)
     return invalid_argument("skim max_error must be a finite number >= 0");
@@ -74,6 +178,8 @@ Status check_options(const SkimOptions& o) {
     return invalid_argument("skim short_cycle_seconds must be a finite number >= 0");
   if (!std::isfinite(o.target_ratio) || o.target_ratio < 1)
     return invalid_argument("skim target_ratio must be a finite number >= 1");
+  if (!std::isfinite(o.level3_min_class_seconds) || o.level3_min_class_seconds < 0)
+    return invalid_argument("skim level3_min_class_seconds must be a finite number >= 0");
   return {};
 }
 
@@ -186,8 +292,7 @@ Result<SkimTables> compute_skims(const Dictionary& dict, const SkimOptions& opti
   Timeline tl(dict.frame_class, dict.class_count());
   const auto& occ = dict.cycles.occurrences;
   const double short_frames = options.short_cycle_seconds * dict.fps;
-  std::vector<std::uint32_t> short_ids, all_ids(occ.size());
-  std::iota(all_ids.begin(), all_ids.end(), 0u);
+  std::vector<std::uint32_t> short_ids;
   for (std::uint32_t i = 0; i < occ.size(); ++i)
     if (double(occ[i].size) < short_frames) short_ids.push_back(i);
   // Level 2: shortest first (ties: earliest), so nested short cycles go before their hosts.
@@ -203,23 +308,11 @@ Result<SkimTables> compute_skims(const Dictionary& dict, const SkimOptions& opti
   l2.timeline = tl.frames();
   l2.stored = stored_for_timeline(dict.frame_class, l1.stored, l2.timeline);
 
-  // Level 3: largest first (ties: earliest) until the target ratio. The first pass skips a cut
-  // that would overshoot the target (keep fewer than floor(n / target) frames), so that one huge
-  // occurrence does not swallow the video; if the target is still not reached, a second pass in
-  // the same order allows overshooting cuts and stops at the first that reaches it.
-  std::stable_sort(all_ids.begin(), all_ids.end(),
-                   [&](std::uint32_t x, std::uint32_t y) { return occ[x].size > occ[y].size; });
-  const auto min_kept = static_cast<std::uint32_t>(std::floor(double(n) / options.target_ratio));
-  auto reached = [&] { return double(n) >= options.target_ratio * double(tl.kept()); };
-  for (int pass = 0; pass < 2 && !reached(); ++pass) {
-    for (std::uint32_t i : all_ids) {
-      if (reached()) break;
-      const std::uint32_t budget =
-          pass == 0 ? tl.kept() - std::min(tl.kept(), min_kept) : 0xFFFFFFFFu;
-      const std::uint32_t r = tl.try_cut(occ[i].first.value(), occ[i].last.value(), budget);
-      if (r) tables.cuts.push_back({occ[i].first, occ[i].last, r});
-    }
-  }
+  // Level 3: occurrences of the current timeline, largest first, until the target ratio.
+  std::vector<std::uint32_t> class_size(dict.class_count(), 0);
+  for (ClusterIndex c : dict.frame_class) ++class_size[c.value()];
+  cut_level3(tl, dict.frame_class, class_size, options.level3_min_class_seconds * dict.fps, options,
+             tables);
   SkimLevel l3;
   l3.level = 3;
   l3.timeline = tl.frames();
@@ -249,7 +342,7 @@ Result<SkimLevel> skim_for_target_ratio(const Dictionary& dict, const SkimTables
   }
   Timeline tl(dict.frame_class, dict.class_count());
   for (std::size_t i = 0; i < best; ++i)
-    (void)tl.try_cut(tables.cuts[i].first.value(), tables.cuts[i].last.value());
+    tl.replay_cut(tables.cuts[i].first.value(), tables.cuts[i].last.value());
   SkimLevel out;
   out.level = best == 0 ? 1 : (best <= tables.level2_cut_count ? 2 : 3);
   out.timeline = tl.frames();
