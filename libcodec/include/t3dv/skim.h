@@ -44,8 +44,9 @@ struct SkimOptions {
   /// least one timeline frame; a smaller class (a transitional pose, P(c_i) << 1) may be cut
   /// away entirely. 0 keeps every class, as level 2 does. Finite, >= 0.
   double level3_min_class_seconds = 0.5;
-  /// Level 3: cap on the cut search's work (timeline runs visited); when it is reached, level 3
-  /// is the timeline reached so far and SkimTables::level3_truncated is set.
+  /// Level 3: cap on the cut search's work (timeline frames listed per round plus the runs
+  /// inside every candidate tried); when it is reached, level 3 is the timeline reached so far
+  /// and SkimTables::level3_truncated is set.
   std::uint64_t max_level3_work = std::uint64_t(1) << 28;
   /// Level 1 interpolates within maximal runs of equal values of this per-frame labelling
   /// instead of the class runs (the codec passes each frame's keyframe, whose runs lie inside

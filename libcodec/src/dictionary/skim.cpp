@@ -50,7 +50,6 @@ class Timeline {
     return total;
   }
 
-  bool on(std::uint32_t f) const { return on_[f] != 0; }
   std::uint32_t class_frames(std::uint32_t c) const { return per_class_[c]; }
 
   // Removes one timeline frame (the caller has checked that the cut is allowed).
@@ -116,7 +115,7 @@ void cut_level3(Timeline& tl, const std::vector<ClusterIndex>& cls,
         else
           runs.back().end = i + 1;
       }
-      work += runs.size();
+      work += frames.size();  // the round's listing
       if (work > options.max_level3_work) {
         tables.level3_truncated = true;
         return;
@@ -139,7 +138,7 @@ void cut_level3(Timeline& tl, const std::vector<ClusterIndex>& cls,
       for (const Candidate& k : cand) {
         if (reached()) break;
         if (dead[k.a] || dead[k.b]) continue;  // a junction frame was cut away this round
-        work += k.b - k.a - 1;
+        work += k.b - k.a - 1;                 // the runs inside the candidate
         if (work > options.max_level3_work) {
           tables.level3_truncated = true;
           return;
