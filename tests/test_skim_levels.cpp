@@ -1,7 +1,7 @@
 // Skim levels 1 and 3 on hand-built class sequences with known answers (spec/dictionary.md §7):
 // level 3 cuts repetitions through transitional classes and along the spliced timeline's own
 // occurrences, keeps classes of at least level3_min_class_seconds, replays through
-// skim_for_target_ratio; level 1 keeps its error bound.
+// skim_for_target_ratio; level 1 keeps its error bound within the codec's interpolation runs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -195,6 +195,54 @@ TEST(SkimLevel3, WorkCapStopsTheSearch) {
   EXPECT_FALSE(compute_skims(f.dict, bad, {}, f.oracle.get()).ok());
   bad.level3_min_class_seconds = NAN;
   EXPECT_FALSE(compute_skims(f.dict, bad, {}, f.oracle.get()).ok());
+}
+
+TEST(SkimLevel1, BoundHoldsWithinInterpolationRuns) {
+  // A(40) B(3) A(20); the codec's interpolation runs split A's first run at frame 25 (a keyframe
+  // change). err(f; a, b) = 0.01 (b - a) with max_error 0.1: at most 9 frames dropped per gap.
+  Fixed f = fixed(from_blocks({{0, 40}, {1, 3}, {0, 20}}), 25.0);
+  std::vector<ClusterIndex> runs(63);
+  for (std::uint32_t t = 0; t < 63; ++t)
+    runs[t] = ClusterIndex(t < 25 ? 0 : t < 40 ? 1 : t < 43 ? 2 : 3);
+  SkimOptions o;
+  o.max_error = 0.1;
+  o.interpolation_runs = &runs;
+  InterpolationError err = [](FrameIndex, FrameIndex a, FrameIndex b) {
+    return 0.01 * double(b.value() - a.value());
+  };
+  auto t = compute_skims(f.dict, o, err);
+  ASSERT_TRUE(t.ok()) << t.status().to_string();
+  const std::vector<std::uint32_t> want{0, 10, 20, 24, 25, 35, 39, 40, 42, 43, 53, 62};
+  std::vector<std::uint32_t> got;
+  for (FrameIndex x : t->levels[1].stored) got.push_back(x.value());
+  EXPECT_EQ(got, want);
+  // The bound, with the final anchors, which lie in the dropped frame's interpolation run.
+  const auto& s1 = t->levels[1].stored;
+  for (std::uint32_t x = 0; x < 63; ++x) {
+    auto it = std::lower_bound(s1.begin(), s1.end(), FrameIndex(x));
+    if (*it == FrameIndex(x)) continue;
+    const FrameIndex a = *(it - 1), b = *it;
+    EXPECT_EQ(runs[a.value()], runs[x]);
+    EXPECT_EQ(runs[b.value()], runs[x]);
+    EXPECT_LE(err(FrameIndex(x), a, b), o.max_error) << x;
+  }
+}
+
+TEST(SkimLevel1, FirstFailingGapEndsTheSearch) {
+  // A non-monotone error: only gaps of exactly 3 fail. The search from a stops at a + 3 (spec
+  // §7: candidates in increasing order, stop at the first failing one), so every second frame
+  // is stored though longer gaps would pass.
+  Fixed f = fixed(std::vector<int>(40, 0), 25.0);
+  SkimOptions o;
+  o.max_error = 0.5;
+  auto t = compute_skims(f.dict, o, [](FrameIndex, FrameIndex a, FrameIndex b) {
+    return b.value() - a.value() == 3 ? 1.0 : 0.0;
+  });
+  ASSERT_TRUE(t.ok());
+  std::vector<FrameIndex> want;
+  for (std::uint32_t x = 0; x < 40; x += 2) want.push_back(FrameIndex(x));
+  want.push_back(FrameIndex(39));
+  EXPECT_EQ(t->levels[1].stored, want);
 }
 
 }  // namespace
