@@ -1,5 +1,5 @@
 // bench_decode CAPTURE_OR_T3DV [--frames N] [--quality Q] [--t3dv FILE] [--draco-qp QP]
-// [--seeks N] [--reps N] [-j N] [--json]
+// [--seeks N] [--reps N] [-j N] [--json] [--cached-only]
 //
 // Decode speed of t3dv against per-frame Draco, side by side in one run (CPU time on one
 // thread; medians):
@@ -12,7 +12,8 @@
 //   decode.
 // Given a capture, it is encoded at --quality (or --t3dv names an encoding of it) and the Draco
 // frames are its source frames at --draco-qp; given a .t3dv, the Draco frames are its decoded
-// frames (same vertex count).
+// frames (same vertex count). --cached-only (a .t3dv): only the cached-keyframe passes, `reps`
+// timed passes each, no Draco (for profiling and quick A/B runs).
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -57,7 +58,7 @@ int main(int argc, char** argv) {
   std::string input, given_t3dv;
   std::uint32_t max_frames = 0, seeks = 25, reps = 3;
   int quality = kDefaultQuality, qp = 11, threads = 2;
-  bool json = false;
+  bool json = false, cached_only = false;
   app.add_option("input", input, "a capture (encoded here) or a .t3dv file")->required();
   app.add_option("--frames", max_frames, "use the first N frames of a capture (0 = all)");
   app.add_option("--quality", quality, "t3dv --quality for a capture")
@@ -71,6 +72,8 @@ int main(int argc, char** argv) {
   app.add_option("--t3dv", given_t3dv,
                  "with a capture: decode this encoding of it instead of encoding it here");
   app.add_flag("--json", json, "print JSON");
+  app.add_flag("--cached-only", cached_only,
+               "a .t3dv: only the cached-keyframe frame decode, --reps timed passes, no Draco");
   CLI11_PARSE(app, argc, argv);
 
   char tmpl[] = "/tmp/bench_decode.XXXXXX";
@@ -83,6 +86,33 @@ int main(int argc, char** argv) {
       fs::remove_all(dir, ec);
     }
   } cleanup{work};
+
+  if (cached_only) {
+    if (!ends_with(input, ".t3dv"))
+      return fail(input, invalid_argument("--cached-only takes a .t3dv file"));
+    auto dec = Decoder::open(input);
+    if (!dec.ok()) return fail(input, dec.status());
+    for (const bool normals : {true, false}) {
+      DecodedFrame frame;
+      std::vector<double> ms;
+      for (std::uint32_t i = 0; i < dec->frame_count(); ++i)
+        if (Status s = dec->decode(FrameIndex(i), frame, normals); !s.ok()) return fail(input, s);
+      for (std::uint32_t r = 0; r < reps; ++r) {
+        for (std::uint32_t i = 0; i < dec->frame_count(); ++i) {
+          const std::uint64_t loads = dec->stats().keyframe_loads;
+          const double c0 = thread_cpu_ms();
+          if (Status s = dec->decode(FrameIndex(i), frame, normals); !s.ok())
+            return fail(input, s);
+          const double elapsed = thread_cpu_ms() - c0;
+          if (dec->stats().keyframe_loads == loads) ms.push_back(elapsed);
+        }
+      }
+      std::printf("%-44s %12.3f  (p95 %.3f, %zu frames)\n",
+                  normals ? "frame decode, keyframe cached (ms)" : "  the same without normals (ms)",
+                  median(ms), percentile(ms, 95), ms.size());
+    }
+    return 0;
+  }
 
   // The .t3dv and the Draco frames.
   std::string t3dv_path = input;

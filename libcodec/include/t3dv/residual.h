@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "t3dv/mesh.h"
+#include "t3dv/skinning.h"
 
 namespace t3dv {
 
@@ -48,5 +49,49 @@ void weld_normals(std::span<const Vec3f> positions, std::span<const Triangle> tr
 /// Preconditions: equal sizes.
 void apply_residual(std::span<Vec3f> positions, std::span<const Vec3f> normals,
                     std::span<const std::int32_t> values, float step);
+
+/// A keyframe's weld classes arranged once per keyframe load for the per-frame normals below:
+/// the weld roots, ranked by their number of corners (then by vertex), and per root the
+/// triangles that add to its accumulator in the order weld_normals adds them (triangle order;
+/// a triangle twice when two of its corners share the root), and per vertex the rank of its
+/// root. Summing each root's list in order is the reference's sequence of float additions.
+struct NormalPlan {
+  struct Group {
+    std::uint32_t corners;  ///< corners of each root of the group
+    std::uint32_t roots;    ///< roots in the group (consecutive ranks)
+  };
+  std::uint32_t root_count = 0;
+  std::vector<Group> groups;             ///< in rank order
+  std::vector<std::uint32_t> incidence;  ///< triangle indices, rank by rank
+  std::vector<std::uint32_t> root_rank;  ///< per vertex
+  std::size_t bytes() const;
+};
+
+/// Precondition: triangle indices < weld.size(); weld as weld_classes returns it.
+NormalPlan make_normal_plan(std::span<const Triangle> triangles,
+                            std::span<const std::uint32_t> weld);
+
+/// Working buffers of the padded weld_normals, reused across frames.
+struct NormalScratch {
+  std::vector<Vec3fPadded> faces;  ///< per triangle: cross(e1, e2)
+  std::vector<Vec3fPadded> roots;  ///< per root rank (a multiple of 4 entries): unit normal
+};
+
+/// The bits of weld_normals(positions, triangles, weld, ·), per root rank, in scratch.roots
+/// (vertex v's normal is scratch.roots[plan.root_rank[v]]): all face normals first, then each
+/// root's sum in the reference's order, then the normalisation four roots at a time.
+/// Preconditions: plan = make_normal_plan(triangles, weld); positions.size() == weld.size().
+void weld_normals(std::span<const Vec3fPadded> positions, std::span<const Triangle> triangles,
+                  const NormalPlan& plan, NormalScratch& scratch);
+
+/// apply_residual's bits with the normals weld_normals(positions, ..., plan, normals) computed
+/// from these positions: positions[v] += d_v · n_v, and out[v] = the displaced position.
+/// Preconditions: positions, values and out have plan.root_rank.size() entries.
+void apply_residual(std::span<Vec3fPadded> positions, const NormalPlan& plan,
+                    const NormalScratch& normals, std::span<const std::int32_t> values, float step,
+                    std::span<Vec3f> out);
+
+/// out[v] = the normal of vertex v in `normals`. Precondition: out.size() == root_rank.size().
+void gather_normals(const NormalPlan& plan, const NormalScratch& normals, std::span<Vec3f> out);
 
 }  // namespace t3dv

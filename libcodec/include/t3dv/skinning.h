@@ -41,4 +41,42 @@ Status validate_skin_binding(const SkinBinding& binding, std::size_t vertex_coun
 void skin_positions(std::span<const Vec3f> rest, const SkinBinding& binding,
                     std::span<const BoneMatrix> bones, std::span<Vec3f> out);
 
+/// A position padded to 16 bytes, (x, y, z, w); the decoder's working layout (one SIMD register
+/// per vertex). w carries no meaning.
+struct alignas(16) Vec3fPadded {
+  float v[4];
+};
+
+/// out[v] = (positions[v].v[0], v[1], v[2]). Precondition: equal sizes.
+void unpad_positions(std::span<const Vec3fPadded> positions, std::span<Vec3f> out);
+
+/// A keyframe's binding rearranged once per keyframe load for the per-frame skinning below:
+/// vertices in blocks of four (the last V mod 4 go one by one), each block's slots of non-zero
+/// weight compacted in slot order and padded with zero weights to the block's largest count,
+/// weights converted to float, and the largest rest coordinate (the finiteness bound the
+/// zero-slot skipping needs, computed once instead of per frame).
+struct SkinPlan {
+  struct Slot {
+    std::uint16_t bone[4];
+    float weight[4];  ///< float(w) · 2^-15, exact; 0 for padding
+  };
+  std::uint32_t vertex_count = 0;
+  std::uint32_t block_count = 0;          ///< full blocks of four vertices
+  float rest_max = 0.0f;                  ///< max |rest coordinate|, +inf if one is not finite
+  std::vector<float> rest;                ///< per block: x[4], y[4], z[4]
+  std::vector<std::uint32_t> slot_begin;  ///< per block, then the end: index into `slots`
+  std::vector<Slot> slots;
+  std::size_t bytes() const;
+};
+
+/// Precondition: validate_skin_binding(binding, rest.size()) succeeded.
+SkinPlan make_skin_plan(std::span<const Vec3f> rest, const SkinBinding& binding);
+
+/// The same bits as skin_positions(rest, binding, bones, out) (the sum of §2 of
+/// spec/reconstruction.md), four vertices at a time, written to out[v].v[0..2] (w = 0).
+/// Preconditions: `plan` = make_skin_plan(rest, binding); bones.size() == binding.bone_count();
+/// out.size() == rest.size().
+void skin_positions(const SkinPlan& plan, std::span<const Vec3f> rest, const SkinBinding& binding,
+                    std::span<const BoneMatrix> bones, std::span<Vec3fPadded> out);
+
 }  // namespace t3dv

@@ -26,7 +26,9 @@ struct Keyframe {
   std::vector<Triangle> triangles;
   std::vector<DecodedSubmesh> submeshes;
   SkinBinding skin;
-  WeldTopology weld;
+  // The per-frame layouts of the binding and the weld classes (skinning.h, residual.h).
+  SkinPlan skin_plan;
+  NormalPlan normal_plan;
   std::uint64_t bytes = 0;
 };
 
@@ -50,7 +52,8 @@ struct Decoder::Impl {
   // Scratch, reused.
   std::vector<RigidTransform> transforms, anchor_a, anchor_b;
   std::vector<BoneMatrix> matrices;
-  std::vector<Vec3f> normals;
+  std::vector<Vec3fPadded> positions;  // skinned (then displaced) positions
+  NormalScratch normals;
 
   explicit Impl(ContainerReader r) : reader(std::move(r)) {}
 
@@ -105,9 +108,11 @@ Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeInd
   auto skin = parse_skin_chunk(skin_bytes, std::uint32_t(kf->rest.size()), options.limits);
   if (!skin.ok()) return skin.status().with_context(where + " (SKIN)");
   kf->skin = std::move(skin).value();
-  kf->weld = weld_topology(kf->triangles, weld_classes(kf->rest));
-  kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 16 + 12) +
-              2 * kf->triangles.size() * sizeof(Triangle) + kf->skin.bone_count() * 12;
+  kf->skin_plan = make_skin_plan(kf->rest, kf->skin);
+  kf->normal_plan = make_normal_plan(kf->triangles, weld_classes(kf->rest));
+  kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 16) +
+              kf->triangles.size() * sizeof(Triangle) + kf->skin.bone_count() * 12 +
+              kf->skin_plan.bytes() + kf->normal_plan.bytes();
   ++stats.keyframe_loads;
   return std::shared_ptr<const Keyframe>(std::move(kf));
 }
@@ -335,18 +340,23 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
   const std::size_t nv = kf->rest.size();
   const bool same_topology = out.topology_owner == kf.get() && out.keyframe == entry.keyframe;
   out.positions.resize(nv);
-  skin_positions(kf->rest, kf->skin, m.matrices, out.positions);
+  m.positions.resize(nv);
+  // spec/reconstruction.md §2 and §4, in the padded layout: the same operations per vertex.
+  skin_positions(kf->skin_plan, kf->rest, kf->skin, m.matrices, m.positions);
 
   bool residual = false;
   T3DV_RETURN_IF_ERROR(m.residual_of(i, *kf, &residual));
   if (residual) {
-    m.normals.resize(nv);
-    weld_normals(out.positions, kf->triangles, kf->weld, m.normals);
-    apply_residual(out.positions, m.normals, m.residual_values, m.residual_step);
+    weld_normals(m.positions, kf->triangles, kf->normal_plan, m.normals);
+    apply_residual(m.positions, kf->normal_plan, m.normals, m.residual_values, m.residual_step,
+                   out.positions);
+  } else {
+    unpad_positions(m.positions, out.positions);
   }
   if (normals) {
     out.normals.resize(nv);
-    weld_normals(out.positions, kf->triangles, kf->weld, out.normals);
+    weld_normals(m.positions, kf->triangles, kf->normal_plan, m.normals);
+    gather_normals(kf->normal_plan, m.normals, out.normals);
   } else {
     out.normals.clear();
   }

@@ -3,7 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace t3dv {
 
@@ -141,6 +146,170 @@ void apply_residual(std::span<Vec3f> positions, std::span<const Vec3f> normals,
     q[1] = q[1] + d * nn[1];
     q[2] = q[2] + d * nn[2];
   }
+}
+
+std::size_t NormalPlan::bytes() const {
+  return sizeof(NormalPlan) + 8 * groups.size() + 4 * (incidence.size() + root_rank.size());
+}
+
+NormalPlan make_normal_plan(std::span<const Triangle> triangles,
+                            std::span<const std::uint32_t> weld) {
+  NormalPlan plan;
+  const std::size_t n = weld.size();
+  // Roots numbered in vertex order first (weld[v] <= v), with their corner counts.
+  std::vector<std::uint32_t> by_vertex(n);
+  std::uint32_t roots = 0;
+  for (std::size_t v = 0; v < n; ++v) by_vertex[v] = weld[v] == v ? roots++ : by_vertex[weld[v]];
+  plan.root_count = roots;
+  std::vector<std::uint32_t> count(roots, 0);
+  for (const Triangle& t : triangles)
+    for (int k = 0; k < 3; ++k) ++count[by_vertex[t[k]]];
+  // Then ordered by corner count (stable): each group's inner loop has one trip count, which
+  // the branch predictor learns (a variable count mispredicts about once per root).
+  std::uint32_t max_count = 0;
+  for (std::uint32_t c : count) max_count = std::max(max_count, c);
+  std::vector<std::uint32_t> first_of_count(std::size_t(max_count) + 2, 0);
+  for (std::uint32_t c : count) ++first_of_count[c + 1];
+  for (std::size_t c = 0; c <= max_count; ++c) first_of_count[c + 1] += first_of_count[c];
+  std::vector<std::uint32_t> position(roots);
+  {
+    std::vector<std::uint32_t> next(first_of_count.begin(), first_of_count.end() - 1);
+    for (std::uint32_t r = 0; r < roots; ++r) position[r] = next[count[r]]++;
+  }
+  for (std::uint32_t c = 0; c <= max_count; ++c) {
+    const std::uint32_t size = first_of_count[c + 1] - first_of_count[c];
+    if (size > 0) plan.groups.push_back({c, size});
+  }
+  plan.root_rank.resize(n);
+  for (std::size_t v = 0; v < n; ++v) plan.root_rank[v] = position[by_vertex[v]];
+  // Each root's corners in (triangle, corner) order: the order of the reference's additions.
+  std::vector<std::uint32_t> next(roots);
+  {
+    std::vector<std::uint32_t> count_at(roots);
+    for (std::uint32_t r = 0; r < roots; ++r) count_at[position[r]] = count[r];
+    std::uint32_t offset = 0;
+    for (std::uint32_t q = 0; q < roots; ++q) {
+      next[q] = offset;
+      offset += count_at[q];
+    }
+  }
+  plan.incidence.resize(3 * triangles.size());
+  for (std::size_t i = 0; i < triangles.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      plan.incidence[next[plan.root_rank[triangles[i][k]]]++] = std::uint32_t(i);
+  return plan;
+}
+
+void weld_normals(std::span<const Vec3fPadded> p, std::span<const Triangle> triangles,
+                  const NormalPlan& plan, NormalScratch& scratch) {
+  const std::size_t nt = triangles.size();
+  scratch.faces.resize(nt);
+  const std::size_t padded_roots = (std::size_t(plan.root_count) + 3) / 4 * 4;
+  scratch.roots.resize(padded_roots);
+  Vec3fPadded* faces = scratch.faces.data();
+  Vec3fPadded* roots = scratch.roots.data();
+  const std::uint32_t* inc = plan.incidence.data();
+#if defined(__SSE2__)
+  // 1. Face normals. With e1 = b − a and e2 = c − a (lanes x, y, z), e1·e2.yzx − e1.yzx·e2 is
+  // (n.z, n.x, n.y) with each lane's two products and difference exactly face_normal's.
+  for (std::size_t i = 0; i < nt; ++i) {
+    const Triangle& t = triangles[i];
+    const __m128 a = _mm_load_ps(p[t[0]].v);
+    const __m128 e1 = _mm_sub_ps(_mm_load_ps(p[t[1]].v), a);
+    const __m128 e2 = _mm_sub_ps(_mm_load_ps(p[t[2]].v), a);
+    const __m128 e1_yzx = _mm_shuffle_ps(e1, e1, _MM_SHUFFLE(3, 0, 2, 1));
+    const __m128 e2_yzx = _mm_shuffle_ps(e2, e2, _MM_SHUFFLE(3, 0, 2, 1));
+    const __m128 zxy = _mm_sub_ps(_mm_mul_ps(e1, e2_yzx), _mm_mul_ps(e1_yzx, e2));
+    _mm_store_ps(faces[i].v, _mm_shuffle_ps(zxy, zxy, _MM_SHUFFLE(3, 0, 2, 1)));
+  }
+  // 2. Each root's sum, from +0 in the reference's order of additions.
+  std::uint32_t r = 0;
+  for (const auto& [count, size] : plan.groups) {
+    for (const std::uint32_t end = r + size; r < end; ++r, inc += count) {
+      __m128 acc = _mm_setzero_ps();
+      for (std::uint32_t j = 0; j < count; ++j) acc = _mm_add_ps(acc, _mm_load_ps(faces[inc[j]].v));
+      _mm_store_ps(roots[r].v, acc);
+    }
+  }
+  for (std::size_t r = plan.root_count; r < padded_roots; ++r)
+    _mm_store_ps(roots[r].v, _mm_setzero_ps());
+  // 3. normalise() four roots at a time: l = (x·x + y·y) + z·z; x / sqrt(l) etc. where
+  // 0 < l <= float max, else 0 (NaN fails both comparisons).
+  const __m128 zero = _mm_setzero_ps();
+  const __m128 max = _mm_set1_ps(std::numeric_limits<float>::max());
+  for (std::size_t r = 0; r < padded_roots; r += 4) {
+    __m128 x = _mm_load_ps(roots[r].v), y = _mm_load_ps(roots[r + 1].v);
+    __m128 z = _mm_load_ps(roots[r + 2].v), w = _mm_load_ps(roots[r + 3].v);
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    const __m128 l = _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z));
+    const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(l, zero), _mm_cmple_ps(l, max));
+    const __m128 s = _mm_sqrt_ps(l);
+    x = _mm_and_ps(ok, _mm_div_ps(x, s));
+    y = _mm_and_ps(ok, _mm_div_ps(y, s));
+    z = _mm_and_ps(ok, _mm_div_ps(z, s));
+    w = zero;
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    _mm_store_ps(roots[r].v, x);
+    _mm_store_ps(roots[r + 1].v, y);
+    _mm_store_ps(roots[r + 2].v, z);
+    _mm_store_ps(roots[r + 3].v, w);
+  }
+#else
+  for (std::size_t i = 0; i < nt; ++i) {
+    const float* a = p[triangles[i][0]].v;
+    const float* b = p[triangles[i][1]].v;
+    const float* c = p[triangles[i][2]].v;
+    const float e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
+    const float e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
+    faces[i] = {{e1y * e2z - e1z * e2y, e1z * e2x - e1x * e2z, e1x * e2y - e1y * e2x, 0.0f}};
+  }
+  std::uint32_t r = 0;
+  for (const auto& [count, size] : plan.groups) {
+    for (const std::uint32_t end = r + size; r < end; ++r, inc += count) {
+      float acc[3] = {0.0f, 0.0f, 0.0f};
+      for (std::uint32_t j = 0; j < count; ++j)
+        for (int c = 0; c < 3; ++c) acc[c] = acc[c] + faces[inc[j]].v[c];
+      roots[r] = {{acc[0], acc[1], acc[2], 0.0f}};
+      normalise(roots[r].v);
+    }
+  }
+  for (std::size_t r = plan.root_count; r < padded_roots; ++r) roots[r] = {};
+#endif
+}
+
+void apply_residual(std::span<Vec3fPadded> positions, const NormalPlan& plan,
+                    const NormalScratch& normals, std::span<const std::int32_t> values, float step,
+                    std::span<Vec3f> out) {
+  const std::size_t n = positions.size();
+  const std::uint32_t* rank = plan.root_rank.data();
+  const Vec3fPadded* nn = normals.roots.data();
+  for (std::size_t v = 0; v < n; ++v) {
+    const float d = float(values[v]) * step;
+#if defined(__SSE2__)
+    // q + d·n per lane (w: don't care); the displaced position stays in a register for `out`
+    // (reloading the scalar stores as wider loads would stall store forwarding).
+    const __m128 q = _mm_add_ps(_mm_load_ps(positions[v].v),
+                                _mm_mul_ps(_mm_set1_ps(d), _mm_load_ps(nn[rank[v]].v)));
+    _mm_store_ps(positions[v].v, q);
+    float* o = out[v].data();
+    _mm_storel_pi(reinterpret_cast<__m64*>(o), q);
+    _mm_store_ss(o + 2, _mm_movehl_ps(q, q));
+#else
+    float* q = positions[v].v;
+    const float* m = nn[rank[v]].v;
+    q[0] = q[0] + d * m[0];
+    q[1] = q[1] + d * m[1];
+    q[2] = q[2] + d * m[2];
+    std::memcpy(out[v].data(), q, 12);
+#endif
+  }
+}
+
+void gather_normals(const NormalPlan& plan, const NormalScratch& normals, std::span<Vec3f> out) {
+  const std::size_t n = out.size();
+  const std::uint32_t* rank = plan.root_rank.data();
+  const Vec3fPadded* nn = normals.roots.data();
+  for (std::size_t v = 0; v < n; ++v) std::memcpy(out[v].data(), nn[rank[v]].v, 12);
 }
 
 }  // namespace t3dv
