@@ -91,16 +91,45 @@ TEST(SegmentTrials, ATrialIsAdoptedOnlyWhenItGainsHalfADecibel) {
   EXPECT_DOUBLE_EQ(s.frames[0].psnr_db, 50.0);
 }
 
-TEST(SegmentTrials, TailRunsAreTheLongestUntilTheExcessIsCovered) {
+std::vector<std::uint32_t> centres(const std::vector<TailGroup>& groups) {
+  std::vector<std::uint32_t> c;
+  for (const TailGroup& g : groups) c.push_back(g.centre.value());
+  return c;
+}
+
+TEST(SegmentTrials, WithoutShapesTheLongestRunsAreLiftedUntilTheExcessIsCovered) {
   const std::vector<Segment> bad = {{0, 0, 0}, {5, 9, 1}, {20, 21, 2}, {30, 33, 3}, {40, 41, 4}};
   // 14 frames bad, 3 allowed: runs of 5 and 4 hold 9, then a run of 2 (the earliest) makes 11.
-  const auto chosen = select_tail_runs(bad, 3);
-  ASSERT_EQ(chosen.size(), 3u);
-  EXPECT_EQ(chosen[0].first, 5u);  // in frame order
-  EXPECT_EQ(chosen[1].first, 20u);
-  EXPECT_EQ(chosen[2].first, 30u);
-  EXPECT_TRUE(select_tail_runs(bad, 14).empty());
-  EXPECT_EQ(select_tail_runs(bad, 0).size(), bad.size());
+  const auto groups = cover_tail_runs(bad, 3);
+  EXPECT_EQ(centres(groups), (std::vector<std::uint32_t>{7, 20, 31}));  // in frame order
+  for (const TailGroup& g : groups) {
+    ASSERT_EQ(g.runs.size(), 1u);
+    EXPECT_EQ((g.runs[0].first + g.runs[0].last) / 2, g.centre.value());
+  }
+  EXPECT_TRUE(cover_tail_runs(bad, 14).empty());
+  EXPECT_EQ(cover_tail_runs(bad, 0).size(), bad.size());
+}
+
+TEST(SegmentTrials, OneKeyframeCoversTheRunsOfASimilarShape) {
+  // Single bad frames 10, 30, 50, 70 of one shape (a gait's hard pose each cycle) and a
+  // two-frame run 90-91 of another: one keyframe for the first four.
+  const std::vector<Segment> bad = {
+      {10, 10, 0}, {30, 30, 1}, {50, 50, 2}, {70, 70, 3}, {90, 91, 4}};
+  ShapeDistance d;
+  d.radius = 0.1;
+  d.dissimilarity = [](FrameIndex a, FrameIndex b) {
+    const bool gait_a = a.value() < 80, gait_b = b.value() < 80;
+    return gait_a == gait_b ? 0.05 : 0.5;
+  };
+  const auto groups = cover_tail_runs(bad, 2, d);
+  ASSERT_EQ(groups.size(), 1u);              // 4 frames covered, 6 - 2 allowed
+  EXPECT_EQ(groups[0].centre.value(), 10u);  // ties: the earliest
+  EXPECT_EQ(groups[0].runs.size(), 4u);
+  const auto all = cover_tail_runs(bad, 0, d);
+  EXPECT_EQ(centres(all), (std::vector<std::uint32_t>{10, 90}));
+  // Beyond the radius nothing is shared.
+  d.radius = 0.01;
+  EXPECT_EQ(cover_tail_runs(bad, 0, d).size(), 5u);
 }
 
 TEST(SegmentTrials, TheTailGuardLiftsTheLongRunAndLeavesTheAllowedShare) {
@@ -117,7 +146,7 @@ TEST(SegmentTrials, TheTailGuardLiftsTheLongRunAndLeavesTheAllowedShare) {
   int calls = 0;
   Assignment a = s.assignment();
   TailOptions o;
-  auto rounds = lift_tail(a, o, new_keyframes(s, score, 58.0, &made), fake_fit(&score, &calls));
+  auto rounds = lift_tail(a, o, new_keyframes(s, score, 58.0, &made), fake_fit(&score, &calls), {});
   ASSERT_TRUE(rounds.ok());
   // Only the run got a keyframe (its middle frame), which lifted it; the single frames stay.
   EXPECT_EQ(made, (std::vector<std::uint32_t>{42}));
@@ -137,12 +166,32 @@ TEST(SegmentTrials, TheTailGuardPrefersANeighboursKeyframe) {
   std::vector<std::uint32_t> made;
   int calls = 0;
   Assignment a = s.assignment();
-  auto rounds =
-      lift_tail(a, TailOptions{}, new_keyframes(s, score, 58.0, &made), fake_fit(&score, &calls));
+  auto rounds = lift_tail(a, TailOptions{}, new_keyframes(s, score, 58.0, &made),
+                          fake_fit(&score, &calls), {});
   ASSERT_TRUE(rounds.ok());
   EXPECT_TRUE(made.empty());
   for (int f = 40; f < 50; ++f) EXPECT_EQ(s.key_of[f], 0u) << f;
   EXPECT_EQ(s.dict.frame_class[45], ClusterIndex(1));  // classes stay as they are
+}
+
+TEST(SegmentTrials, TheTailGuardTriesOneNewKeyframeOnRunsOfTheSameShape) {
+  std::vector<std::uint32_t> classes(100, 0);
+  std::vector<double> psnr(100, 60.0);
+  for (int f : {10, 30, 50, 70, 90}) classes[f] = 1, psnr[f] = 45;
+  Scene s = make(classes, psnr);
+  std::map<std::uint32_t, double> score;
+  std::vector<std::uint32_t> made;
+  int calls = 0;
+  Assignment a = s.assignment();
+  ShapeDistance d{[](FrameIndex, FrameIndex) { return 0.0; }, 0.1};
+  auto rounds = lift_tail(a, TailOptions{}, new_keyframes(s, score, 58.0, &made),
+                          fake_fit(&score, &calls), d);
+  ASSERT_TRUE(rounds.ok());
+  EXPECT_EQ(made, (std::vector<std::uint32_t>{10}));
+  for (int f : {10, 30, 50, 70, 90}) {
+    EXPECT_EQ(s.key_of[f], 2u) << f;
+    EXPECT_DOUBLE_EQ(s.frames[f].psnr_db, 58.0);
+  }
 }
 
 TEST(SegmentTrials, TheTailGuardStopsWhenNothingHelps) {
@@ -157,7 +206,7 @@ TEST(SegmentTrials, TheTailGuardStopsWhenNothingHelps) {
   TailOptions o;
   o.rounds = 5;
   // New keyframes are no better (a pose no keyframe can serve): one trial, then stop.
-  auto rounds = lift_tail(a, o, new_keyframes(s, score, 40.0, &made), fake_fit(&score, &calls));
+  auto rounds = lift_tail(a, o, new_keyframes(s, score, 40.0, &made), fake_fit(&score, &calls), {});
   ASSERT_TRUE(rounds.ok());
   EXPECT_EQ(made.size(), 1u);
   EXPECT_EQ(*rounds, 0);
@@ -174,7 +223,7 @@ TEST(SegmentTrials, FitErrorsPropagate) {
   std::vector<std::uint32_t> made;
   TailOptions o;
   o.share = 0;
-  auto r = lift_tail(a, o, new_keyframes(s, score, 60, &made), failing);
+  auto r = lift_tail(a, o, new_keyframes(s, score, 60, &made), failing, {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("frame_00002.obj"), std::string::npos);
 }

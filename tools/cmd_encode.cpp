@@ -30,9 +30,19 @@ int run_encode(EncodeCli& o, const CommonOptions& common) {
   o.encoder.threads = common.threads;
   std::unique_ptr<Progress> bar;
   std::string stage;
+  // Wall time per stage, for --json: where an encode spends its time differs by capture.
+  std::vector<std::pair<std::string, double>> stage_seconds;
+  auto stage_start = std::chrono::steady_clock::now();
+  auto close_stage = [&] {
+    const auto now = std::chrono::steady_clock::now();
+    if (!stage.empty())
+      stage_seconds.push_back({stage, std::chrono::duration<double>(now - stage_start).count()});
+    stage_start = now;
+  };
   o.encoder.progress = [&](const std::string& name, std::size_t done, std::size_t total) {
     if (name != stage) {
       if (bar) bar->finish();
+      close_stage();
       stage = name;
       bar = std::make_unique<Progress>("encode: " + name, total, common.quiet);
     }
@@ -41,6 +51,7 @@ int run_encode(EncodeCli& o, const CommonOptions& common) {
   const auto t0 = std::chrono::steady_clock::now();
   auto summary = encode_capture(*capture, o.output, o.encoder);
   if (bar) bar->finish();
+  close_stage();  // the last stage runs to the end (the summary's decode check included)
   if (!summary.ok()) return fail("encode", summary.status());
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -70,6 +81,10 @@ int run_encode(EncodeCli& o, const CommonOptions& common) {
     for (double p : s.psnr_db) psnr.push_back(finite_or_null(p));
     j["frame_psnr_db"] = psnr;
     j["seconds"] = seconds;
+    nlohmann::json stages = nlohmann::json::array();
+    for (const auto& [name, sec] : stage_seconds)
+      stages.push_back({{"stage", name}, {"seconds", sec}});
+    j["stage_seconds"] = stages;
     std::cout << j.dump(2) << "\n";
   } else if (!common.quiet) {
     std::printf(
@@ -109,6 +124,13 @@ CommandRegistration reg("encode", [](CLI::App& root, const CommonOptions& common
   sub->add_option("--merge-rounds", o->encoder.merge_rounds,
                   "rate-distortion keyframe merging rounds (0: off)")
       ->check(CLI::Range(0, 8));
+  sub->add_option("--tail-rounds", o->encoder.tail_rounds,
+                  "rounds of keyframes for frames far under the mean PSNR (0: off; default 3 "
+                  "with residuals, off at --quality 0)")
+      ->check(CLI::Range(0, 8));
+  sub->add_option("--tail-margin", o->encoder.tail_margin_db,
+                  "the tail: frames more than this many dB under the mean")
+      ->check(CLI::Range(0.0, 100.0));
   sub->add_flag("--faststart", o->encoder.faststart, "put the index before the data");
   sub->add_flag("--json", o->json, "print a JSON summary");
   return [o, &common]() -> int { return run_encode(*o, common); };

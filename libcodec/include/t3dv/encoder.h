@@ -58,13 +58,16 @@ struct EncoderOptions {
   /// 10 kB near q9 on the sample).
   double merge_bytes_per_db_frame = 0;
   /// The tail guard (after merging): while more than tail_share of the frames score more than
-  /// tail_margin_db under the mean PSNR, their runs — longest first, as many as it takes — are
-  /// re-fitted against the neighbouring segments' keyframes, then given a keyframe of their
-  /// own, for up to tail_rounds rounds (the worst frames are what a viewer sees; the target is
-  /// a 5th percentile within 5 dB of the mean). tail_rounds = 0 turns it off.
-  double tail_margin_db = 4.5;
-  double tail_share = 0.04;
-  int tail_rounds = 3;
+  /// tail_margin_db under the mean PSNR, their runs are re-fitted against the neighbouring
+  /// segments' keyframes, then against new keyframes — as few as a greedy cover predicts by
+  /// SIM within --tau, as many as the excess needs — for up to tail_rounds rounds (the worst
+  /// frames are what a viewer sees; the target is a 5th percentile within 5 dB of the mean).
+  /// tail_rounds = 0 turns it off; -1 (the default) is 3 rounds with residuals (quality >= 1)
+  /// and off in paper mode, whose point is the fewest bytes (on the sample the guard costs
+  /// paper mode 45 % more bytes, all of them keyframes for frames of crossing legs).
+  double tail_margin_db = 4.75;
+  double tail_share = 0.045;
+  int tail_rounds = -1;
   /// Keyframe bitstreams: 11-bit positions and 10-bit UVs (Draco's defaults: qp 11 ≈ 0.9 mm
   /// over a 1.8 m body, corrected further by the residual layer), compression level 7.
   KeyframeEncodeOptions keyframe{11, 10, 7};

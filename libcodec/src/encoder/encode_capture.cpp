@@ -49,7 +49,7 @@ Status check_options(const EncoderOptions& o) {
   if (!(o.translation_step > 0) || !std::isfinite(o.translation_step))
     return invalid_argument("bad translation step");
   if (o.merge_rounds < 0) return invalid_argument("merge rounds must be >= 0");
-  if (o.tail_rounds < 0) return invalid_argument("tail rounds must be >= 0");
+  if (o.tail_rounds < -1) return invalid_argument("tail rounds must be >= 0 (or -1: automatic)");
   if (!(o.tail_margin_db >= 0) || !std::isfinite(o.tail_margin_db) || !(o.tail_share >= 0) ||
       !(o.tail_share <= 1))
     return invalid_argument("tail margin must be finite and >= 0, tail share in [0, 1]");
@@ -368,15 +368,22 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
         merge_keyframes(e.dict, e.keyframes, e.key_of, e.frames, fit_segments, mo).status());
     progress.step();
   }
-  if (o.tail_rounds > 0) {
+  const int tail_rounds = o.tail_rounds >= 0 ? o.tail_rounds : (o.quality >= 1 ? 3 : 0);
+  if (tail_rounds > 0) {
+    // One keyframe may serve hard frames across the capture (a gait passes the same pose each
+    // cycle); SIM predicts which, within the class threshold.
+    const ShapeDistance distance{
+        [&](FrameIndex a, FrameIndex b) { return oracle.dissimilarity(a, b); }, o.tau};
     TailOptions to;
     to.margin_db = o.tail_margin_db;
     to.share = o.tail_share;
-    to.rounds = o.tail_rounds;
-    T3DV_RETURN_IF_ERROR(
-        lift_tail(assignment, to, new_keyframe, fit_segments, [&](int round, std::size_t frames) {
-          progress.stage("tail " + std::to_string(round + 1), 2 * frames);
-        }).status());
+    to.rounds = tail_rounds;
+    T3DV_RETURN_IF_ERROR(lift_tail(assignment, to, new_keyframe, fit_segments, distance,
+                                   [&](int round, std::size_t frames) {
+                                     progress.stage("tail " + std::to_string(round + 1),
+                                                    2 * frames);
+                                   })
+                             .status());
   }
   T3DV_RETURN_IF_ERROR(compact_keyframes(e));
 

@@ -50,24 +50,42 @@ Result<std::size_t> try_own_keyframes(Assignment& a, const std::vector<Segment>&
                                       Measure m, const NewKeyframe& new_keyframe,
                                       const FitSegments& fit);
 
-/// The runs the tail guard gives keyframes of their own: longest first (ties: the earliest),
-/// until they hold the frames beyond `allowed`; returned in frame order. Longest first because
-/// one keyframe lifts a whole run: the fewest keyframes for the frames to lift.
-std::vector<Segment> select_tail_runs(std::vector<Segment> bad, std::size_t allowed);
+/// How unlike two frames' shapes are (the dictionary's SIM dissimilarity), and the radius
+/// within which one keyframe is expected to serve both. Without a function every run is its own.
+struct ShapeDistance {
+  std::function<double(FrameIndex, FrameIndex)> dissimilarity;
+  double radius = 0;
+};
+
+/// One new keyframe (the frame `centre`) and the runs it is tried on.
+struct TailGroup {
+  FrameIndex centre;
+  std::vector<Segment> runs;
+};
+
+/// The keyframes the tail guard adds: a greedy cover of the bad runs. Candidates are the runs'
+/// middle frames; a candidate covers the runs whose middle frame is within the radius of it; the
+/// candidate covering the most frames not yet covered is taken first (ties: the longer own run,
+/// then the earliest) until the groups hold the frames beyond `allowed`. One keyframe can lift
+/// many runs (a gait passes the same hard pose every cycle), so this spends the fewest
+/// keyframes the shape distance predicts. Groups come in frame order of their centres; runs in
+/// a group in frame order.
+std::vector<TailGroup> cover_tail_runs(const std::vector<Segment>& bad, std::size_t allowed,
+                                       const ShapeDistance& distance = {});
 
 struct TailOptions {
-  double margin_db = 4.5;  ///< frames more than this under the mean PSNR are the tail
-  double share = 0.04;     ///< at most this share of the frames may stay in it
+  double margin_db = 4.75;  ///< frames more than this under the mean PSNR are the tail
+  double share = 0.045;     ///< at most this share of the frames may stay in it
   int rounds = 3;
 };
 
 /// The tail guard: while more than `share` of the frames score more than `margin_db` under the
-/// mean output PSNR, tries the neighbouring keyframes for those runs, then keyframes of their
-/// own for the runs select_tail_runs picks; stops early when a round adopts nothing.
+/// mean output PSNR, tries the neighbouring keyframes for those runs, then the new keyframes
+/// cover_tail_runs picks; stops early when a round adopts nothing.
 /// `on_round(round, frames)` reports progress. Returns the number of completed rounds (a round
 /// completes when it adopts a keyframe of the frames' own).
 Result<int> lift_tail(Assignment& a, const TailOptions& options, const NewKeyframe& new_keyframe,
-                      const FitSegments& fit,
+                      const FitSegments& fit, const ShapeDistance& distance,
                       const std::function<void(int, std::size_t)>& on_round = {});
 
 }  // namespace t3dv::encoder_detail
