@@ -1,6 +1,7 @@
 // The encoder and decoder end to end on small synth captures: files verify, every frame
 // decodes, what the decoder outputs is what the encoder measured (bit-exact reconstruction),
-// residuals never make a frame worse, the output is deterministic across thread counts, seeking
+// residuals never make a frame worse, the tail guard lifts frames far under the mean, the
+// output is deterministic across thread counts, seeking
 // equals sequential decoding, labels.json only feeds labels, and bad captures fail before any
 // file appears.
 #include <gtest/gtest.h>
@@ -121,6 +122,45 @@ TEST(Encoder, ResidualsNeverMakeAFrameWorse) {
   EXPECT_GT(m5, m0);  // and on average they help
   EXPECT_EQ(s0.chunk_bytes.count("RESD") ? s0.chunk_bytes.at("RESD") : 0u, 0u);
   EXPECT_LT(fs::file_size(dir / "q0.t3dv"), fs::file_size(dir / "q5.t3dv"));
+}
+#endif
+
+#ifdef T3DV_ENCODER_SLOW_TESTS
+TEST(Encoder, TheTailGuardLiftsFramesFarUnderTheMean) {
+  // A 1 dB margin puts this capture's ordinary spread in the "tail", so the guard has work.
+  const fs::path dir = temp_dir("tail");
+  auto under = [](const EncodeSummary& s, double margin) {
+    double mean = 0;
+    for (double p : s.psnr_db) mean += std::min(p, 100.0);
+    mean /= double(s.psnr_db.size());
+    std::size_t n = 0;
+    for (double p : s.psnr_db) n += std::min(p, 100.0) < mean - margin;
+    return n;
+  };
+  EncoderOptions off, on;
+  off.tail_rounds = 0;
+  on.tail_margin_db = off.tail_margin_db = 1.0;
+  on.tail_rounds = 3;
+  const EncodeSummary s_off = encode(small_capture(), dir / "off.t3dv", off);
+  const EncodeSummary s_on = encode(small_capture(), dir / "on.t3dv", on);
+  const std::size_t allowed = std::size_t(std::floor(on.tail_share * 24));
+  ASSERT_GT(under(s_off, 1.0), allowed);  // the premise: there is a tail to lift
+  EXPECT_LT(under(s_on, 1.0), under(s_off, 1.0));
+  EXPECT_GT(s_on.keyframe_count, s_off.keyframe_count);
+  // What the decoder outputs is still what the encoder measured, new keyframes included.
+  auto dec = Decoder::open((dir / "on.t3dv").string());
+  ASSERT_TRUE(dec.ok()) << dec.status().message();
+  const Capture cap = open(small_capture());
+  DecodedFrame out;
+  for (std::uint32_t f = 0; f < 24; ++f) {
+    ASSERT_TRUE(dec->decode(FrameIndex(f), out).ok());
+    auto src = read_mesh(cap.frame_paths[f]);
+    ASSERT_TRUE(src.ok());
+    auto m = compare_meshes(*src, out.to_mesh());
+    ASSERT_TRUE(m.ok());
+    EXPECT_DOUBLE_EQ(m->psnr_db, s_on.psnr_db[f]) << f;
+  }
+  fs::remove_all(dir);
 }
 #endif
 
