@@ -338,7 +338,8 @@ Result<Dictionary> Transcoder::output_dictionary() const {
   d.tau = s.tau;
   d.fps = s.fps;
   // Classes keep their ids, labels and leader descriptors (what defines them); a class with no
-  // output frame (never the case for the skim levels, which keep every class) is dropped.
+  // output frame (levels 1 and 2 keep every class; level 3 may drop classes under 0.5 s) is
+  // dropped.
   std::vector<std::uint32_t> class_map(s.class_count(), kCut);
   for (FrameIndex t : timeline_) class_map[s.frame_class[t.value()].value()] = 0;
   std::uint32_t next = 0;
