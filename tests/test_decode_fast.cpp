@@ -51,7 +51,7 @@ struct SkinCase {
 // Random bones plus an identity bone (exact zeros and -0 map to themselves, so some sums are
 // zero and their sign depends on the zero-weight slots); 1..4 used slots, sometimes a zero
 // first slot or a zero slot between used ones.
-SkinCase make_skin_case(std::size_t vertices, std::uint32_t seed) {
+SkinCase make_skin_case(std::size_t vertices, std::uint32_t seed, bool shared_bones = false) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   SkinCase c;
@@ -64,6 +64,10 @@ SkinCase make_skin_case(std::size_t vertices, std::uint32_t seed) {
   c.bones.push_back(bone_matrix({}, Vec3f::Zero()));
   c.binding.bone_pivots.push_back(Vec3f::Zero());
   const auto identity = std::uint16_t(c.bones.size() - 1);
+  // shared_bones: the four vertices of a block (mostly) use the same bone per slot, the
+  // broadcast case of the plan path.
+  std::vector<std::uint16_t> block_ids(4 * (vertices / 4 + 1));
+  for (auto& id : block_ids) id = std::uint16_t(rng() % c.bones.size());
   for (std::size_t v = 0; v < vertices; ++v) {
     Vec3f x(u(rng), u(rng), u(rng));
     if (v % 7 == 0) x.x() = 0.0f;
@@ -75,6 +79,7 @@ SkinCase make_skin_case(std::size_t vertices, std::uint32_t seed) {
     std::uint32_t left = kSkinWeightSum;
     for (int k = 0; k < 4; ++k) {
       ids[k] = v % 5 == 0 ? identity : std::uint16_t(rng() % c.bones.size());
+      if (shared_bones && v % 23 != 0) ids[k] = block_ids[4 * (v / 4) + std::size_t(k)];
       if (k < used) {
         const std::uint32_t w = k + 1 == used ? left : std::min<std::uint32_t>(left, rng() % left);
         ws[k] = std::uint16_t(w);
@@ -109,6 +114,8 @@ TEST(DecodeFast, SkinPlanGivesTheReferenceBits) {
     const SkinCase c = make_skin_case(n, 11 + std::uint32_t(n));
     ASSERT_TRUE(validate_skin_binding(c.binding, c.rest.size()).ok());
     EXPECT_EQ(skin_mismatches(c), 0u) << n << " vertices";
+    const SkinCase shared = make_skin_case(n, 12 + std::uint32_t(n), true);
+    EXPECT_EQ(skin_mismatches(shared), 0u) << n << " vertices, shared bones";
   }
 }
 

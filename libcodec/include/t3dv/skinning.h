@@ -63,7 +63,6 @@ struct SkinPlan {
   std::uint32_t vertex_count = 0;
   std::uint32_t block_count = 0;          ///< full blocks of four vertices
   float rest_max = 0.0f;                  ///< max |rest coordinate|, +inf if one is not finite
-  std::vector<float> rest;                ///< per block: x[4], y[4], z[4]
   std::vector<std::uint32_t> slot_begin;  ///< per block, then the end: index into `slots`
   std::vector<Slot> slots;
   std::size_t bytes() const;

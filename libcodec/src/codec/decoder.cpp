@@ -232,14 +232,21 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
     return corrupt(frame_at(cached) + " (RESD): step differs from the frame predicted from it");
   }
   for (std::size_t c = start; c-- > 0;) {
-    const auto& vals = chain[c].values;
+    const std::int32_t* vals = chain[c].values.data();
+    std::int32_t* acc = residual_values.data();
+    // Both terms are within ±kResidualMaxUnits (parsed, or checked by the previous step), so
+    // the sum cannot overflow; the range is checked after the (vectorisable) loop.
+    bool out_of_range = false;
     for (std::uint32_t v = 0; v < vertices; ++v) {
-      const std::int32_t r = residual_values[v] + vals[v];
-      if (r > f::kResidualMaxUnits || r < -f::kResidualMaxUnits) {
-        return corrupt(frame_at(i) + " (RESD): accumulated residual of vertex " +
-                       std::to_string(v) + " out of range");
-      }
-      residual_values[v] = r;
+      const std::int32_t r = acc[v] + vals[v];
+      out_of_range |= (r > f::kResidualMaxUnits) | (r < -f::kResidualMaxUnits);
+      acc[v] = r;
+    }
+    if (out_of_range) {
+      std::uint32_t v = 0;
+      while (acc[v] <= f::kResidualMaxUnits && acc[v] >= -f::kResidualMaxUnits) ++v;
+      return corrupt(frame_at(i) + " (RESD): accumulated residual of vertex " + std::to_string(v) +
+                     " out of range");
     }
   }
   residual_frame = i;

@@ -200,6 +200,21 @@ NormalPlan make_normal_plan(std::span<const Triangle> triangles,
   return plan;
 }
 
+#if defined(__SSE2__)
+namespace {
+// `size` roots of C corners each: root q's sum is +0 + faces[inc[C q]] + ... in list order.
+template <std::uint32_t C>
+void sum_roots(const Vec3fPadded* faces, const std::uint32_t* inc, Vec3fPadded* out,
+               std::uint32_t size) {
+  for (std::uint32_t q = 0; q < size; ++q, inc += C) {
+    __m128 acc = _mm_setzero_ps();
+    for (std::uint32_t j = 0; j < C; ++j) acc = _mm_add_ps(acc, _mm_load_ps(faces[inc[j]].v));
+    _mm_store_ps(out[q].v, acc);
+  }
+}
+}  // namespace
+#endif
+
 void weld_normals(std::span<const Vec3fPadded> p, std::span<const Triangle> triangles,
                   const NormalPlan& plan, NormalScratch& scratch) {
   const std::size_t nt = triangles.size();
@@ -225,11 +240,35 @@ void weld_normals(std::span<const Vec3fPadded> p, std::span<const Triangle> tria
   // 2. Each root's sum, from +0 in the reference's order of additions.
   std::uint32_t r = 0;
   for (const auto& [count, size] : plan.groups) {
-    for (const std::uint32_t end = r + size; r < end; ++r, inc += count) {
-      __m128 acc = _mm_setzero_ps();
-      for (std::uint32_t j = 0; j < count; ++j) acc = _mm_add_ps(acc, _mm_load_ps(faces[inc[j]].v));
-      _mm_store_ps(roots[r].v, acc);
+    // The usual corner counts with the count a constant (the loop unrolled).
+    switch (count) {
+      case 4:
+        sum_roots<4>(faces, inc, roots + r, size);
+        break;
+      case 5:
+        sum_roots<5>(faces, inc, roots + r, size);
+        break;
+      case 6:
+        sum_roots<6>(faces, inc, roots + r, size);
+        break;
+      case 7:
+        sum_roots<7>(faces, inc, roots + r, size);
+        break;
+      case 8:
+        sum_roots<8>(faces, inc, roots + r, size);
+        break;
+      default:
+        for (std::uint32_t q = 0; q < size; ++q, inc += count) {
+          __m128 acc = _mm_setzero_ps();
+          for (std::uint32_t j = 0; j < count; ++j)
+            acc = _mm_add_ps(acc, _mm_load_ps(faces[inc[j]].v));
+          _mm_store_ps(roots[r + q].v, acc);
+        }
+        inc -= std::size_t(count) * size;
+        break;
     }
+    r += size;
+    inc += std::size_t(count) * size;
   }
   for (std::size_t r = plan.root_count; r < padded_roots; ++r)
     _mm_store_ps(roots[r].v, _mm_setzero_ps());

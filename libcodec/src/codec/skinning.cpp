@@ -129,8 +129,7 @@ void skin_positions(std::span<const Vec3f> rest, const SkinBinding& binding,
 }
 
 std::size_t SkinPlan::bytes() const {
-  return sizeof(SkinPlan) + rest.size() * sizeof(float) + slot_begin.size() * 4 +
-         slots.size() * sizeof(Slot);
+  return sizeof(SkinPlan) + slot_begin.size() * 4 + slots.size() * sizeof(Slot);
 }
 
 SkinPlan make_skin_plan(std::span<const Vec3f> rest, const SkinBinding& binding) {
@@ -140,7 +139,6 @@ SkinPlan make_skin_plan(std::span<const Vec3f> rest, const SkinBinding& binding)
   plan.vertex_count = std::uint32_t(n);
   plan.block_count = std::uint32_t(n / 4);
   plan.rest_max = max_magnitude(rest.data()->data(), 3 * n);
-  plan.rest.resize(12 * std::size_t(plan.block_count));
   plan.slot_begin.reserve(plan.block_count + 1);
   plan.slots.reserve(2 * std::size_t(plan.block_count));
   for (std::uint32_t b = 0; b < plan.block_count; ++b) {
@@ -152,8 +150,6 @@ SkinPlan make_skin_plan(std::span<const Vec3f> rest, const SkinBinding& binding)
     int k_max = 0;
     for (int l = 0; l < 4; ++l) {
       const std::size_t v = 4 * std::size_t(b) + std::size_t(l);
-      for (int c = 0; c < 3; ++c)
-        plan.rest[12 * std::size_t(b) + 4 * std::size_t(c) + l] = rest[v][c];
       for (int k = 0; k < kMaxBonesPerVertex; ++k) {
         if (binding.weights[v][k] == 0) continue;
         ids[l][count[l]] = binding.bones[v][k];
@@ -182,10 +178,18 @@ namespace {
 // fast path's sum: non-zero slots in slot order). Returns a bit mask of the lanes with a zero
 // coordinate (to be recomputed by the reference).
 #if defined(__SSE2__)
-inline int skin_block(const SkinPlan& plan, std::uint32_t b, const BoneMatrix* bones,
-                      Vec3fPadded* out) {
-  const float* rp = plan.rest.data() + 12 * std::size_t(b);
-  const __m128 x = _mm_loadu_ps(rp), y = _mm_loadu_ps(rp + 4), z = _mm_loadu_ps(rp + 8);
+inline int skin_block(const SkinPlan& plan, std::uint32_t b, const Vec3f* rest,
+                      const BoneMatrix* bones, Vec3fPadded* out) {
+  // The block's rest positions, x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3, deinterleaved.
+  const float* rp = rest[4 * std::size_t(b)].data();
+  const __m128 r0 = _mm_loadu_ps(rp), r1 = _mm_loadu_ps(rp + 4), r2 = _mm_loadu_ps(rp + 8);
+  const __m128 t = _mm_shuffle_ps(r1, r2, _MM_SHUFFLE(2, 1, 3, 2));  // x2 y2 x3 y3
+  const __m128 x = _mm_shuffle_ps(r0, t, _MM_SHUFFLE(2, 0, 3, 0));
+  const __m128 y =
+      _mm_shuffle_ps(_mm_shuffle_ps(r0, r1, _MM_SHUFFLE(0, 0, 1, 1)), t, _MM_SHUFFLE(3, 1, 2, 0));
+  const __m128 z =
+      _mm_shuffle_ps(_mm_shuffle_ps(r0, r1, _MM_SHUFFLE(1, 1, 2, 2)),
+                     _mm_shuffle_ps(r2, r2, _MM_SHUFFLE(3, 0, 3, 0)), _MM_SHUFFLE(1, 0, 2, 0));
   __m128 acc[3] = {_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()};
   const std::uint32_t end = plan.slot_begin[b + 1];
   for (std::uint32_t j = plan.slot_begin[b]; j < end; ++j) {
@@ -196,11 +200,26 @@ inline int skin_block(const SkinPlan& plan, std::uint32_t b, const BoneMatrix* b
     const float* m2 = bones[s.bone[2]].m;
     const float* m3 = bones[s.bone[3]].m;
     const bool first = j == plan.slot_begin[b];
+    // Neighbouring vertices often share a bone in a slot: then its rows are broadcast.
+    std::uint64_t ids;
+    std::memcpy(&ids, s.bone, 8);
+    const bool uniform = ids == (ids & 0xFFFFu) * 0x0001000100010001ull;
     for (int r = 0; r < 3; ++r) {
       // Row r of the four lanes' matrices, transposed: c_i = element i of the row, per lane.
-      __m128 c0 = _mm_loadu_ps(m0 + 4 * r), c1 = _mm_loadu_ps(m1 + 4 * r);
-      __m128 c2 = _mm_loadu_ps(m2 + 4 * r), c3 = _mm_loadu_ps(m3 + 4 * r);
-      _MM_TRANSPOSE4_PS(c0, c1, c2, c3);
+      __m128 c0, c1, c2, c3;
+      if (uniform) {
+        const __m128 row = _mm_loadu_ps(m0 + 4 * r);
+        c0 = _mm_shuffle_ps(row, row, 0x00);
+        c1 = _mm_shuffle_ps(row, row, 0x55);
+        c2 = _mm_shuffle_ps(row, row, 0xAA);
+        c3 = _mm_shuffle_ps(row, row, 0xFF);
+      } else {
+        c0 = _mm_loadu_ps(m0 + 4 * r);
+        c1 = _mm_loadu_ps(m1 + 4 * r);
+        c2 = _mm_loadu_ps(m2 + 4 * r);
+        c3 = _mm_loadu_ps(m3 + 4 * r);
+        _MM_TRANSPOSE4_PS(c0, c1, c2, c3);
+      }
       // ((m0·x + m1·y) + m2·z) + m3, then w·P, then acc + w·P: the scalar order, per lane.
       const __m128 p = _mm_add_ps(
           _mm_add_ps(_mm_add_ps(_mm_mul_ps(c0, x), _mm_mul_ps(c1, y)), _mm_mul_ps(c2, z)), c3);
@@ -222,9 +241,11 @@ inline int skin_block(const SkinPlan& plan, std::uint32_t b, const BoneMatrix* b
   return zero_lanes;
 }
 #else
-inline int skin_block(const SkinPlan& plan, std::uint32_t b, const BoneMatrix* bones,
-                      Vec3fPadded* out) {
-  const float* rp = plan.rest.data() + 12 * std::size_t(b);
+inline int skin_block(const SkinPlan& plan, std::uint32_t b, const Vec3f* rest,
+                      const BoneMatrix* bones, Vec3fPadded* out) {
+  float rp[12];
+  for (int l = 0; l < 4; ++l)
+    for (int c = 0; c < 3; ++c) rp[4 * c + l] = rest[4 * std::size_t(b) + std::size_t(l)][c];
   float acc[3][4] = {};
   const std::uint32_t end = plan.slot_begin[b + 1];
   for (std::uint32_t j = plan.slot_begin[b]; j < end; ++j) {
@@ -273,7 +294,7 @@ void skin_positions(const SkinPlan& plan, std::span<const Vec3f> rest, const Ski
   // first non-zero slot starting the sum), four lanes at a time: the same bits wherever the
   // result is non-zero; lanes with a zero coordinate are recomputed by the reference.
   for (std::uint32_t b = 0; b < plan.block_count; ++b) {
-    const int zero_lanes = skin_block(plan, b, bones.data(), out.data());
+    const int zero_lanes = skin_block(plan, b, rest.data(), bones.data(), out.data());
     if (zero_lanes == 0) continue;
     for (int l = 0; l < 4; ++l) {
       if (!(zero_lanes & (1 << l))) continue;
