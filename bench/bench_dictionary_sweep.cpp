@@ -17,7 +17,8 @@
 //
 // Usage: bench_dictionary_sweep [--frames N] [--triangles T] [--tau T] [--cache DIR] [--fresh]
 //                               [--script FILE] [--pairs 1:2,2:3,3:1] [--no-sweep]
-//                               [--no-ceilings]
+//                               [--no-ceilings] [--quick]
+// --quick: only the default recognizer with and without the learned label switches.
 // The synth labels are read only to score; the dictionary sees shapes alone.
 #include <tbb/parallel_for.h>
 
@@ -101,7 +102,7 @@ struct Args {
   std::uint32_t frames = 750, triangles = 8000;
   double tau = 0.1;
   std::filesystem::path cache = T3DV_BENCH_CACHE;
-  bool fresh = false, sweep = true, ceilings = true;
+  bool fresh = false, sweep = true, ceilings = true, quick = false, diagnose = false;
   std::string script;
   std::vector<Pair> pairs{{1, 2}};
 };
@@ -157,25 +158,40 @@ struct Variant {
   std::function<void(RecognitionOptions&)> set;
 };
 
-/// The variants of the recognizer compared (each at depth 2 and unlimited, and on the training
-/// sequence itself).
-std::vector<Variant> variants() {
-  return {
-      {"defaults (transfer 2 tau)", [](RecognitionOptions& o) { (void)o; }},
-      {"no label transfer", [](RecognitionOptions& o) { o.label_transfer_factor = 0; }},
-      {"transfer 1.5 tau", [](RecognitionOptions& o) { o.label_transfer_factor = 1.5; }},
-      {"transfer 3 tau", [](RecognitionOptions& o) { o.label_transfer_factor = 3; }},
-      {"recognise at 0.7 tau", [](RecognitionOptions& o) { o.tau *= 0.7; }},
-      {"recognise at 1.5 tau", [](RecognitionOptions& o) { o.tau *= 1.5; }},
-      {"no label smoothing", [](RecognitionOptions& o) { o.smooth_labels = false; }},
-      {"no transfer, no smoothing",
-       [](RecognitionOptions& o) {
+/// The variants of the recognizer compared (each at depth 0, 1, 2 and unlimited, and on the
+/// training sequence itself). `switches` is the training capture's label-switch model (on by
+/// default, as in `t3dv recognize` with --labels); `quick`: only with and without it.
+std::vector<Variant> variants(const LabelSwitchModel* switches, const LabelSwitchModel* seen_only,
+                              bool quick) {
+  auto on = [switches](std::function<void(RecognitionOptions&)> f) {
+    return [switches, f](RecognitionOptions& o) {
+      o.label_switches = switches;
+      f(o);
+    };
+  };
+  std::vector<Variant> v = {
+      {"defaults (label switches)", on([](RecognitionOptions&) {})},
+      {"no label switches", [](RecognitionOptions& o) { o.label_switches = nullptr; }},
+      {"switches of seen transitions",
+       [seen_only](RecognitionOptions& o) { o.label_switches = seen_only; }},
+  };
+  if (quick) return v;
+  std::vector<Variant> more = {
+      {"no label transfer", on([](RecognitionOptions& o) { o.label_transfer_factor = 0; })},
+      {"transfer 1.5 tau", on([](RecognitionOptions& o) { o.label_transfer_factor = 1.5; })},
+      {"transfer 3 tau", on([](RecognitionOptions& o) { o.label_transfer_factor = 3; })},
+      {"recognise at 0.7 tau", on([](RecognitionOptions& o) { o.tau *= 0.7; })},
+      {"recognise at 1.5 tau", on([](RecognitionOptions& o) { o.tau *= 1.5; })},
+      {"no label smoothing", on([](RecognitionOptions& o) { o.smooth_labels = false; })},
+      {"no transfer, no smoothing", on([](RecognitionOptions& o) {
          o.label_transfer_factor = 0;
          o.smooth_labels = false;
-       }},
-      {"dictionary classes first", [](RecognitionOptions& o) { o.dictionary_first = true; }},
-      {"no isolated-pattern pass", [](RecognitionOptions& o) { o.isolated.enabled = false; }},
+       })},
+      {"dictionary classes first", on([](RecognitionOptions& o) { o.dictionary_first = true; })},
+      {"no isolated-pattern pass", on([](RecognitionOptions& o) { o.isolated.enabled = false; })},
   };
+  v.insert(v.end(), more.begin(), more.end());
+  return v;
 }
 
 struct Score {
@@ -353,9 +369,48 @@ int recognition(const Args& a, const Pair& p) {
   };
   auto self = [&](FrameIndex f, const ClassLeader& l) { return oracle.dissimilarity(f, l.frame); };
   std::vector<bool> train_blend = train->blend;
+  auto switches = learn_label_switches(*dict, train->labels);
+  if (!switches.ok()) return 1;
+  {
+    std::uint32_t relabelled = 0;
+    std::uint32_t with = 0, classes = 0;
+    for (const LabelSwitch& sw : switches->switches) relabelled += sw.frames, with += sw.frames > 0;
+    for (std::uint32_t f : switches->class_frames) classes += f > 0;
+    std::printf(
+        "label switches learned: %u of %zu transitions switch (%u trailing frames in all), %u "
+        "classes switch before another label\n",
+        with, switches->switches.size(), relabelled, classes);
+  }
   std::printf("%-28s %-9s %8s %9s %10s %7s %6s | %s\n", "variant", "depth", "accuracy", "no-blend",
               "calls/frm", "% of k", "prov", "self: own class, label acc");
-  for (const Variant& v : variants()) {
+  if (a.diagnose) {
+    // Training frames the class labels plus switches label wrongly (the timeline as learned).
+    std::vector<RecognizedFrame> tl(n);
+    for (std::uint32_t t = 0; t < n; ++t)
+      tl[t].id = tl[t].label_class = dict->frame_class[t].value();
+    RecognitionOptions ro;
+    ro.label_switches = &*switches;
+    auto same_cmp = [&](FrameIndex f, const ClassLeader& l) {
+      return oracle.dissimilarity(f, l.frame);
+    };
+    auto rs = recognize_sequence(*dict, n, same_cmp, ro);
+    if (!rs.ok()) return 1;
+    for (std::uint32_t t = 0; t < n; ++t) {
+      const auto& f = (*rs)[t];
+      const std::string l =
+          f.label_class == kNoLabelClass ? "-" : dict->classes[f.label_class].label;
+      if (l == train->labels[t]) continue;
+      std::uint32_t p = t, q = t;
+      while (p > 0 && dict->frame_class[p - 1] == dict->frame_class[t]) --p;
+      while (q + 1 < n && dict->frame_class[q + 1] == dict->frame_class[t]) ++q;
+      std::printf("  train frame %u: class %u (own %u, run %u..%u, size %u) label %s, truth %s%s\n",
+                  t, f.id, dict->frame_class[t].value(), p, q, dict->classes[f.id].size, l.c_str(),
+                  train->labels[t].c_str(), train->blend[t] ? " (blend)" : "");
+    }
+  }
+  LabelSwitchModel seen_only = *switches;  // without the per-class lengths
+  std::fill(seen_only.class_frames.begin(), seen_only.class_frames.end(), 0u);
+  for (const Variant& v : variants(&*switches, &seen_only, a.quick)) {
     RecognitionOptions base;
     base.tau = a.tau;
     v.set(base);
@@ -484,6 +539,10 @@ int main(int argc, char** argv) {
       a.sweep = false;
     } else if (k == "--no-ceilings") {
       a.ceilings = false;
+    } else if (k == "--diagnose") {
+      a.diagnose = true;
+    } else if (k == "--quick") {
+      a.quick = true;
     } else if (k == "--frames" && has_value) {
       a.frames = std::uint32_t(std::atoi(argv[++i]));
     } else if (k == "--triangles" && has_value) {
@@ -500,7 +559,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: bench_dictionary_sweep [--frames N] [--triangles T] [--tau T] "
                    "[--cache DIR] [--fresh] [--script FILE] [--pairs TRAIN:TEST,...] "
-                   "[--no-sweep] [--no-ceilings]\n");
+                   "[--no-sweep] [--no-ceilings] [--quick]\n");
       return 2;
     }
   }

@@ -23,6 +23,8 @@ struct ClassLeader {
 /// Dissimilarity in [0, 1] of new frame `frame` to the shape of `leader`.
 using LeaderComparator = std::function<double(FrameIndex frame, const ClassLeader& leader)>;
 
+struct LabelSwitchModel;
+
 struct RecognitionOptions {
   double tau = 0.1;  ///< match iff dissimilarity < tau; in (0, 1]
   /// Rings of the cascade: 0 = the previous class only, 1 = + N+ and N-, 2 (default) = + their
@@ -58,10 +60,53 @@ struct RecognitionOptions {
   /// two runs of one other label of at least isolated.min_flank frames each takes that label;
   /// spec/dictionary.md §10). Classes are unchanged. Needs isolated.max_run > 0.
   bool smooth_labels = true;
+  /// recognize_sequence only, after the isolated-pattern pass and before the label smoothing
+  /// (spec/dictionary.md §10 "Label switches"): when not null, at the end of every recognised
+  /// run of dictionary class c with a switch length s > 0 (the LabelSwitch of c -> the next
+  /// run's class when training showed it, else class_frames[c]), the last s frames of the run
+  /// (at most all of it) and the frames up to the next stable run (more than isolated.max_run
+  /// frames) take that stable run's label class, when its label is non-empty and differs from
+  /// c's. Not owned; must outlive the call. Null: no relabelling.
+  const LabelSwitchModel* label_switches = nullptr;
 };
 
 /// "No class" in RecognizedFrame::label_class.
 inline constexpr std::uint32_t kNoLabelClass = 0xFFFFFFFFu;
+
+/// Trailing label switch of one transition seen in training (spec/dictionary.md §10 "Label
+/// switches"): how many of the last frames of a run of class `from` followed by a run of class
+/// `to` the training labels already give to the action that follows (an annotation may switch
+/// to the next action before the pose changes).
+struct LabelSwitch {
+  std::uint32_t from = 0, to = 0;  ///< dictionary class ids, from != to
+  std::uint32_t frames = 0;        ///< switch length; 0: training shows no switch here
+  std::uint32_t occurrences = 0;   ///< training runs of `from` followed by `to`
+  std::uint32_t switched = 0;      ///< of which ended with a switch (>= 1 trailing frame)
+};
+
+/// The label switches of a training capture. Kept with the training data only: the stored
+/// dictionary (spec/dictionary.md §11) holds class labels, not the per-frame labels this needs.
+struct LabelSwitchModel {
+  /// Every transition of the training timeline, sorted by (from, to).
+  std::vector<LabelSwitch> switches;
+  /// Per dictionary class: the switch length of its runs followed by frames of another label,
+  /// used for transitions training never showed (0: no switch).
+  std::vector<std::uint32_t> class_frames;
+  /// The entry of transition from -> to, or nullptr when training never showed it.
+  const LabelSwitch* find(std::uint32_t from, std::uint32_t to) const;
+};
+
+/// Learns the label switches of `dict`'s training timeline from its frame labels (one per
+/// frame, those given to annotate_classes). For each run of class c (frames p..q) followed by
+/// a run of class c' != c, with L the label of frame q+1: when L is non-empty and differs from
+/// c's class label, the switch length s is the longest suffix of p..q whose frames all carry L,
+/// else s = 0. Per transition (c, c'), `frames` is the lower median of s over its occurrences;
+/// per class c, `class_frames[c]` is the lower median of s over c's runs whose L is non-empty
+/// and differs from c's label (0 if none).
+/// Errors: kInvalidArgument when frame_labels.size() != dict.frame_count() or frame_class
+/// names an unknown class.
+Result<LabelSwitchModel> learn_label_switches(const Dictionary& dict,
+                                              const std::vector<std::string>& frame_labels);
 
 /// The result for one new frame.
 struct RecognizedFrame {
@@ -79,6 +124,9 @@ struct RecognizedFrame {
   /// The label was given by the temporal smoothing of labels (label_class is then the class
   /// whose label the flanking frames carry, not necessarily the frame's own class).
   bool label_smoothed = false;
+  /// The label was given by a learned label switch (RecognitionOptions::label_switches;
+  /// label_class is then the class of the stable run that follows).
+  bool label_switched = false;
   /// "3" for class 3, "new-2" for the second provisional class (the DESIGN.md JSON form).
   std::string name() const;
 };
@@ -152,8 +200,9 @@ class Recognizer {
 /// leader of a provisional class with other frames stays. Decisions are taken on the runs
 /// before the pass; the calls are added to the frames' sim_calls. Moved frames take their new
 /// class's label fields. Provisional classes left without frames disappear and the others are
-/// renumbered new-1, new-2, ... in creation order. Then (options.smooth_labels) the labels are
-/// smoothed with the same pattern on the label timeline.
+/// renumbered new-1, new-2, ... in creation order. Then (options.label_switches) the learned
+/// trailing label switches are applied, and (options.smooth_labels) the labels are smoothed
+/// with the same pattern on the label timeline.
 Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
                                                         std::uint32_t frame_count,
                                                         const LeaderComparator& compare,

@@ -262,7 +262,50 @@ void smooth_labels(const Dictionary& dict, const IsolatedPatternOptions& iso,
       out[t].label_class = cls;
       out[t].label_dissimilarity = 0;
       out[t].label_smoothed = true;
+      out[t].label_switched = false;
     }
+}
+
+/// Learned trailing label switches (spec/dictionary.md §10 "Label switches"). A run of more
+/// than `max_run` frames is stable (shorter ones are the transients of the isolated pattern).
+/// At the end of a run of dictionary class c, with the learned switch length s > 0 (of the
+/// transition, or for a transition never seen, of c), the last s frames of the run and the
+/// frames up to the next stable run take that run's label, when it differs from c's.
+void apply_label_switches(const Dictionary& dict, const LabelSwitchModel& model,
+                          std::uint32_t max_run, std::vector<RecognizedFrame>& out) {
+  const auto n = std::uint32_t(out.size());
+  auto same = [&](std::uint32_t x, std::uint32_t y) {
+    return out[x].provisional == out[y].provisional && out[x].id == out[y].id;
+  };
+  // Run ends, computed before any relabelling (labels do not change runs).
+  std::vector<std::uint32_t> run_end(n);
+  for (std::uint32_t t = n; t-- > 0;) run_end[t] = t + 1 < n && same(t, t + 1) ? run_end[t + 1] : t;
+  std::uint32_t first = 0;  // first frame of the current run
+  for (std::uint32_t t = 1; t < n; ++t) {
+    if (same(t - 1, t)) continue;
+    const std::uint32_t run_first = first;
+    first = t;
+    const RecognizedFrame& a = out[t - 1];
+    if (a.provisional || a.id >= dict.class_count()) continue;
+    const LabelSwitch* sw = out[t].provisional ? nullptr : model.find(a.id, out[t].id);
+    const std::uint32_t frames = sw                                 ? sw->frames
+                                 : a.id < model.class_frames.size() ? model.class_frames[a.id]
+                                                                    : 0;
+    if (frames == 0) continue;
+    std::uint32_t stable = t;  // the first stable run after c's
+    while (stable < n && run_end[stable] - stable + 1 <= max_run) stable = run_end[stable] + 1;
+    if (stable == n) continue;
+    const std::uint32_t label_class = out[stable].label_class;
+    if (label_class == kNoLabelClass) continue;
+    const std::string& label = dict.classes[label_class].label;
+    if (label.empty() || label == dict.classes[a.id].label) continue;
+    for (std::uint32_t u = t - std::min(frames, t - run_first); u < stable; ++u) {
+      if (label_of(dict, out[u]) == label) continue;
+      out[u].label_class = label_class;
+      out[u].label_dissimilarity = 0;
+      out[u].label_switched = true;
+    }
+  }
 }
 
 /// The isolated-pattern pass over a recognised sequence (spec/dictionary.md §10, with the
@@ -373,11 +416,14 @@ Result<std::vector<RecognizedFrame>> recognize_sequence(const Dictionary& dict,
     out.push_back(f);
   }
   const IsolatedPatternOptions& iso = options.isolated;
-  if (iso.max_run == 0 || out.size() < 3) return out;
-  if (!std::isfinite(iso.tau_factor) || iso.tau_factor < 1.0 || iso.min_flank < 1)
-    return invalid_argument("invalid isolated-pattern options");
-  if (iso.enabled) T3DV_RETURN_IF_ERROR(reclassify_result(dict, rec, compare, options, out));
-  if (options.smooth_labels) smooth_labels(dict, iso, out);
+  const bool patterns = iso.max_run > 0 && out.size() >= 3;
+  if (patterns) {
+    if (!std::isfinite(iso.tau_factor) || iso.tau_factor < 1.0 || iso.min_flank < 1)
+      return invalid_argument("invalid isolated-pattern options");
+    if (iso.enabled) T3DV_RETURN_IF_ERROR(reclassify_result(dict, rec, compare, options, out));
+  }
+  if (options.label_switches) apply_label_switches(dict, *options.label_switches, iso.max_run, out);
+  if (patterns && options.smooth_labels) smooth_labels(dict, iso, out);
   return out;
 }
 }  // namespace t3dv
