@@ -157,46 +157,42 @@ NormalPlan make_normal_plan(std::span<const Triangle> triangles,
   NormalPlan plan;
   const std::size_t n = weld.size();
   // Roots numbered in vertex order first (weld[v] <= v), with their corner counts.
-  std::vector<std::uint32_t> by_vertex(n);
+  std::vector<std::uint32_t>& rank = plan.root_rank;
+  rank.resize(n);
   std::uint32_t roots = 0;
-  for (std::size_t v = 0; v < n; ++v) by_vertex[v] = weld[v] == v ? roots++ : by_vertex[weld[v]];
+  for (std::size_t v = 0; v < n; ++v) rank[v] = weld[v] == v ? roots++ : rank[weld[v]];
   plan.root_count = roots;
   std::vector<std::uint32_t> count(roots, 0);
   for (const Triangle& t : triangles)
-    for (int k = 0; k < 3; ++k) ++count[by_vertex[t[k]]];
+    for (int k = 0; k < 3; ++k) ++count[rank[t[k]]];
   // Then ordered by corner count (stable): each group's inner loop has one trip count, which
   // the branch predictor learns (a variable count mispredicts about once per root).
   std::uint32_t max_count = 0;
   for (std::uint32_t c : count) max_count = std::max(max_count, c);
-  std::vector<std::uint32_t> first_of_count(std::size_t(max_count) + 2, 0);
-  for (std::uint32_t c : count) ++first_of_count[c + 1];
-  for (std::size_t c = 0; c <= max_count; ++c) first_of_count[c + 1] += first_of_count[c];
-  std::vector<std::uint32_t> position(roots);
-  {
-    std::vector<std::uint32_t> next(first_of_count.begin(), first_of_count.end() - 1);
-    for (std::uint32_t r = 0; r < roots; ++r) position[r] = next[count[r]]++;
-  }
+  std::vector<std::uint32_t> first(std::size_t(max_count) + 2, 0);  // first rank of count c
+  for (std::uint32_t c : count) ++first[c + 1];
+  for (std::size_t c = 0; c <= max_count; ++c) first[c + 1] += first[c];
+  std::vector<std::uint64_t> base(std::size_t(max_count) + 1, 0);  // first corner of count c
   for (std::uint32_t c = 0; c <= max_count; ++c) {
-    const std::uint32_t size = first_of_count[c + 1] - first_of_count[c];
+    const std::uint32_t size = first[c + 1] - first[c];
     if (size > 0) plan.groups.push_back({c, size});
+    if (c < max_count) base[c + 1] = base[c] + std::uint64_t(c) * size;
   }
-  plan.root_rank.resize(n);
-  for (std::size_t v = 0; v < n; ++v) plan.root_rank[v] = position[by_vertex[v]];
-  // Each root's corners in (triangle, corner) order: the order of the reference's additions.
-  std::vector<std::uint32_t> next(roots);
+  // position[r] = the rank of root r; cursor[rank] = where its next corner goes.
+  std::vector<std::uint32_t> position(roots), cursor(roots);
   {
-    std::vector<std::uint32_t> count_at(roots);
-    for (std::uint32_t r = 0; r < roots; ++r) count_at[position[r]] = count[r];
-    std::uint32_t offset = 0;
-    for (std::uint32_t q = 0; q < roots; ++q) {
-      next[q] = offset;
-      offset += count_at[q];
+    std::vector<std::uint32_t> next(first.begin(), first.end() - 1);
+    for (std::uint32_t r = 0; r < roots; ++r) {
+      const std::uint32_t c = count[r], q = next[c]++;
+      position[r] = q;
+      cursor[q] = std::uint32_t(base[c] + std::uint64_t(q - first[c]) * c);
     }
   }
+  for (std::size_t v = 0; v < n; ++v) rank[v] = position[rank[v]];
+  // Each root's corners in (triangle, corner) order: the order of the reference's additions.
   plan.incidence.resize(3 * triangles.size());
   for (std::size_t i = 0; i < triangles.size(); ++i)
-    for (int k = 0; k < 3; ++k)
-      plan.incidence[next[plan.root_rank[triangles[i][k]]]++] = std::uint32_t(i);
+    for (int k = 0; k < 3; ++k) plan.incidence[cursor[rank[triangles[i][k]]]++] = std::uint32_t(i);
   return plan;
 }
 

@@ -139,36 +139,42 @@ SkinPlan make_skin_plan(std::span<const Vec3f> rest, const SkinBinding& binding)
   plan.vertex_count = std::uint32_t(n);
   plan.block_count = std::uint32_t(n / 4);
   plan.rest_max = max_magnitude(rest.data()->data(), 3 * n);
-  plan.slot_begin.reserve(plan.block_count + 1);
-  plan.slots.reserve(2 * std::size_t(plan.block_count));
+  auto used_slots = [&](std::size_t v) {
+    int c = 0;
+    for (int k = 0; k < kMaxBonesPerVertex; ++k) c += binding.weights[v][k] != 0;
+    return c;
+  };
+  // Sized exactly first (the plan stays cached with the keyframe).
+  plan.slot_begin.resize(std::size_t(plan.block_count) + 1);
+  std::uint32_t total = 0;
   for (std::uint32_t b = 0; b < plan.block_count; ++b) {
-    plan.slot_begin.push_back(std::uint32_t(plan.slots.size()));
-    // Per lane: its non-zero slots in slot order (compacted).
-    int count[4] = {0, 0, 0, 0};
-    std::uint16_t ids[4][kMaxBonesPerVertex];
-    float ws[4][kMaxBonesPerVertex];
+    plan.slot_begin[b] = total;
     int k_max = 0;
+    for (int l = 0; l < 4; ++l) k_max = std::max(k_max, used_slots(4 * std::size_t(b) + l));
+    total += std::uint32_t(k_max);
+  }
+  plan.slot_begin[plan.block_count] = total;
+  plan.slots.resize(total);
+  for (std::uint32_t b = 0; b < plan.block_count; ++b) {
+    SkinPlan::Slot* slots = plan.slots.data() + plan.slot_begin[b];
+    const std::uint32_t k_max = plan.slot_begin[b + 1] - plan.slot_begin[b];
     for (int l = 0; l < 4; ++l) {
+      // The lane's non-zero slots in slot order (compacted), then padding: weight 0 on a valid
+      // bone (the lane's first), i.e. a skipped ±0 term.
       const std::size_t v = 4 * std::size_t(b) + std::size_t(l);
+      std::uint32_t j = 0;
       for (int k = 0; k < kMaxBonesPerVertex; ++k) {
         if (binding.weights[v][k] == 0) continue;
-        ids[l][count[l]] = binding.bones[v][k];
-        ws[l][count[l]] = float(binding.weights[v][k]) * kScale;
-        ++count[l];
+        slots[j].bone[l] = binding.bones[v][k];
+        slots[j].weight[l] = float(binding.weights[v][k]) * kScale;
+        ++j;
       }
-      k_max = std::max(k_max, count[l]);
-    }
-    for (int j = 0; j < k_max; ++j) {
-      SkinPlan::Slot s;
-      for (int l = 0; l < 4; ++l) {
-        // Padding: weight 0 on a valid bone (the lane's first), i.e. a skipped ±0 term.
-        s.bone[l] = j < count[l] ? ids[l][j] : ids[l][0];
-        s.weight[l] = j < count[l] ? ws[l][j] : 0.0f;
+      for (const std::uint16_t first = slots[0].bone[l]; j < k_max; ++j) {
+        slots[j].bone[l] = first;
+        slots[j].weight[l] = 0.0f;
       }
-      plan.slots.push_back(s);
     }
   }
-  plan.slot_begin.push_back(std::uint32_t(plan.slots.size()));
   return plan;
 }
 
