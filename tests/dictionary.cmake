@@ -10,3 +10,6 @@ if(TARGET t3dv_synth AND TARGET t3dv_topology)
   t3dv_add_test(test_recognition_synth SOURCES test_recognition_synth.cpp
     MODULES core mesh io synth topology dictionary LIBS TBB::tbb)
 endif()
+# Learned label switches of recognition on hand-built timelines.
+t3dv_add_test(test_recognition_switches SOURCES test_recognition_switches.cpp
+  MODULES core mesh dictionary)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli.h"
 #include "model.h"
@@ -23,6 +24,7 @@ struct RecognizeOptions {
   bool tau_given = false;
   std::string labels;
   double label_transfer = 2.0;
+  bool no_label_switches = false;
   bool json = false;
 };
 
@@ -79,6 +81,18 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
   ropt.tau = model->stored && !o.tau_given ? model->dict.tau : o.tau;
   ropt.depth = *depth;
   ropt.label_transfer_factor = o.label_transfer;
+  // Label switches (spec/dictionary.md §10) need the training frames' labels: learned from
+  // --labels when given (a stored dictionary keeps class labels only).
+  LabelSwitchModel switches;
+  if (!o.labels.empty() && !o.no_label_switches) {
+    std::optional<double> labels_fps;
+    auto labels = read_labels(o.labels, &labels_fps);
+    if (!labels.ok()) return fail("recognize", labels.status());
+    auto learned = learn_label_switches(model->dict, *labels);
+    if (!learned.ok()) return fail("recognize", learned.status().with_context(o.labels));
+    switches = std::move(learned).value();
+    ropt.label_switches = &switches;
+  }
   const auto& frames = capture->frames;
   const auto& leaders = model->leader_graphs;
   const LeaderComparator compare = [&](FrameIndex f, const ClassLeader& l) {
@@ -90,8 +104,10 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
 
   std::uint64_t calls = 0;
   std::uint32_t provisional_frames = 0, provisional_classes = 0, transferred_frames = 0;
+  std::uint32_t switched_frames = 0;
   for (const RecognizedFrame& r : *result) {
     calls += r.sim_calls;
+    switched_frames += r.label_switched;
     if (r.provisional) {
       ++provisional_frames;
       provisional_classes = std::max(provisional_classes, r.id + 1);
@@ -129,8 +145,11 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
       // of labels (the class whose label the neighbouring frames carry).
       if (!label.empty()) {
         f["label_confidence"] = model->dict.classes[r.label_class].label_confidence;
-        f["label_source"] = r.label_smoothed ? "smoothed" : r.provisional ? "transfer" : "class";
-        if (r.provisional || r.label_smoothed) {
+        f["label_source"] = r.label_smoothed   ? "smoothed"
+                            : r.label_switched ? "switch"
+                            : r.provisional    ? "transfer"
+                                               : "class";
+        if (r.provisional || r.label_smoothed || r.label_switched) {
           f["label_class"] = r.label_class;
           f["label_dissimilarity"] = r.label_dissimilarity;
         }
@@ -146,6 +165,8 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
     j["provisional_frames"] = provisional_frames;
     j["label_transfer_factor"] = ropt.label_transfer_factor;
     j["transferred_label_frames"] = transferred_frames;
+    j["label_switches"] = ropt.label_switches != nullptr;
+    j["switched_label_frames"] = switched_frames;
     std::cout << j.dump(2) << "\n";
     return kExitOk;
   }
@@ -155,10 +176,13 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
                                                             : std::to_string(depth_shown).c_str());
   std::printf(
       "mean SIM calls per frame %.2f (exhaustive: up to %u), %u provisional classes "
-      "(%u frames, %u with a label transferred from the nearest class within %g tau)\n\n"
-      "frames (first..last: class label):\n",
+      "(%u frames, %u with a label transferred from the nearest class within %g tau)\n",
       mean_calls, model->dict.class_count(), provisional_classes, provisional_frames,
       transferred_frames, ropt.label_transfer_factor);
+  if (ropt.label_switches)
+    std::printf("label switches learned from %s: %u frames relabelled\n", o.labels.c_str(),
+                switched_frames);
+  std::printf("\nframes (first..last: class label):\n");
   // Runs of one recognised class and label, so long captures print compactly.
   for (std::uint32_t t = 0; t < n;) {
     std::uint32_t e = t;
@@ -210,6 +234,9 @@ CommandRegistration reg("recognize", [](CLI::App& root, const CommonOptions& com
             return "expected 0 or a factor in [1, 1000], got " + v;
           },
           "0|[1,1000]"));
+  sub->add_flag("--no-label-switches", opts->no_label_switches,
+                "with --labels: do not relabel the ends of runs by the label switches learned "
+                "from the training labels (spec/dictionary.md §10)");
   sub->add_flag("--json", opts->json, "print JSON (frames: class, label, sim_calls; totals)");
   return [opts, &common]() -> int { return run(*opts, common); };
 });
