@@ -71,6 +71,13 @@ float max_magnitude(const float* v, std::size_t n) {
   return m;
 }
 
+// Largest magnitude of the rest coordinates; infinity when one is not finite.
+float max_magnitude(std::span<const Vec3f> rest) {
+  float m = 0.0f;
+  for (const Vec3f& p : rest) m = std::max(m, max_magnitude(p.data(), 3));
+  return m;
+}
+
 // Whether the fast paths may skip zero-weight slots: every M p must be finite (then each
 // skipped w·p is ±0, not NaN): |M p| <= 3·|M|max·|p|max + |M|max, far below float max here.
 bool products_finite(std::span<const BoneMatrix> bones, float rest_max) {
@@ -119,7 +126,7 @@ void skin_positions(std::span<const Vec3f> rest, const SkinBinding& binding,
   // recomputed by the reference. It needs every skipped w·p to be ±0, not NaN, so it runs only
   // when all M p are finite (products_finite).
   const std::size_t n = rest.size();
-  const bool finite = products_finite(bones, max_magnitude(rest.data()->data(), 3 * n));
+  const bool finite = products_finite(bones, max_magnitude(rest));
   for (std::size_t v = 0; v < n; ++v) {
     float acc[3];
     skin_vertex_fast(rest[v].data(), binding.bones[v].data(), binding.weights[v].data(), bones,
@@ -138,7 +145,7 @@ SkinPlan make_skin_plan(std::span<const Vec3f> rest, const SkinBinding& binding)
   const std::size_t n = rest.size();
   plan.vertex_count = std::uint32_t(n);
   plan.block_count = std::uint32_t(n / 4);
-  plan.rest_max = max_magnitude(rest.data()->data(), 3 * n);
+  plan.rest_max = max_magnitude(rest);
   auto used_slots = [&](std::size_t v) {
     int c = 0;
     for (int k = 0; k < kMaxBonesPerVertex; ++k) c += binding.weights[v][k] != 0;
