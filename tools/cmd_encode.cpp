@@ -131,6 +131,10 @@ CommandRegistration reg("encode", [](CLI::App& root, const CommonOptions& common
   sub->add_option("--tail-margin", o->encoder.tail_margin_db,
                   "the tail: frames more than this many dB under the mean")
       ->check(CLI::Range(0.0, 100.0));
+  sub->add_option("--subdivision-quality", o->encoder.subdivision_quality,
+                  "qualities at or above this subdivide the residual layer once where it helps "
+                  "(10: never)")
+      ->check(CLI::Range(1, kMaxQuality + 1));
   sub->add_flag("--faststart", o->encoder.faststart, "put the index before the data");
   sub->add_flag("--json", o->json, "print a JSON summary");
   return [o, &common]() -> int { return run_encode(*o, common); };

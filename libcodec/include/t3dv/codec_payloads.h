@@ -72,14 +72,24 @@ struct ResidualRecord {
   float step = 1e-3f;
   FrameIndex base;  ///< kResidualPredicted only
   std::vector<std::int32_t> values;
+  /// Subdivision level (0 or 1, format 0.2): level 1 subdivides the frame's output
+  /// (t3dv/subdivision.h) and carries one value per midpoint in units of midpoint_step. The
+  /// midpoint values are the frame's own (never added to the base frame's).
+  std::uint8_t subdivision = 0;
+  float midpoint_step = 0;
+  std::vector<std::int32_t> midpoints;
 };
 
 /// Errors: kInvalidArgument (a value outside ±kResidualMaxUnits, step not positive and finite,
 /// predicted without a base).
 Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& record);
-/// Parses a record for a keyframe with `vertex_count` vertices. Errors: kParseError, kCorrupt
-/// (vertex count differs, bad step, a value outside ±kResidualMaxUnits).
+/// Parses a record for a keyframe with `vertex_count` vertices. `max_midpoints` bounds the
+/// midpoint count of a subdivided record before anything is allocated (the caller checks the
+/// exact count against the keyframe's subdivision topology); 0 = subdivision not allowed (a
+/// version_minor 1 file: byte 1 is reserved). Errors: kParseError, kCorrupt (vertex count
+/// differs, bad step, a value outside ±kResidualMaxUnits, midpoints over max_midpoints).
 Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> bytes,
-                                             std::uint32_t vertex_count);
+                                             std::uint32_t vertex_count,
+                                             std::uint64_t max_midpoints = 0);
 
 }  // namespace t3dv

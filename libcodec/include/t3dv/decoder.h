@@ -46,6 +46,10 @@ struct DecodedFrame {
   KeyframeIndex keyframe;
   bool interpolated = false;  ///< transforms interpolated between two stored frames
   bool residual = false;      ///< a residual layer was applied
+  /// The residual layer subdivided the keyframe once (spec/reconstruction.md §4.1): the
+  /// positions, normals, UVs, triangles and submesh ranges are those of the subdivided mesh
+  /// (the keyframe's V vertices first, then one per edge; 4 triangles per keyframe triangle).
+  bool subdivided = false;
   std::vector<Vec3f> positions;
   std::vector<Vec3f> normals;  ///< weld normals of `positions` (spec/reconstruction.md §4)
   std::vector<Vec2f> uvs;      ///< empty when the keyframe has no texture coordinates
@@ -60,8 +64,9 @@ struct DecodedFrame {
   /// when present), triangles (u32 LE). Normals and submeshes are not part of it.
   std::vector<std::uint8_t> canonical_bytes() const;
 
-  // Identity of the connectivity currently held (set by the decoder).
+  // Identity of the connectivity currently held (set by the decoder), and scratch it reuses.
   const void* topology_owner = nullptr;
+  std::vector<Vec3f> subdivided_scratch;
 };
 
 /// The file name decode writes texture t to: "texture_<t>.<png|jpg>".

@@ -72,6 +72,11 @@ struct EncoderOptions {
   /// over a 1.8 m body, corrected further by the residual layer), compression level 7.
   KeyframeEncodeOptions keyframe{11, 10, 7};
   float translation_step = 2e-5f;  ///< metres per translation unit
+  /// Qualities at or above this subdivide the residual layer once (spec/reconstruction.md
+  /// §4.1) where that makes the frame better (a per-frame guard), with midpoint residuals of
+  /// step midpoint_step_factor × residual_step_mm(quality). Above kMaxQuality: never.
+  int subdivision_quality = 8;
+  double midpoint_step_factor = 2.0;
   std::uint32_t psnr_samples = 8;  ///< frames decoded back and measured for the summary
   /// Called with a stage name, items done and total; calls are serialised but may come from
   /// worker threads.
@@ -81,6 +86,11 @@ struct EncoderOptions {
 /// Residual quantisation step of a quality level, in mm: 4 · 2^(−(q−1)/2) (q = 1 → 4 mm,
 /// q = 5 → 1 mm, q = 9 → 0.25 mm). Precondition: 1 <= q <= 9.
 double residual_step_mm(int quality);
+
+/// Whether an encode with these options may write subdivided residual records (format 0.2).
+inline bool uses_subdivision(const EncoderOptions& o) {
+  return o.quality > 0 && o.quality >= o.subdivision_quality;
+}
 
 struct EncodeSummary {
   std::uint32_t frame_count = 0;

@@ -14,7 +14,10 @@ namespace t3dv::format {
 inline constexpr std::uint16_t kVersionMajor = 0;
 /// The newest minor version this SDK writes and fully understands. A file with a newer minor
 /// version is accepted: fields and chunks it does not know are skipped by the rules of the spec.
-inline constexpr std::uint16_t kVersionMinor = 1;
+inline constexpr std::uint16_t kVersionMinor = 2;
+/// The minor version a writer writes when the file uses no feature newer than 0.1's (0.2 adds
+/// subdivided residual records), so that 0.1 readers still read it.
+inline constexpr std::uint16_t kVersionMinorBase = 1;
 
 // --- preamble (bytes 0..15) ------------------------------------------------------------------
 /// The 8 signature bytes: 0x89 (non-ASCII, catches 7-bit transfers), "T3DV", CR LF (catch
@@ -177,6 +180,12 @@ inline constexpr std::uint8_t kResidualPredicted = 1;  ///< added to base_frame'
 /// (kNone for intra), packed_bytes u32, reserved u32, then a zstd frame decompressing to exactly
 /// 2 * vertex_count bytes: the low then the high bytes of each vertex's zigzag-coded i16 value.
 inline constexpr std::uint64_t kResidualPrefixBytes = 24;
+/// Byte 1 of a residual record from version_minor 2 on: the subdivision level (0 or 1). A level-1
+/// record is followed by the midpoint block: midpoint_count u32, midpoint_step f32,
+/// midpoint_packed_bytes u32, reserved u32, then a zstd frame of exactly 2 * midpoint_count
+/// bytes (planes as for the vertex values; never predicted from the base frame).
+inline constexpr std::uint8_t kMaxSubdivisionLevel = 1;
+inline constexpr std::uint64_t kResidualMidpointPrefixBytes = 16;
 /// Largest |residual| in quantisation units after prediction (an i16).
 inline constexpr std::int32_t kResidualMaxUnits = 32767;
 

@@ -11,6 +11,7 @@
 #include "t3dv/keyframe_codec.h"
 #include "t3dv/residual.h"
 #include "t3dv/skinning.h"
+#include "t3dv/subdivision.h"
 
 namespace t3dv {
 
@@ -30,6 +31,8 @@ struct Keyframe {
   SkinPlan skin_plan;
   NormalPlan normal_plan;
   std::uint64_t bytes = 0;
+  // Built on the first subdivided frame of this keyframe (spec/reconstruction.md §4.1).
+  mutable std::shared_ptr<const SubdivisionTopology> subdivision;
 };
 
 std::string frame_at(FrameIndex i) {
@@ -49,11 +52,16 @@ struct Decoder::Impl {
   FrameIndex residual_frame;
   float residual_step = 0;
   std::vector<std::int32_t> residual_values;
+  // The frame's own subdivision (its record's level, midpoint step and values).
+  std::uint8_t subdivision = 0;
+  float midpoint_step = 0;
+  std::vector<std::int32_t> midpoint_values;
   // Scratch, reused.
   std::vector<RigidTransform> transforms, anchor_a, anchor_b;
   std::vector<BoneMatrix> matrices;
   std::vector<Vec3fPadded> positions;  // skinned (then displaced) positions
   NormalScratch normals;
+  std::vector<Vec3f> residual_normals;  // per vertex, for the subdivision's midpoints
 
   explicit Impl(ContainerReader r) : reader(std::move(r)) {}
 
@@ -63,7 +71,22 @@ struct Decoder::Impl {
                        bool* interpolated);
   Status stored_transforms(FrameIndex i, const Keyframe& kf, std::vector<RigidTransform>& out);
   Status residual_of(FrameIndex i, const Keyframe& kf, bool* present);
+  Result<const SubdivisionTopology*> subdivision_of(const Keyframe& kf);
 };
+
+Result<const SubdivisionTopology*> Decoder::Impl::subdivision_of(const Keyframe& kf) {
+  if (!kf.subdivision) {
+    auto t = std::make_shared<SubdivisionTopology>(
+        subdivision_topology(kf.triangles, weld_classes(kf.rest)));
+    if (t->vertex_count() > options.limits.max_vertices_per_keyframe)
+      return limit_exceeded("keyframe " + std::to_string(kf.index.value()) + ": subdivided to " +
+                            std::to_string(t->vertex_count()) + " vertices, the limit is " +
+                            std::to_string(options.limits.max_vertices_per_keyframe));
+    kf.subdivision = std::move(t);
+    stats.cache_bytes += kf.subdivision->bytes();
+  }
+  return kf.subdivision.get();
+}
 
 Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeIndex k) {
   const std::string where = "keyframe " + std::to_string(k.value());
@@ -188,6 +211,7 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
   if (!entry.residual_intra.valid())
     return corrupt(frame_at(i) + " has a residual record but no residual intra frame");
   if (residual_frame == i) return {};
+  subdivision = 0;
   const std::uint32_t vertices = std::uint32_t(kf.rest.size());
   // Walk back to the intra record (bounded by the frame numbers, which strictly decrease).
   std::vector<ResidualRecord> chain;
@@ -203,12 +227,19 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
                           reader.read_record(at, f::kSlotResiduals));
     if (bytes.empty())
       return corrupt(frame_at(i) + " (RESD): residual base " + frame_at(at) + " has no record");
-    auto rec = parse_residual_record(bytes, vertices);
+    const std::uint64_t max_midpoints =
+        reader.header().version_minor >= 2 ? 3ull * kf.triangles.size() : 0;
+    auto rec = parse_residual_record(bytes, vertices, max_midpoints);
     if (!rec.ok()) return rec.status().with_context(frame_at(at) + " (RESD)");
     if (!chain.empty() && std::memcmp(&rec->step, &chain.back().step, 4) != 0)
       return corrupt(frame_at(at) + " (RESD): step differs from the frame predicted from it");
     const bool intra = rec->kind == f::kResidualIntra;
     const FrameIndex base = rec->base;
+    if (chain.empty()) {  // frame i's own record: its subdivision (never predicted)
+      subdivision = rec->subdivision;
+      midpoint_step = rec->midpoint_step;
+      midpoint_values.swap(rec->midpoints);
+    }
     chain.push_back(std::move(rec).value());
     if (intra) {
       if (entry.residual_intra.valid() && entry.residual_intra != at)
@@ -328,6 +359,41 @@ Result<EmbeddedTexture> Decoder::texture(std::uint32_t t) const {
   return e;
 }
 
+namespace {
+// spec/reconstruction.md §4.1: the displaced keyframe subdivided once; output normals are the
+// §4 normals of the subdivided mesh with its weld classes.
+void decode_subdivided(const Keyframe& kf, const SubdivisionTopology& st,
+                       std::span<const Vec3f> residual_normals,
+                       std::span<const std::int32_t> midpoints, float midpoint_step,
+                       DecodedFrame& out, bool normals, bool same_topology) {
+  const std::uint32_t nv = st.vertex_count();
+  out.subdivided_scratch.swap(out.positions);
+  out.positions.resize(nv);
+  subdivide_positions(st, out.subdivided_scratch, residual_normals, midpoints, midpoint_step,
+                      out.positions);
+  if (normals) {
+    out.normals.resize(nv);
+    weld_normals(out.positions, st.triangles, st.weld_topology, out.normals);
+  } else {
+    out.normals.clear();
+  }
+  if (!same_topology || !out.subdivided) {
+    if (kf.uvs.empty())
+      out.uvs.clear();
+    else
+      subdivide_uvs(st, kf.uvs, out.uvs);
+    out.triangles = st.triangles;
+    out.submeshes = kf.submeshes;
+    for (DecodedSubmesh& s : out.submeshes) {
+      s.first_triangle *= 4;
+      s.triangle_count *= 4;
+    }
+    out.topology_owner = &kf;
+    out.subdivided = true;
+  }
+}
+}  // namespace
+
 Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
   Impl& m = *impl_;
   if (!i.valid() || i.value() >= frame_count())
@@ -360,18 +426,32 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
   } else {
     unpad_positions(m.positions, out.positions);
   }
-  if (normals) {
-    out.normals.resize(nv);
-    weld_normals(m.positions, kf->triangles, kf->normal_plan, m.normals);
-    gather_normals(kf->normal_plan, m.normals, out.normals);
+  if (residual && m.subdivision == 1) {
+    T3DV_ASSIGN_OR_RETURN(const SubdivisionTopology* st, m.subdivision_of(*kf));
+    if (m.midpoint_values.size() != st->midpoint_count())
+      return corrupt(frame_at(i) + " (RESD): " + std::to_string(m.midpoint_values.size()) +
+                     " midpoint values, the subdivided keyframe has " +
+                     std::to_string(st->midpoint_count()) + " midpoints");
+    // The §4 normals the vertex residual used (of the skinned positions), per vertex.
+    m.residual_normals.resize(nv);
+    gather_normals(kf->normal_plan, m.normals, m.residual_normals);
+    decode_subdivided(*kf, *st, m.residual_normals, m.midpoint_values, m.midpoint_step, out,
+                      normals, same_topology);
   } else {
-    out.normals.clear();
-  }
-  if (!same_topology) {
-    out.uvs = kf->uvs;
-    out.triangles = kf->triangles;
-    out.submeshes = kf->submeshes;
-    out.topology_owner = kf.get();
+    if (normals) {
+      out.normals.resize(nv);
+      weld_normals(m.positions, kf->triangles, kf->normal_plan, m.normals);
+      gather_normals(kf->normal_plan, m.normals, out.normals);
+    } else {
+      out.normals.clear();
+    }
+    if (!same_topology || out.subdivided) {
+      out.uvs = kf->uvs;
+      out.triangles = kf->triangles;
+      out.submeshes = kf->submeshes;
+      out.topology_owner = kf.get();
+      out.subdivided = false;
+    }
   }
   out.frame = i;
   out.keyframe = entry.keyframe;

@@ -304,6 +304,38 @@ Result<TransformRecord> parse_transform_record(std::span<const std::uint8_t> b,
 
 // --- RESD -------------------------------------------------------------------------------------
 
+namespace {
+// The two byte planes (low, high) of zigzag-coded values, zstd packed.
+Result<std::vector<std::uint8_t>> pack_values(std::span<const std::int32_t> values,
+                                              const char* what) {
+  const std::size_t n = values.size();
+  std::vector<std::uint8_t> raw(2 * n);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (std::abs(values[v]) > f::kResidualMaxUnits)
+      return invalid_argument(std::string("residual value out of range at ") + what + " " +
+                              std::to_string(v));
+    const std::uint16_t z = zigzag(values[v]);
+    raw[v] = std::uint8_t(z & 0xFF);
+    raw[n + v] = std::uint8_t(z >> 8);
+  }
+  return zstd_pack(raw, kRecordZstdLevel);
+}
+
+Status unpack_values(std::span<const std::uint8_t> packed, std::uint32_t n, std::uint64_t offset,
+                     const char* what, std::vector<std::int32_t>& out) {
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> raw, zstd_unpack(packed, 2ull * n, offset));
+  out.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    const std::int32_t value = unzigzag(std::uint16_t(raw[v] | raw[n + v] << 8));
+    if (std::abs(value) > f::kResidualMaxUnits)
+      return corrupt(std::string("residual record: value of ") + what + " " + std::to_string(v) +
+                     " out of range");
+    out[v] = value;
+  }
+  return {};
+}
+}  // namespace
+
 Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& r) {
   if (r.kind != f::kResidualIntra && r.kind != f::kResidualPredicted)
     return invalid_argument("unknown residual record kind");
@@ -311,36 +343,47 @@ Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& r
     return invalid_argument("predicted residual record without a base frame");
   if (!(r.step > 0.0f) || !std::isfinite(r.step))
     return invalid_argument("residual step must be positive and finite");
-  const std::size_t n = r.values.size();
-  std::vector<std::uint8_t> raw(2 * n);
-  for (std::size_t v = 0; v < n; ++v) {
-    if (std::abs(r.values[v]) > f::kResidualMaxUnits)
-      return invalid_argument("residual value out of range at vertex " + std::to_string(v));
-    const std::uint16_t z = zigzag(r.values[v]);
-    raw[v] = std::uint8_t(z & 0xFF);
-    raw[n + v] = std::uint8_t(z >> 8);
-  }
-  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, zstd_pack(raw, kRecordZstdLevel));
+  if (r.subdivision > f::kMaxSubdivisionLevel)
+    return invalid_argument("subdivision level above " +
+                            std::to_string(f::kMaxSubdivisionLevel));
+  if (r.subdivision && (!(r.midpoint_step > 0.0f) || !std::isfinite(r.midpoint_step)))
+    return invalid_argument("midpoint step must be positive and finite");
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, pack_values(r.values, "vertex"));
   std::vector<std::uint8_t> out;
   FieldWriter w(out);
-  w.u32(r.kind);
-  w.u32(std::uint32_t(n));
+  w.u32(std::uint32_t(r.kind) | std::uint32_t(r.subdivision) << 8);
+  w.u32(std::uint32_t(r.values.size()));
   w.f32(r.step);
   w.u32(r.kind == f::kResidualPredicted ? r.base.value() : f::kNone);
   w.u32(std::uint32_t(packed.size()));
   w.u32(0);
   w.bytes(packed);
+  if (r.subdivision) {
+    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> mid, pack_values(r.midpoints, "midpoint"));
+    w.u32(std::uint32_t(r.midpoints.size()));
+    w.f32(r.midpoint_step);
+    w.u32(std::uint32_t(mid.size()));
+    w.u32(0);
+    w.bytes(mid);
+  }
   return out;
 }
 
 Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
-                                             std::uint32_t vertex_count) {
+                                             std::uint32_t vertex_count,
+                                             std::uint64_t max_midpoints) {
   if (b.size() < f::kResidualPrefixBytes)
     return parse_error(at(
         0, "residual record of " + std::to_string(b.size()) + " bytes is shorter than its prefix"));
   ResidualRecord r;
   r.kind = b[0];
-  if (!reserved_zero(b, 1, 3)) return parse_error(at(1, "reserved bytes not zero"));
+  r.subdivision = b[1];
+  if (max_midpoints == 0 && r.subdivision != 0)
+    return parse_error(at(1, "reserved bytes not zero"));
+  if (r.subdivision > f::kMaxSubdivisionLevel)
+    return parse_error(at(1, "subdivision level " + std::to_string(r.subdivision) +
+                                 " (this reader knows 0 and 1)"));
+  if (!reserved_zero(b, 2, 2)) return parse_error(at(2, "reserved bytes not zero"));
   if (r.kind != f::kResidualIntra && r.kind != f::kResidualPredicted)
     return parse_error(at(0, "unknown residual record kind " + std::to_string(r.kind)));
   FieldReader fr(b.subspan(4));
@@ -361,20 +404,34 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
     r.base = FrameIndex(base);
   }
   if (reserved != 0) return parse_error(at(20, "reserved field not zero"));
-  if (std::uint64_t(b.size()) != f::kResidualPrefixBytes + packed_bytes)
+  const std::uint64_t vertex_end = f::kResidualPrefixBytes + std::uint64_t(packed_bytes);
+  const std::uint64_t mid_start = vertex_end + f::kResidualMidpointPrefixBytes;
+  if (r.subdivision == 0 ? std::uint64_t(b.size()) != vertex_end
+                         : std::uint64_t(b.size()) < mid_start)
     return parse_error(at(16, "residual record of " + std::to_string(b.size()) +
                                   " bytes, its fields need " +
-                                  std::to_string(f::kResidualPrefixBytes + packed_bytes)));
-  T3DV_ASSIGN_OR_RETURN(
-      std::vector<std::uint8_t> raw,
-      zstd_unpack(b.subspan(f::kResidualPrefixBytes), 2ull * n, f::kResidualPrefixBytes));
-  r.values.resize(n);
-  for (std::size_t v = 0; v < n; ++v) {
-    const std::int32_t value = unzigzag(std::uint16_t(raw[v] | raw[n + v] << 8));
-    if (std::abs(value) > f::kResidualMaxUnits)
-      return corrupt("residual record: value of vertex " + std::to_string(v) + " out of range");
-    r.values[v] = value;
-  }
+                                  std::to_string(r.subdivision ? mid_start : vertex_end)));
+  T3DV_RETURN_IF_ERROR(unpack_values(b.subspan(f::kResidualPrefixBytes, packed_bytes), n,
+                                     f::kResidualPrefixBytes, "vertex", r.values));
+  if (r.subdivision == 0) return r;
+  FieldReader mr(b.subspan(vertex_end));
+  const std::uint32_t m = mr.u32();
+  r.midpoint_step = mr.f32();
+  const std::uint32_t mid_bytes = mr.u32();
+  const std::uint32_t mid_reserved = mr.u32();
+  if (m > max_midpoints)
+    return corrupt(at(vertex_end, "residual record has " + std::to_string(m) +
+                                      " midpoints, its keyframe at most " +
+                                      std::to_string(max_midpoints)));
+  if (!(r.midpoint_step > 0.0f) || !std::isfinite(r.midpoint_step))
+    return corrupt(at(vertex_end + 4, "midpoint step is not positive and finite"));
+  if (mid_reserved != 0) return parse_error(at(vertex_end + 12, "reserved field not zero"));
+  if (std::uint64_t(b.size()) != mid_start + mid_bytes)
+    return parse_error(at(vertex_end + 8, "residual record of " + std::to_string(b.size()) +
+                                              " bytes, its fields need " +
+                                              std::to_string(mid_start + mid_bytes)));
+  T3DV_RETURN_IF_ERROR(
+      unpack_values(b.subspan(mid_start), m, mid_start, "midpoint", r.midpoints));
   return r;
 }
 

@@ -386,6 +386,10 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   if (options.fps_num == 0 || options.fps_den == 0) {
     return invalid_argument(path + ": frame rate terms must be positive");
   }
+  if (options.version_minor < f::kVersionMinorBase || options.version_minor > f::kVersionMinor) {
+    return invalid_argument(path + ": version_minor " + std::to_string(options.version_minor) +
+                            " is not written by this writer");
+  }
   if (options.profile != f::kProfileBaseline) {
     return invalid_argument(path + ": unknown profile " + std::to_string(options.profile));
   }
@@ -406,10 +410,11 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   if (options.faststart) T3DV_RETURN_IF_ERROR(create_temp(path, "data", impl->data));
   // Preamble and HEAD are known now (the frame count is announced up front).
   std::vector<std::uint8_t> pre;
+  pre.reserve(f::kPreambleBytes);
   FieldWriter w(pre);
   w.bytes(f::kSignature);
   w.u16(f::kVersionMajor);
-  w.u16(f::kVersionMinor);
+  w.u16(options.version_minor);
   w.u32(std::uint32_t(XXH3_64bits(pre.data(), pre.size())));
   T3DV_RETURN_IF_ERROR(impl->emit(impl->out.fd, pre, true));
   impl->out_pos = pre.size();

@@ -417,6 +417,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   std::tie(wo.fps_num, wo.fps_den) = fps_ratio(capture.fps);
   wo.frame_count = n;
   wo.faststart = o.faststart;
+  if (uses_subdivision(o)) wo.version_minor = format::kVersionMinor;
   T3DV_ASSIGN_OR_RETURN(ContainerWriter w, ContainerWriter::create(out_path, wo));
   for (std::size_t t = 0; t < e.textures.payloads().size(); ++t)
     if (e.texture_order[t] != format::kNone)
@@ -455,6 +456,11 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
         intra.kind = format::kResidualIntra;
         intra.step = fr.residual_step;
         intra.values = fr.residual;
+        if (!fr.midpoints.empty()) {
+          intra.subdivision = 1;
+          intra.midpoint_step = fr.midpoint_step;
+          intra.midpoints = fr.midpoints;
+        }
         T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, encode_residual_record(intra));
         bool predicted = false;
         if (chain_prev.valid() && chain_length < o.intra_period &&
@@ -463,6 +469,9 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
           pr.kind = format::kResidualPredicted;
           pr.step = fr.residual_step;
           pr.base = chain_prev;
+          pr.subdivision = intra.subdivision;
+          pr.midpoint_step = intra.midpoint_step;
+          pr.midpoints = intra.midpoints;
           pr.values.resize(fr.residual.size());
           const auto& base = e.frames[chain_prev.value()].residual;
           bool ok = true;

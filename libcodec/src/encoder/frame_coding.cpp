@@ -7,6 +7,7 @@
 #include "t3dv/quality.h"
 #include "t3dv/residual.h"
 #include "t3dv/skinning.h"
+#include "t3dv/subdivision.h"
 
 namespace t3dv::encoder_detail {
 
@@ -115,6 +116,42 @@ std::vector<RigidTransform> starting_transforms(const EncodedKeyframe& kf,
   return out;
 }
 
+/// The signed offset of the frame's surface along `dir` from `p` (within kMaxResidualMetres),
+/// else the closest point's offset along it when that is within the bound.
+std::optional<float> offset_to_surface(const SurfaceTarget& target, const Vec3f& p,
+                                       const Vec3f& dir) {
+  std::optional<float> s = target.along(p, dir, kMaxResidualMetres);
+  if (!s) {
+    const SurfaceHit hit = target.closest(p);
+    const float d = (hit.point - p).dot(dir);
+    if (std::abs(d) <= kMaxResidualMetres) s = d;
+  }
+  return s;
+}
+
+std::int32_t quantize(float s, float step) {
+  const double units = std::nearbyint(double(s) / double(step));
+  return std::int32_t(
+      std::clamp(units, -double(format::kResidualMaxUnits), double(format::kResidualMaxUnits)));
+}
+
+/// Midpoint values of the subdivided, displaced keyframe (spec/reconstruction.md §4.1): each
+/// midpoint moved along its direction onto the frame's surface, quantised by `step`.
+std::vector<std::int32_t> midpoint_values(const SubdivisionTopology& st,
+                                          const std::vector<Vec3f>& displaced,
+                                          const std::vector<Vec3f>& normals,
+                                          const SurfaceTarget& target, float step) {
+  std::vector<Vec3f> mids, dirs;
+  midpoint_predictions(st, displaced, normals, mids, dirs);
+  std::vector<std::int32_t> values(st.midpoint_count(), 0);
+  for (std::uint32_t e = 0; e < st.midpoint_count(); ++e) {
+    if (dirs[e].squaredNorm() == 0.0f) continue;
+    if (std::optional<float> s = offset_to_surface(target, mids[e], dirs[e]))
+      values[e] = quantize(*s, step);
+  }
+  return values;
+}
+
 }  // namespace
 
 void skin_keyframe(const EncodedKeyframe& kf, const std::vector<RigidTransform>& transforms,
@@ -165,26 +202,37 @@ Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
       continue;
     }
     if (normals[v].squaredNorm() == 0.0f) continue;
-    std::optional<float> s = target.along(skinned[v], normals[v], kMaxResidualMetres);
-    if (!s) {
-      const SurfaceHit hit = target.closest(skinned[v]);
-      const float d = (hit.point - skinned[v]).dot(normals[v]);
-      if (std::abs(d) <= kMaxResidualMetres) s = d;
-    }
-    if (!s) continue;
-    const double units = std::nearbyint(double(*s) / double(step));
-    values[v] = std::int32_t(
-        std::clamp(units, -double(format::kResidualMaxUnits), double(format::kResidualMaxUnits)));
+    if (std::optional<float> s = offset_to_surface(target, skinned[v], normals[v]))
+      values[v] = quantize(*s, step);
   }
   std::vector<Vec3f> displaced = skinned;
   apply_residual(displaced, normals, values, step);
   T3DV_ASSIGN_OR_RETURN(const VoxelSet with, voxelize(as_mesh(displaced, kf.triangles), grid));
   T3DV_ASSIGN_OR_RETURN(const FrameMetric with_metric, compare_voxel_sets(ref, with));
-  // The guard: a frame is never worse with its residual than without.
+  // The guard: a frame is never worse with its residual (and its subdivision) than without,
+  // and is subdivided only when that makes it better still.
+  double best_mse = plain_metric.mse;
   if (with_metric.mse <= plain_metric.mse) {
-    r.residual = std::move(values);
+    r.residual = values;
     r.residual_step = step;
     r.psnr_db = with_metric.psnr_db;
+    best_mse = with_metric.mse;
+  }
+  if (kf.subdivision) {
+    const SubdivisionTopology& st = *kf.subdivision;
+    const float mstep = float(double(step) * options.midpoint_step_factor);
+    std::vector<std::int32_t> mids = midpoint_values(st, displaced, normals, target, mstep);
+    std::vector<Vec3f> sub(st.vertex_count());
+    subdivide_positions(st, displaced, normals, mids, mstep, sub);
+    T3DV_ASSIGN_OR_RETURN(const VoxelSet sv, voxelize(as_mesh(sub, st.triangles), grid));
+    T3DV_ASSIGN_OR_RETURN(const FrameMetric sm, compare_voxel_sets(ref, sv));
+    if (sm.mse <= plain_metric.mse && sm.mse < best_mse) {
+      r.residual = std::move(values);
+      r.residual_step = step;
+      r.midpoints = std::move(mids);
+      r.midpoint_step = mstep;
+      r.psnr_db = sm.psnr_db;
+    }
   }
   return r;
 }

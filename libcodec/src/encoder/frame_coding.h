@@ -19,6 +19,10 @@ struct FrameResult {
   /// frame carries no residual (quality 0, or the guard rejected it).
   std::vector<std::int32_t> residual;
   float residual_step = 0;
+  /// Level-1 subdivision midpoint values (units of midpoint_step), empty when the frame is not
+  /// subdivided (the encode does not use it, or the guard rejected it).
+  std::vector<std::int32_t> midpoints;
+  float midpoint_step = 0;
   double fit_error_mm = 0;  ///< mean distance of the skinned keyframe to the frame's surface
   double psnr_db = 0;       ///< metric PSNR of what the decoder outputs for this frame if stored
   double psnr_without_residual_db = 0;

@@ -194,6 +194,9 @@ Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mes
   chunk.triangle_count = std::uint32_t(kf.triangles.size());
   kf.kfrm = encode_keyframe_chunk(chunk);
   kf.weld = weld_classes(kf.rest);
+  if (uses_subdivision(options))
+    kf.subdivision =
+        std::make_shared<const SubdivisionTopology>(subdivision_topology(kf.triangles, kf.weld));
 
   auto skin = build_skin_binding(kf.rest, mesh, graph);
   if (!skin.ok()) return skin.status().with_context(mesh_path + ": skin binding");

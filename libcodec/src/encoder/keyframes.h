@@ -2,10 +2,12 @@
 // submesh), the decoded canonical layout the decoder will see, its textures and skin binding.
 #pragma once
 
+#include <memory>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "t3dv/subdivision.h"
 #include "t3dv/dictionary.h"
 #include "t3dv/encoder.h"
 #include "t3dv/mesh.h"
@@ -45,6 +47,8 @@ struct EncodedKeyframe {
   std::vector<std::vector<std::uint16_t>> adjacency;  ///< bone adjacency (finest Reeb edges)
   /// Per bone: up to 32 evenly spread vertices it dominates (scoring starting transforms).
   std::vector<std::vector<std::uint32_t>> bone_samples;
+  /// The level-1 subdivision of the decoded connectivity (only when the encode may use it).
+  std::shared_ptr<const SubdivisionTopology> subdivision;
 };
 
 /// The most central frame of each class: among up to 24 evenly spaced members, the one with

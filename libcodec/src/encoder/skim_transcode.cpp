@@ -104,7 +104,11 @@ class Transcoder {
   std::vector<FrameIndex> timeline_;   // per output frame, its source frame
   std::vector<std::uint32_t> out_of_;  // per source frame, its output frame or kCut
   // Per source keyframe: its output index (kCut: unused), vertex and bone counts.
-  std::vector<std::uint32_t> key_map_, vertices_, bones_;
+  std::vector<std::uint32_t> key_map_, vertices_, bones_, triangles_;
+  // Bound on a subdivided record's midpoints (0: the input's minor has no subdivision).
+  std::uint64_t midpoint_bound(std::uint32_t key) const {
+    return in_.header().version_minor >= 2 ? 3ull * triangles_[key] : 0;
+  }
   std::vector<std::uint32_t> texture_map_;
   std::vector<FrameIndex> new_intra_;  // per output frame, its residual intra frame
   // The last decoded source residual (chains run forward, so a chain is walked once).
@@ -155,6 +159,7 @@ Status Transcoder::load_keyframes() {
   const std::uint32_t nk = in_.keyframe_count();
   key_map_.assign(nk, kCut);
   vertices_.assign(nk, 0);
+  triangles_.assign(nk, 0);
   bones_.assign(nk, 0);
   for (FrameIndex s : timeline_) key_map_[in_.frame(s).keyframe.value()] = 0;
   texture_map_.assign(in_.texture_count(), kCut);
@@ -167,6 +172,7 @@ Status Transcoder::load_keyframes() {
     auto table = parse_keyframe_chunk(kfrm, in_.texture_count());
     if (!table.ok()) return table.status().with_context(where + " (KFRM)");
     vertices_[k] = table->vertex_count;
+    triangles_[k] = table->triangle_count;
     for (const SubmeshEntry& s : table->submeshes)
       if (s.texture != f::kNone) texture_map_[s.texture] = 0;
     const std::uint32_t skin_chunk = in_.find_chunk(f::kChunkSkin, k);
@@ -259,7 +265,7 @@ Result<std::vector<std::int32_t>> Transcoder::decoded_residual(std::uint32_t src
                           in_.read_record(FrameIndex(at), f::kSlotResiduals));
     if (bytes.empty())
       return corrupt(frame_at(src) + " (RESD): residual base " + frame_at(at) + " has no record");
-    auto rec = parse_residual_record(bytes, vertices_[key]);
+    auto rec = parse_residual_record(bytes, vertices_[key], midpoint_bound(key));
     if (!rec.ok()) return rec.status().with_context(frame_at(at) + " (RESD)");
     if (!chain.empty() && std::memcmp(&rec->step, &chain.back().step, 4) != 0)
       return corrupt(frame_at(at) + " (RESD): step differs from the frame predicted from it");
@@ -310,7 +316,8 @@ Result<std::vector<std::uint8_t>> Transcoder::residual_record(std::uint32_t k,
     return std::vector<std::uint8_t>{};
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes,
                         in_.read_record(FrameIndex(src), f::kSlotResiduals));
-  auto rec = parse_residual_record(bytes, vertices_[entry.keyframe.value()]);
+  auto rec = parse_residual_record(bytes, vertices_[entry.keyframe.value()],
+                                   midpoint_bound(entry.keyframe.value()));
   if (!rec.ok()) return rec.status().with_context(frame_at(src) + " (RESD)");
   if (rec->kind == f::kResidualIntra) {
     *residual_intra = FrameIndex(k);
@@ -327,6 +334,9 @@ Result<std::vector<std::uint8_t>> Transcoder::residual_record(std::uint32_t k,
   ResidualRecord intra;
   intra.kind = f::kResidualIntra;
   T3DV_ASSIGN_OR_RETURN(intra.values, decoded_residual(src, &intra.step));
+  intra.subdivision = rec->subdivision;  // a frame's midpoints are its own (never predicted)
+  intra.midpoint_step = rec->midpoint_step;
+  intra.midpoints = std::move(rec->midpoints);
   *residual_intra = FrameIndex(k);
   *made_intra = true;
   return encode_residual_record(intra);
@@ -396,6 +406,7 @@ Status Transcoder::run(const std::string& output, const SkimTranscodeOptions& op
   wo.fps_den = in_.header().fps_den;
   wo.frame_count = nout;
   wo.faststart = (in_.header().flags & f::kFileFlagFaststart) != 0;
+  wo.version_minor = std::min(in_.header().version_minor, f::kVersionMinor);
   auto created = ContainerWriter::create(output, wo);
   if (!created.ok()) return created.status().with_context(output);
   ContainerWriter w = std::move(created).value();
