@@ -336,15 +336,29 @@ def parse_xfrm(f, frame, record, bones):
 
 
 # --- RESD --------------------------------------------------------------------------------
-def parse_resd(f, frame, record, vertex_count):
-    """(kind, step f32, base_frame, values int64[V])."""
+def _zigzag_planes(data, n, w):
+    planes = np.frombuffer(zstd_exact(data, 2 * n, w), dtype=np.uint8).reshape(2, n)
+    z = planes[0].astype(np.int64) | (planes[1].astype(np.int64) << 8)
+    values = (z >> 1) ^ -(z & 1)
+    if (np.abs(values) > 32767).any():
+        raise corrupt(w, "residual value out of [-32767, 32767]")
+    return values
+
+
+def parse_resd(f, frame, record, vertex_count, max_midpoints=0):
+    """(kind, step f32, base_frame, values int64[V], subdivision) where subdivision is None or
+    (midpoint_step f32, midpoint values int64[M]); M is checked against the keyframe by the
+    caller (here only bounded by max_midpoints)."""
     b, off = record
     w = f.where(off, b"RESD") + f": frame {frame}"
     if len(b) < 24:
         raise parse(w, "record shorter than 24 bytes")
     kind = b[0]
-    if (any(b[1:4]) or any(b[20:24])) and not f.newer:
+    level = b[1] if f.minor >= 2 else 0
+    if (any(b[2:4]) or any(b[20:24]) or (f.minor < 2 and b[1])) and not f.newer:
         raise parse(w, "non-zero reserved field")
+    if level > 1:
+        raise parse(w, f"subdivision level {level} (0 and 1 are defined)")
     v, base, packed = struct.unpack_from("<I", b, 4)[0], *struct.unpack_from("<II", b, 12)
     step = np.frombuffer(b, dtype="<f4", count=1, offset=8)[0]
     if kind not in (0, 1):
@@ -355,14 +369,25 @@ def parse_resd(f, frame, record, vertex_count):
         raise corrupt(w, f"step {step} not finite and positive")
     if kind == 0 and base != NONE:
         raise corrupt(w, "intra record with a base frame")
-    if len(b) != 24 + packed:
-        raise parse(w, "record size differs from 24 + packed_bytes")
-    planes = np.frombuffer(zstd_exact(b[24:], 2 * v, w), dtype=np.uint8).reshape(2, v)
-    z = planes[0].astype(np.int64) | (planes[1].astype(np.int64) << 8)
-    values = (z >> 1) ^ -(z & 1)
-    if (np.abs(values) > 32767).any():
-        raise corrupt(w, "residual value out of [-32767, 32767]")
-    return kind, F32(step), base, values
+    if level == 0:
+        if len(b) != 24 + packed:
+            raise parse(w, "record size differs from 24 + packed_bytes")
+        return kind, F32(step), base, _zigzag_planes(b[24:], v, w), None
+    q = 24 + packed
+    if len(b) < q + 16:
+        raise parse(w, "record too short for its midpoint block")
+    values = _zigzag_planes(b[24:q], v, w)
+    m, mpacked, mres = struct.unpack_from("<I", b, q)[0], *struct.unpack_from("<II", b, q + 8)
+    mstep = np.frombuffer(b, dtype="<f4", count=1, offset=q + 4)[0]
+    if m > max_midpoints:
+        raise corrupt(w, f"{m} midpoints, the keyframe has at most {max_midpoints}")
+    if not (np.isfinite(mstep) and mstep > 0):
+        raise corrupt(w, f"midpoint step {mstep} not finite and positive")
+    if mres and not f.newer:
+        raise parse(w, "non-zero reserved field")
+    if len(b) != q + 16 + mpacked:
+        raise parse(w, "record size differs from its fields")
+    return kind, F32(step), base, values, (F32(mstep), _zigzag_planes(b[q + 16:], m, w))
 
 
 # --- skim --------------------------------------------------------------------------------

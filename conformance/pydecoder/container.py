@@ -14,7 +14,7 @@ from errors import corrupt, limit, parse, unsupported
 SIGNATURE = bytes([0x89, 0x54, 0x33, 0x44, 0x56, 0x0D, 0x0A, 0x1A])
 END_MARKER = b"T3DVEND\0"
 MAJOR = 0
-MINOR = 1
+MINOR = 2
 NONE = 0xFFFFFFFF
 U64 = (1 << 64) - 1
 

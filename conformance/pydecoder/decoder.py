@@ -4,6 +4,7 @@ import numpy as np
 
 import chunks
 import recon
+import subdivision
 from errors import corrupt
 
 NONE = 0xFFFFFFFF
@@ -64,11 +65,15 @@ class Decoder:
         intra = int(f.frames[i]["intra"])
         chain = []
         step = None
+        own = None
         j = i
         while True:
             rec = f.record(j, 1)
             w = f.where(rec[1], b"RESD") + f": frame {j}"
-            kind, h, base, values = chunks.parse_resd(f, j, rec, kf.vertex_count)
+            kind, h, base, values, sub = chunks.parse_resd(f, j, rec, kf.vertex_count,
+                                                           3 * len(kf.triangles))
+            if j == i:
+                own = (w, sub)  # the frame's own midpoints (never predicted)
             if step is None:
                 step = h
             elif np.float32(h).view(np.uint32) != np.float32(step).view(np.uint32):
@@ -91,7 +96,7 @@ class Decoder:
             r = values if r is None else r + values
             if (np.abs(r) > 32767).any():
                 raise corrupt(w, "decoded residual out of [-32767, 32767]")
-        return r, step
+        return r, step, own
 
     def frame(self, i):
         f = self.f
@@ -104,4 +109,15 @@ class Decoder:
             weld = recon.weld_classes(kf.positions)
             n = recon.normals(P, kf.triangles, weld)
             P = recon.displace(P, res[0], res[1], n)
+            w, sub = res[2]
+            if sub is not None:
+                if not hasattr(kf, "subdivision"):
+                    kf.subdivision = subdivision.topology(kf.triangles, weld)
+                st = kf.subdivision
+                if len(sub[1]) != len(st.weld_edges):
+                    raise corrupt(w, f"{len(sub[1])} midpoints, the keyframe has "
+                                  f"{len(st.weld_edges)} weld edges")
+                P = subdivision.positions(st, P, n, sub[1], sub[0])
+                uvs = None if kf.uvs is None else subdivision.uvs(st, kf.uvs)
+                return P, uvs, st.triangles
         return P, kf.uvs, kf.triangles
