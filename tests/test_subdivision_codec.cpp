@@ -17,6 +17,7 @@
 #include "t3dv/encoder.h"
 #include "t3dv/io.h"
 #include "t3dv/quality.h"
+#include "t3dv/skim_transcode.h"
 #include "t3dv/synth.h"
 
 namespace t3dv {
@@ -181,6 +182,32 @@ TEST(SubdivisionCodec, SeekingEqualsSequentialDecoding) {
       EXPECT_EQ(g.normals, normals[i]) << i;
     else
       EXPECT_TRUE(g.normals.empty());
+  }
+}
+
+TEST(SubdivisionCodec, SkimTranscodeKeepsSubdividedFrames) {
+  // Every other frame: predicted residuals whose base is cut are re-coded intra, with their
+  // midpoint blocks; each output frame decodes to its source frame's bytes.
+  const Fixture& fx = fixture();
+  SkimTranscodeOptions so;
+  std::vector<FrameIndex> timeline;
+  for (std::uint32_t i = 1; i < 12; i += 2) timeline.push_back(FrameIndex(i));
+  so.timeline = timeline;
+  const fs::path out = fx.dir / "skim.t3dv";
+  auto s = skim_transcode(fx.on.string(), out.string(), so);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  auto reader = ContainerReader::open(out.string());
+  ASSERT_TRUE(reader.ok());
+  EXPECT_EQ(reader->header().version_minor, 2);
+  auto src = Decoder::open(fx.on.string());
+  auto dst = Decoder::open(out.string());
+  ASSERT_TRUE(src.ok() && dst.ok());
+  DecodedFrame a, b;
+  for (std::uint32_t k = 0; k < timeline.size(); ++k) {
+    ASSERT_TRUE(src->decode(timeline[k], a).ok());
+    ASSERT_TRUE(dst->decode(FrameIndex(k), b).ok()) << k;
+    EXPECT_EQ(a.subdivided, b.subdivided) << k;
+    EXPECT_EQ(a.canonical_bytes(), b.canonical_bytes()) << k;
   }
 }
 
