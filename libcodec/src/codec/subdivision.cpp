@@ -1,16 +1,11 @@
 #include "t3dv/subdivision.h"
 
+#include <algorithm>
 #include <cmath>
-#include <unordered_map>
 
 namespace t3dv {
 
 namespace {
-
-std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
-  if (a > b) std::swap(a, b);
-  return (std::uint64_t(a) << 32) | b;
-}
 
 // The midpoint of weld edge (a, b) and its direction, in the spec's order.
 inline void predict(const float* pa, const float* pb, const float* na, const float* nb, float* m,
@@ -36,27 +31,63 @@ std::uint64_t SubdivisionTopology::bytes() const {
          weld_topology.copies.size() * 8;
 }
 
+namespace {
+
+/// First-appearance numbering of unordered vertex pairs without hashing: each pair lives in the
+/// bucket of its smaller vertex (buckets sized by a counting pass), found by a linear scan
+/// (a vertex has a handful of edges).
+class PairTable {
+ public:
+  PairTable(std::span<const Triangle> triangles, std::span<const std::uint32_t> map,
+            std::size_t vertices)
+      : start_(vertices + 1, 0) {
+    for (const Triangle& t : triangles)
+      for (int k = 0; k < 3; ++k) ++start_[lo(map, t[k], t[(k + 1) % 3]) + 1];
+    for (std::size_t v = 0; v < vertices; ++v) start_[v + 1] += start_[v];
+    fill_ = std::vector<std::uint32_t>(start_.begin(), start_.end() - 1);
+    entries_.resize(start_.back());
+  }
+  /// The pair's id and whether it was new (ids count up from 0 in order of first appearance).
+  std::pair<std::uint32_t, bool> find_or_add(std::uint32_t a, std::uint32_t b) {
+    const std::uint32_t l = std::min(a, b), h = std::max(a, b);
+    for (std::uint32_t i = start_[l]; i < fill_[l]; ++i)
+      if (entries_[i].other == h) return {entries_[i].id, false};
+    entries_[fill_[l]++] = {h, next_};
+    return {next_++, true};
+  }
+
+ private:
+  static std::uint32_t lo(std::span<const std::uint32_t> map, std::uint32_t a, std::uint32_t b) {
+    return map.empty() ? std::min(a, b) : std::min(map[a], map[b]);
+  }
+  struct Entry {
+    std::uint32_t other, id;
+  };
+  std::vector<std::uint32_t> start_, fill_;
+  std::vector<Entry> entries_;
+  std::uint32_t next_ = 0;
+};
+
+}  // namespace
+
 SubdivisionTopology subdivision_topology(std::span<const Triangle> triangles,
                                          std::span<const std::uint32_t> weld) {
   SubdivisionTopology t;
   const std::uint32_t nv = std::uint32_t(weld.size());
   t.base_vertices = nv;
-  std::unordered_map<std::uint64_t, std::uint32_t> edge_vertex, weld_edge;
-  edge_vertex.reserve(triangles.size() * 2);
-  weld_edge.reserve(triangles.size() * 2);
+  PairTable edge_ids(triangles, {}, nv), weld_ids(triangles, weld, nv);
   auto vertex_of_edge = [&](std::uint32_t a, std::uint32_t b) {
-    auto [it, fresh] = edge_vertex.try_emplace(pair_key(a, b), std::uint32_t(t.edges.size()));
+    const auto [j, fresh] = edge_ids.find_or_add(a, b);
     if (fresh) {
-      const std::uint32_t ra = weld[a], rb = weld[b];
-      auto [wt, wfresh] = weld_edge.try_emplace(pair_key(ra, rb), t.midpoint_count());
+      const auto [e, wfresh] = weld_ids.find_or_add(weld[a], weld[b]);
       if (wfresh) {
-        t.weld_edges.push_back({std::min(ra, rb), std::max(ra, rb)});
-        t.midpoint_vertex.push_back(nv + it->second);
+        t.weld_edges.push_back({std::min(weld[a], weld[b]), std::max(weld[a], weld[b])});
+        t.midpoint_vertex.push_back(nv + j);
       }
       t.edges.push_back({std::min(a, b), std::max(a, b)});
-      t.midpoint_of.push_back(wt->second);
+      t.midpoint_of.push_back(e);
     }
-    return nv + it->second;
+    return nv + j;
   };
   t.triangles.reserve(4 * triangles.size());
   for (const Triangle& tri : triangles) {
