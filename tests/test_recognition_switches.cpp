@@ -85,6 +85,37 @@ TEST(LabelSwitches, LearnedPerTransitionAndPerClass) {
   EXPECT_EQ(m->class_frames, (std::vector<std::uint32_t>{2, 0, 0}));
 }
 
+TEST(LabelSwitches, SwitchesThatCostTrainingLabelsAreDropped) {
+  // Runs of class 0 end with a frame labelled X, the label of the transient class 1 that
+  // follows; the next stable run is class 2 (C). Applied to training, the switch would give
+  // the transient's frames C where the labels say X: it is dropped.
+  Training tr;
+  for (std::uint32_t rep = 0; rep < 2; ++rep) {
+    add(tr.classes, 10, 0u);
+    add(tr.labels, 9, std::string("A"));
+    add(tr.labels, 1, std::string("X"));
+    add(tr.classes, 2, 1u);
+    add(tr.labels, 2, std::string("X"));
+    add(tr.classes, 10, 2u);
+    add(tr.labels, 10, std::string("C"));
+  }
+  const Dictionary d = make_dictionary(tr.classes, tr.labels);
+  ASSERT_EQ(d.classes[1].label, "X");
+  auto m = learn_label_switches(d, tr.labels, 2);
+  ASSERT_TRUE(m.ok());
+  const LabelSwitch* s01 = m->find(0, 1);
+  ASSERT_NE(s01, nullptr);
+  EXPECT_EQ(s01->switched, 2u);  // training shows the switch ...
+  EXPECT_EQ(s01->frames, 0u);    // ... but applying it costs labels
+  EXPECT_EQ(m->class_frames[0], 0u);
+  // With transients of at most 0 frames (every run stable) the same switch is kept: it then
+  // relabels the trailing frame only, which gains.
+  auto kept = learn_label_switches(d, tr.labels, 0);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_EQ(kept->find(0, 1)->frames, 1u);
+  EXPECT_EQ(kept->class_frames[0], 1u);
+}
+
 TEST(LabelSwitches, LearningRejectsLabelsOfAnotherLength) {
   const Training tr = training();
   const Dictionary d = make_dictionary(tr.classes, tr.labels);

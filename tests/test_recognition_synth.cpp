@@ -1,7 +1,8 @@
 // Recognition with the real aMRG/SIM on small synth captures (spec/dictionary.md §10): the
 // training capture reproduces its own classes, and on another performance the label transfer
-// and smoothing raise the frame label accuracy at a fraction of the exhaustive SIM calls.
-// (The acceptance figures on 750-frame captures are bench_dictionary_sweep's.)
+// and smoothing, then the learned label switches, raise the frame label accuracy at a fraction of
+// the exhaustive SIM calls. (The acceptance figures on 750-frame captures are
+// bench_dictionary_sweep's.)
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
 
@@ -135,11 +136,23 @@ TEST_F(RecognitionSynth, LabelTransferAndSmoothingOnAnotherPerformance) {
   const double a_plain = run(plain, &c_plain);
   const double a_transfer = run(transfer, &c_transfer);
   const double a_default = run({}, &c_default);
+  auto switches = learn_label_switches(d, train_->labels);
+  ASSERT_TRUE(switches.ok());
+  RecognitionOptions with_switches;
+  with_switches.label_switches = &*switches;
+  double c_switches = 0;
+  const double a_switches = run(with_switches, &c_switches);
   std::printf(
       "label accuracy seed 1 -> 2 (%u classes): plain %.3f, + transfer %.3f, + smoothing "
-      "(default) %.3f; %.2f SIM calls/frame\n",
-      d.class_count(), a_plain, a_transfer, a_default, c_default);
-  EXPECT_GT(a_transfer, a_plain);  // provisional frames now carry labels, some right
+      "(default) %.3f, + label switches %.3f; %.2f SIM calls/frame\n",
+      d.class_count(), a_plain, a_transfer, a_default, a_switches, c_default);
+  // The learned switches never cost accuracy here: at 2,000 triangles the classes are so
+  // short that a fill up to the next stable run would cross whole actions (0.805 -> 0.620
+  // before the validation on the training timeline), and the validation drops such switches.
+  // Their gains are measured by bench_dictionary_sweep at 8,000 triangles.
+  EXPECT_GE(a_switches, a_default);
+  EXPECT_DOUBLE_EQ(c_switches, c_default);  // and cost no SIM call
+  EXPECT_GT(a_transfer, a_plain);           // provisional frames now carry labels, some right
   EXPECT_GE(a_default, a_transfer);
   EXPECT_DOUBLE_EQ(c_transfer, c_plain);  // the transfer costs no SIM call
   // Cheaper than comparing with every class (the 25 % figure of issue #4 is measured by

@@ -88,7 +88,7 @@ int run(const RecognizeOptions& o, const CommonOptions& common) {
     std::optional<double> labels_fps;
     auto labels = read_labels(o.labels, &labels_fps);
     if (!labels.ok()) return fail("recognize", labels.status());
-    auto learned = learn_label_switches(model->dict, *labels);
+    auto learned = learn_label_switches(model->dict, *labels, ropt.isolated.max_run);
     if (!learned.ok()) return fail("recognize", learned.status().with_context(o.labels));
     switches = std::move(learned).value();
     ropt.label_switches = &switches;

@@ -102,11 +102,16 @@ struct LabelSwitchModel {
 /// c's class label, the switch length s is the longest suffix of p..q whose frames all carry L,
 /// else s = 0. Per transition (c, c'), `frames` is the lower median of s over its occurrences;
 /// per class c, `class_frames[c]` is the lower median of s over c's runs whose L is non-empty
-/// and differs from c's label (0 if none).
+/// and differs from c's label (0 if none). Validation: each length is then applied to the
+/// training timeline itself as recognize_sequence would (runs of more than `max_run` frames are
+/// stable; pass the isolated.max_run of the recognition) — a transition's at each of its
+/// boundaries, a class's at every boundary of the class — and set to 0 unless it gives more
+/// frames their training label than it takes from them.
 /// Errors: kInvalidArgument when frame_labels.size() != dict.frame_count() or frame_class
 /// names an unknown class.
 Result<LabelSwitchModel> learn_label_switches(const Dictionary& dict,
-                                              const std::vector<std::string>& frame_labels);
+                                              const std::vector<std::string>& frame_labels,
+                                              std::uint32_t max_run = 2);
 
 /// The result for one new frame.
 struct RecognizedFrame {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "oracle_check.h"
 
@@ -266,47 +267,163 @@ void smooth_labels(const Dictionary& dict, const IsolatedPatternOptions& iso,
     }
 }
 
-/// Learned trailing label switches (spec/dictionary.md §10 "Label switches"). A run of more
-/// than `max_run` frames is stable (shorter ones are the transients of the isolated pattern).
-/// At the end of a run of dictionary class c, with the learned switch length s > 0 (of the
-/// transition, or for a transition never seen, of c), the last s frames of the run and the
-/// frames up to the next stable run take that run's label, when it differs from c's.
+/// Run ends of a recognised timeline (labels do not change runs).
+std::vector<std::uint32_t> run_ends(const std::vector<RecognizedFrame>& out) {
+  const auto n = std::uint32_t(out.size());
+  std::vector<std::uint32_t> end(n);
+  for (std::uint32_t t = n; t-- > 0;)
+    end[t] = t + 1 < n && out[t].provisional == out[t + 1].provisional && out[t].id == out[t + 1].id
+                 ? end[t + 1]
+                 : t;
+  return end;
+}
+
+/// One label switch (spec/dictionary.md §10 "Label switches") at the boundary t (the run of
+/// dictionary class `cls` being run_first..t-1) with switch length `frames`: frames
+/// [first, stable) take `label_class`, the label class of the first stable run (more than
+/// `max_run` frames) from t on. False when nothing applies.
+struct SwitchRange {
+  std::uint32_t first = 0, stable = 0, label_class = kNoLabelClass;
+};
+bool switch_range(const Dictionary& dict, const std::vector<RecognizedFrame>& out,
+                  const std::vector<std::uint32_t>& run_end, std::uint32_t max_run, std::uint32_t t,
+                  std::uint32_t run_first, std::uint32_t cls, std::uint32_t frames,
+                  SwitchRange& r) {
+  const auto n = std::uint32_t(out.size());
+  if (frames == 0) return false;
+  std::uint32_t stable = t;
+  while (stable < n && run_end[stable] - stable + 1 <= max_run) stable = run_end[stable] + 1;
+  if (stable == n) return false;
+  const std::uint32_t label_class = out[stable].label_class;
+  if (label_class == kNoLabelClass) return false;
+  const std::string& label = dict.classes[label_class].label;
+  if (label.empty() || label == dict.classes[cls].label) return false;
+  r = {t - std::min(frames, t - run_first), stable, label_class};
+  return true;
+}
+
+/// Learned trailing label switches (spec/dictionary.md §10 "Label switches"): at the end of a
+/// run of dictionary class c with a switch length s > 0 (of the transition, or for a
+/// transition never seen, of c), the last s frames of the run and the transients up to the
+/// next stable run take that run's label, when it differs from c's.
 void apply_label_switches(const Dictionary& dict, const LabelSwitchModel& model,
                           std::uint32_t max_run, std::vector<RecognizedFrame>& out) {
   const auto n = std::uint32_t(out.size());
-  auto same = [&](std::uint32_t x, std::uint32_t y) {
-    return out[x].provisional == out[y].provisional && out[x].id == out[y].id;
-  };
-  // Run ends, computed before any relabelling (labels do not change runs).
-  std::vector<std::uint32_t> run_end(n);
-  for (std::uint32_t t = n; t-- > 0;) run_end[t] = t + 1 < n && same(t, t + 1) ? run_end[t + 1] : t;
-  std::uint32_t first = 0;  // first frame of the current run
-  for (std::uint32_t t = 1; t < n; ++t) {
-    if (same(t - 1, t)) continue;
-    const std::uint32_t run_first = first;
-    first = t;
+  const std::vector<std::uint32_t> run_end = run_ends(out);
+  for (std::uint32_t run_first = 0; run_first < n; run_first = run_end[run_first] + 1) {
+    const std::uint32_t t = run_end[run_first] + 1;
+    if (t >= n) break;
     const RecognizedFrame& a = out[t - 1];
     if (a.provisional || a.id >= dict.class_count()) continue;
     const LabelSwitch* sw = out[t].provisional ? nullptr : model.find(a.id, out[t].id);
     const std::uint32_t frames = sw                                 ? sw->frames
                                  : a.id < model.class_frames.size() ? model.class_frames[a.id]
                                                                     : 0;
-    if (frames == 0) continue;
-    std::uint32_t stable = t;  // the first stable run after c's
-    while (stable < n && run_end[stable] - stable + 1 <= max_run) stable = run_end[stable] + 1;
-    if (stable == n) continue;
-    const std::uint32_t label_class = out[stable].label_class;
-    if (label_class == kNoLabelClass) continue;
-    const std::string& label = dict.classes[label_class].label;
-    if (label.empty() || label == dict.classes[a.id].label) continue;
-    for (std::uint32_t u = t - std::min(frames, t - run_first); u < stable; ++u) {
+    SwitchRange r;
+    if (!switch_range(dict, out, run_end, max_run, t, run_first, a.id, frames, r)) continue;
+    const std::string& label = dict.classes[r.label_class].label;
+    for (std::uint32_t u = r.first; u < r.stable; ++u) {
       if (label_of(dict, out[u]) == label) continue;
-      out[u].label_class = label_class;
+      out[u].label_class = r.label_class;
       out[u].label_dissimilarity = 0;
       out[u].label_switched = true;
     }
   }
 }
+
+}  // namespace
+
+const LabelSwitch* LabelSwitchModel::find(std::uint32_t from, std::uint32_t to) const {
+  auto it =
+      std::lower_bound(switches.begin(), switches.end(), std::pair(from, to),
+                       [](const LabelSwitch& s, const std::pair<std::uint32_t, std::uint32_t>& k) {
+                         return std::pair(s.from, s.to) < k;
+                       });
+  return it != switches.end() && it->from == from && it->to == to ? &*it : nullptr;
+}
+
+Result<LabelSwitchModel> learn_label_switches(const Dictionary& dict,
+                                              const std::vector<std::string>& frame_labels,
+                                              std::uint32_t max_run) {
+  const std::uint32_t n = dict.frame_count();
+  if (frame_labels.size() != n)
+    return invalid_argument("labels cover " + std::to_string(frame_labels.size()) +
+                            " frames but the sequence has " + std::to_string(n));
+  for (ClusterIndex c : dict.frame_class)
+    if (c.value() >= dict.class_count()) return invalid_argument("frame names an unknown class");
+  // Per transition: the switch length of every occurrence; per class: the switch lengths of its
+  // runs followed by frames of another label.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> per;
+  std::vector<std::vector<std::uint32_t>> per_class(dict.class_count());
+  std::uint32_t first = 0;  // first frame of the current run
+  for (std::uint32_t t = 1; t < n; ++t) {
+    const std::uint32_t c = dict.frame_class[t - 1].value(), next = dict.frame_class[t].value();
+    if (c == next) continue;
+    // The run first..t-1 of c is followed by `next` at t.
+    const std::string& l = frame_labels[t];
+    std::uint32_t s = 0;
+    const bool change = !l.empty() && l != dict.classes[c].label;
+    if (change)
+      while (s < t - first && frame_labels[t - 1 - s] == l) ++s;
+    per[{c, next}].push_back(s);
+    if (change) per_class[c].push_back(s);
+    first = t;
+  }
+  auto lower_median = [](std::vector<std::uint32_t>& v) {
+    std::sort(v.begin(), v.end());
+    return v[(v.size() - 1) / 2];
+  };
+  LabelSwitchModel m;
+  for (auto& [key, lengths] : per) {  // map order: sorted by (from, to)
+    LabelSwitch sw;
+    sw.from = key.first;
+    sw.to = key.second;
+    sw.occurrences = std::uint32_t(lengths.size());
+    sw.frames = lower_median(lengths);
+    sw.switched =
+        std::uint32_t(lengths.end() - std::upper_bound(lengths.begin(), lengths.end(), 0u));
+    m.switches.push_back(sw);
+  }
+  m.class_frames.assign(dict.class_count(), 0);
+  for (std::uint32_t c = 0; c < dict.class_count(); ++c)
+    if (!per_class[c].empty()) m.class_frames[c] = lower_median(per_class[c]);
+  // Validation on the training timeline: a switch is kept only if, applied there (the
+  // transition's length at each of its boundaries; the class's length at every boundary of the
+  // class, as for a transition never seen), it gives more frames their training label than it
+  // takes away.
+  std::vector<RecognizedFrame> tl(n);
+  for (std::uint32_t t = 0; t < n; ++t) tl[t].id = tl[t].label_class = dict.frame_class[t].value();
+  const std::vector<std::uint32_t> run_end = run_ends(tl);
+  std::vector<std::int64_t> gain_switch(m.switches.size(), 0), gain_class(dict.class_count(), 0);
+  auto gain = [&](const SwitchRange& r) {
+    std::int64_t g = 0;
+    const std::string& label = dict.classes[r.label_class].label;
+    for (std::uint32_t u = r.first; u < r.stable; ++u) {
+      const std::string& old = dict.classes[tl[u].id].label;
+      if (old == label) continue;
+      g += (frame_labels[u] == label) - (frame_labels[u] == old);
+    }
+    return g;
+  };
+  for (std::uint32_t run_first = 0; run_first < n; run_first = run_end[run_first] + 1) {
+    const std::uint32_t t = run_end[run_first] + 1;
+    if (t >= n) break;
+    const std::uint32_t c = tl[t - 1].id;
+    const LabelSwitch* sw = m.find(c, tl[t].id);
+    SwitchRange r;
+    if (sw && switch_range(dict, tl, run_end, max_run, t, run_first, c, sw->frames, r))
+      gain_switch[std::size_t(sw - m.switches.data())] += gain(r);
+    if (switch_range(dict, tl, run_end, max_run, t, run_first, c, m.class_frames[c], r))
+      gain_class[c] += gain(r);
+  }
+  for (std::size_t i = 0; i < m.switches.size(); ++i)
+    if (gain_switch[i] <= 0) m.switches[i].frames = 0;
+  for (std::uint32_t c = 0; c < dict.class_count(); ++c)
+    if (gain_class[c] <= 0) m.class_frames[c] = 0;
+  return m;
+}
+
+namespace {
 
 /// The isolated-pattern pass over a recognised sequence (spec/dictionary.md §10, with the
 /// rules of §4).
