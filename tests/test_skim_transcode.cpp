@@ -71,6 +71,8 @@ fs::path encode_source(std::uint32_t store_level, bool per_frame_atlas = false) 
     eo.store_level = store_level;
     eo.max_interpolation_error_mm = 1000;  // drop every frame level 1 may drop: many anchors
     eo.refine_rounds = 0;
+    // Long residual chains to cut: no tail guard giving the worst frames keyframes of their own.
+    eo.tail_rounds = 0;
     eo.psnr_samples = 1;
     eo.threads = 2;
     auto s = encode_capture(*capture, out.string(), eo);  // atomic: concurrent runs are safe
