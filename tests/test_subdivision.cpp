@@ -63,6 +63,27 @@ TEST(Subdivision, ClosedSurfacesStayClosedWithTheirGenus) {
   }
 }
 
+TEST(Subdivision, AFanAroundOneVertexIsNumberedInLinearishTime) {
+  // A hostile keyframe: 300,000 triangles (0, i, i+1) around vertex 0, every spoke in vertex
+  // 0's bucket. A linear scan per lookup would take ~10^11 steps (the test would time out).
+  constexpr std::uint32_t kTriangles = 300000;
+  std::vector<Triangle> tris;
+  for (std::uint32_t i = 1; i <= kTriangles; ++i) tris.push_back({0, i, i + 1});
+  std::vector<std::uint32_t> weld(kTriangles + 2);
+  for (std::uint32_t v = 0; v < weld.size(); ++v) weld[v] = v;
+  const SubdivisionTopology st = subdivision_topology(tris, weld);
+  // Spokes (0, i) for i = 1..T+1 and rim edges (i, i+1): 2T + 1 edges in first appearance.
+  ASSERT_EQ(st.edges.size(), 2u * kTriangles + 1);
+  EXPECT_EQ(st.midpoint_count(), 2u * kTriangles + 1);
+  EXPECT_EQ(st.edges[0], (std::array<std::uint32_t, 2>{0, 1}));
+  EXPECT_EQ(st.edges[1], (std::array<std::uint32_t, 2>{1, 2}));
+  EXPECT_EQ(st.edges[2], (std::array<std::uint32_t, 2>{0, 2}));
+  EXPECT_EQ(st.edges[3], (std::array<std::uint32_t, 2>{2, 3}));  // (0,2) is not new again
+  // Triangle 1 = (0, 2, 3): edges (0,2) → 2, (2,3) → 3, (3,0) → 4; its first child (a, ab, ca).
+  const auto n = std::uint32_t(weld.size());
+  EXPECT_EQ(st.triangles[4], (Triangle{0, n + 2, n + 4}));
+}
+
 TEST(Subdivision, NumberingAndChildOrderAreTheSpecs) {
   // Two triangles sharing edge (1, 2).
   const std::vector<Triangle> tris = {{0, 1, 2}, {2, 1, 3}};

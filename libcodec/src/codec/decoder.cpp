@@ -72,6 +72,9 @@ struct Decoder::Impl {
   Status stored_transforms(FrameIndex i, const Keyframe& kf, std::vector<RigidTransform>& out);
   Status residual_of(FrameIndex i, const Keyframe& kf, bool* present);
   Result<const SubdivisionTopology*> subdivision_of(const Keyframe& kf);
+  /// Drops least recently used keyframes (never the front) while over the budget; a
+  /// keyframe's bytes include its subdivision topology once built.
+  void evict_over_budget();
 };
 
 Result<const SubdivisionTopology*> Decoder::Impl::subdivision_of(const Keyframe& kf) {
@@ -84,6 +87,7 @@ Result<const SubdivisionTopology*> Decoder::Impl::subdivision_of(const Keyframe&
                             std::to_string(options.limits.max_vertices_per_keyframe));
     kf.subdivision = std::move(t);
     stats.cache_bytes += kf.subdivision->bytes();
+    evict_over_budget();  // kf is the cache's front (just used): never evicted here
   }
   return kf.subdivision.get();
 }
@@ -150,11 +154,16 @@ Result<std::shared_ptr<const Keyframe>> Decoder::Impl::keyframe(KeyframeIndex k)
   T3DV_ASSIGN_OR_RETURN(std::shared_ptr<const Keyframe> kf, load_keyframe(k));
   cache.push_front(kf);
   stats.cache_bytes += kf->bytes;
+  evict_over_budget();
+  return kf;
+}
+
+void Decoder::Impl::evict_over_budget() {
   while (cache.size() > 1 && stats.cache_bytes > cache_budget) {
-    stats.cache_bytes -= cache.back()->bytes;
+    const Keyframe& last = *cache.back();
+    stats.cache_bytes -= last.bytes + (last.subdivision ? last.subdivision->bytes() : 0);
     cache.pop_back();
   }
-  return kf;
 }
 
 Status Decoder::Impl::stored_transforms(FrameIndex i, const Keyframe& kf,
@@ -211,13 +220,17 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
   if (!entry.residual_intra.valid())
     return corrupt(frame_at(i) + " has a residual record but no residual intra frame");
   if (residual_frame == i) return {};
+  // The cached residual is invalid until this frame's is complete: a walk that fails below
+  // (a corrupt base) must not leave this frame's subdivision state under another frame's number.
+  const FrameIndex cached = residual_frame;
+  residual_frame = FrameIndex::invalid();
   subdivision = 0;
   const std::uint32_t vertices = std::uint32_t(kf.rest.size());
   // Walk back to the intra record (bounded by the frame numbers, which strictly decrease).
   std::vector<ResidualRecord> chain;
   FrameIndex at = i;
   while (true) {
-    if (at == residual_frame && !chain.empty() && reader.frame(at).keyframe == kf.index)
+    if (at == cached && !chain.empty() && reader.frame(at).keyframe == kf.index)
       break;  // reuse the cached decoded residual
     const FrameEntry e = reader.frame(at);
     if (e.keyframe != kf.index)
@@ -239,6 +252,10 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
       subdivision = rec->subdivision;
       midpoint_step = rec->midpoint_step;
       midpoint_values.swap(rec->midpoints);
+    } else {
+      // Only frame i's own midpoints are used: a base's block is released at once, so a long
+      // chain of subdivided bases holds no more than their vertex values.
+      std::vector<std::int32_t>().swap(rec->midpoints);
     }
     chain.push_back(std::move(rec).value());
     if (intra) {
@@ -254,8 +271,6 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
   }
   // Apply from the oldest record forward.
   std::size_t start = chain.size();
-  const FrameIndex cached = residual_frame;
-  residual_frame = FrameIndex::invalid();
   if (chain.back().kind == f::kResidualIntra) {
     residual_values = chain.back().values;
     start = chain.size() - 1;

@@ -33,39 +33,57 @@ std::uint64_t SubdivisionTopology::bytes() const {
 
 namespace {
 
-/// First-appearance numbering of unordered vertex pairs without hashing: each pair lives in the
-/// bucket of its smaller vertex (buckets sized by a counting pass), found by a linear scan
-/// (a vertex has a handful of edges).
+/// First-appearance numbering of the unordered vertex pairs of the triangles' half-edges
+/// (half-edge p = 3·t + k joins corners k and k+1 of triangle t, through `map` when given),
+/// without hashing: pairs are bucketed by their smaller vertex (counting pass), each bucket is
+/// sorted by (other vertex, half-edge), so a vertex of any degree costs O(d log d) — a fan
+/// around one vertex in a hostile file stays O(T log T).
 class PairTable {
  public:
   PairTable(std::span<const Triangle> triangles, std::span<const std::uint32_t> map,
             std::size_t vertices)
-      : start_(vertices + 1, 0) {
-    for (const Triangle& t : triangles)
-      for (int k = 0; k < 3; ++k) ++start_[lo(map, t[k], t[(k + 1) % 3]) + 1];
-    for (std::size_t v = 0; v < vertices; ++v) start_[v + 1] += start_[v];
-    fill_ = std::vector<std::uint32_t>(start_.begin(), start_.end() - 1);
-    entries_.resize(start_.back());
+      : id_(3 * triangles.size()), first_(3 * triangles.size()) {
+    const std::size_t n = id_.size();
+    std::vector<std::uint32_t> start(vertices + 1, 0);
+    auto pair_of = [&](std::size_t p) {
+      const Triangle& t = triangles[p / 3];
+      std::uint32_t a = t[p % 3], b = t[(p % 3 + 1) % 3];
+      if (!map.empty()) a = map[a], b = map[b];
+      return std::pair(std::min(a, b), std::max(a, b));
+    };
+    for (std::size_t p = 0; p < n; ++p) ++start[pair_of(p).first + 1];
+    for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+    struct Entry {
+      std::uint32_t other, half_edge;
+    };
+    std::vector<Entry> entries(n);
+    {
+      std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+      for (std::size_t p = 0; p < n; ++p) {
+        const auto [lo, hi] = pair_of(p);
+        entries[fill[lo]++] = {hi, std::uint32_t(p)};
+      }
+    }
+    // first_[p]: the first half-edge with p's pair.
+    for (std::size_t v = 0; v < vertices; ++v) {
+      const auto begin = entries.begin() + start[v], end = entries.begin() + start[v + 1];
+      std::sort(begin, end, [](const Entry& x, const Entry& y) {
+        return x.other != y.other ? x.other < y.other : x.half_edge < y.half_edge;
+      });
+      for (auto it = begin; it != end; ++it)
+        first_[it->half_edge] =
+            it != begin && (it - 1)->other == it->other ? first_[(it - 1)->half_edge] : it->half_edge;
+    }
+    std::uint32_t next = 0;
+    for (std::size_t p = 0; p < n; ++p) id_[p] = first_[p] == p ? next++ : id_[first_[p]];
   }
-  /// The pair's id and whether it was new (ids count up from 0 in order of first appearance).
-  std::pair<std::uint32_t, bool> find_or_add(std::uint32_t a, std::uint32_t b) {
-    const std::uint32_t l = std::min(a, b), h = std::max(a, b);
-    for (std::uint32_t i = start_[l]; i < fill_[l]; ++i)
-      if (entries_[i].other == h) return {entries_[i].id, false};
-    entries_[fill_[l]++] = {h, next_};
-    return {next_++, true};
-  }
+  /// Half-edge p's pair id (ids count up from 0 in order of first appearance).
+  std::uint32_t id(std::size_t p) const { return id_[p]; }
+  /// Whether half-edge p is its pair's first appearance.
+  bool fresh(std::size_t p) const { return first_[p] == p; }
 
  private:
-  static std::uint32_t lo(std::span<const std::uint32_t> map, std::uint32_t a, std::uint32_t b) {
-    return map.empty() ? std::min(a, b) : std::min(map[a], map[b]);
-  }
-  struct Entry {
-    std::uint32_t other, id;
-  };
-  std::vector<std::uint32_t> start_, fill_;
-  std::vector<Entry> entries_;
-  std::uint32_t next_ = 0;
+  std::vector<std::uint32_t> id_, first_;
 };
 
 }  // namespace
@@ -76,11 +94,14 @@ SubdivisionTopology subdivision_topology(std::span<const Triangle> triangles,
   const std::uint32_t nv = std::uint32_t(weld.size());
   t.base_vertices = nv;
   PairTable edge_ids(triangles, {}, nv), weld_ids(triangles, weld, nv);
-  auto vertex_of_edge = [&](std::uint32_t a, std::uint32_t b) {
-    const auto [j, fresh] = edge_ids.find_or_add(a, b);
-    if (fresh) {
-      const auto [e, wfresh] = weld_ids.find_or_add(weld[a], weld[b]);
-      if (wfresh) {
+  // The first half-edge of a weld pair is always the first of its own vertex pair (the same
+  // vertex pair has the same weld pair), so weld edges are numbered in order of first
+  // appearance among the new edges.
+  auto vertex_of_edge = [&](std::size_t p, std::uint32_t a, std::uint32_t b) {
+    const std::uint32_t j = edge_ids.id(p);
+    if (edge_ids.fresh(p)) {
+      const std::uint32_t e = weld_ids.id(p);
+      if (weld_ids.fresh(p)) {
         t.weld_edges.push_back({std::min(weld[a], weld[b]), std::max(weld[a], weld[b])});
         t.midpoint_vertex.push_back(nv + j);
       }
@@ -90,11 +111,12 @@ SubdivisionTopology subdivision_topology(std::span<const Triangle> triangles,
     return nv + j;
   };
   t.triangles.reserve(4 * triangles.size());
-  for (const Triangle& tri : triangles) {
+  for (std::size_t i = 0; i < triangles.size(); ++i) {
+    const Triangle& tri = triangles[i];
     const std::uint32_t a = tri[0], b = tri[1], c = tri[2];
-    const std::uint32_t ab = vertex_of_edge(a, b);
-    const std::uint32_t bc = vertex_of_edge(b, c);
-    const std::uint32_t ca = vertex_of_edge(c, a);
+    const std::uint32_t ab = vertex_of_edge(3 * i, a, b);
+    const std::uint32_t bc = vertex_of_edge(3 * i + 1, b, c);
+    const std::uint32_t ca = vertex_of_edge(3 * i + 2, c, a);
     t.triangles.push_back({a, ab, ca});
     t.triangles.push_back({ab, b, bc});
     t.triangles.push_back({ca, bc, c});

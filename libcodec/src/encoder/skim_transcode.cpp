@@ -406,7 +406,7 @@ Status Transcoder::run(const std::string& output, const SkimTranscodeOptions& op
   wo.fps_den = in_.header().fps_den;
   wo.frame_count = nout;
   wo.faststart = (in_.header().flags & f::kFileFlagFaststart) != 0;
-  wo.version_minor = std::min(in_.header().version_minor, f::kVersionMinor);
+  wo.version_minor = std::clamp(in_.header().version_minor, f::kVersionMinorBase, f::kVersionMinor);
   auto created = ContainerWriter::create(output, wo);
   if (!created.ok()) return created.status().with_context(output);
   ContainerWriter w = std::move(created).value();
