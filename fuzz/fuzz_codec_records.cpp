@@ -1,5 +1,5 @@
 // Fuzzes the codec's payload parsers on raw bytes: the first byte picks SKIN, XFRM or RESD and
-// the next two a count (vertices or bones); accepted results must re-encode to a valid payload
+// the next two a count (vertices or bones; RESD: also the midpoint bound); accepted results must re-encode to a valid payload
 // that parses to the same values.
 #include "fuzz_common.h"
 #include "t3dv/codec_payloads.h"
@@ -27,12 +27,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     }
     default: {
-      auto r = parse_residual_record(p, count);
+      // Odd selectors allow subdivided records (a version_minor 2 file) with up to 3·count
+      // midpoints, as for a keyframe of `count` triangles.
+      const std::uint64_t max_midpoints = (data[0] / 3) % 2 ? 3ull * count : 0;
+      auto r = parse_residual_record(p, count, max_midpoints);
       if (r.ok()) {
         auto again = encode_residual_record(*r);
         if (!again.ok()) __builtin_trap();
-        auto back = parse_residual_record(*again, count);
-        if (!back.ok() || back->values != r->values) __builtin_trap();
+        auto back = parse_residual_record(*again, count, max_midpoints);
+        if (!back.ok() || back->values != r->values || back->subdivision != r->subdivision ||
+            back->midpoints != r->midpoints)
+          __builtin_trap();
       }
       break;
     }
