@@ -174,7 +174,9 @@ int classes_mode(const std::string& t3da, const std::string& labels_path) {
       for (std::size_t t = b; t < e; ++t) {
         if (std::find(seen.begin(), seen.end(), cls[t]) == seen.end()) seen.push_back(cls[t]);
       }
-      split += " " + std::to_string(seen.size());
+      // Two appends, not " " + to_string(): GCC 12 warns falsely (-Wrestrict) on the latter.
+      split += ' ';
+      split += std::to_string(seen.size());
     }
     std::printf(
         "tau %.3f: %zu classes, mean size %.1f, purity %.3f, classes per hold%s, "

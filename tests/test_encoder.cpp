@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "t3dv/analysis_file.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
 #include "t3dv/encoder.h"
@@ -64,13 +65,11 @@ EncodeSummary encode(const fs::path& capture, const fs::path& out, EncoderOption
   return s.ok() ? *s : EncodeSummary{};
 }
 
-#ifdef T3DV_ENCODER_SLOW_TESTS
 std::vector<std::uint8_t> file_bytes(const fs::path& p) {
   auto b = read_file_bytes(p.string());
   EXPECT_TRUE(b.ok());
   return b.ok() ? *b : std::vector<std::uint8_t>{};
 }
-#endif
 
 #ifndef T3DV_ENCODER_SLOW_TESTS
 TEST(Encoder, RoundTripMatchesTheEncodersMeasurement) {
@@ -177,6 +176,25 @@ TEST(Encoder, DeterministicForAnyThreadCount) {
 #endif
 
 #ifndef T3DV_ENCODER_SLOW_TESTS
+TEST(Encoder, TheSameFileWithOrWithoutAStoredAnalysis) {
+  // `encode --analysis F.t3da` must give the bytes of an encode that analyses the capture
+  // itself (the file stores vertex μ in 16 bits; the in-memory analysis is kept at that
+  // precision).
+  const fs::path dir = temp_dir("stored_analysis");
+  const Capture cap = open(small_capture());
+  CaptureAnalysisOptions ao;
+  ao.topology.levels = EncoderOptions{}.levels;
+  auto analysis = analyze_capture(cap, ao);
+  ASSERT_TRUE(analysis.ok());
+  ASSERT_TRUE(write_analysis(*analysis, (dir / "a.t3da").string()).ok());
+  EncoderOptions with;
+  with.analysis_path = (dir / "a.t3da").string();
+  encode(small_capture(), dir / "own.t3dv");
+  encode(small_capture(), dir / "stored.t3dv", with);
+  EXPECT_EQ(file_bytes(dir / "own.t3dv"), file_bytes(dir / "stored.t3dv"));
+  fs::remove_all(dir);
+}
+
 TEST(Encoder, SeekingEqualsSequentialDecoding) {
   const fs::path dir = temp_dir("seek");
   encode(small_capture(), dir / "a.t3dv");

@@ -56,6 +56,9 @@ const Fixture& fixture() {
     EncoderOptions o;
     o.quality = 9;
     o.psnr_samples = 1;
+    // Not the tail guard's test: on 12 frames it may give frames keyframes of their own, and
+    // the two encodes must share their keyframes for the comparison below.
+    o.tail_rounds = 0;
     f.on = f.dir / "on.t3dv";
     f.off = f.dir / "off.t3dv";
     auto a = encode_capture(*cap, f.on.string(), o);

@@ -2,6 +2,7 @@
 // analysis that does not depend on the thread count.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
@@ -153,6 +154,50 @@ TEST(AnalysisFile, CaptureAnalysisIsThreadIndependentAndDetectsStaleFrames) {
   const Status stale = check_analysis_matches(*back, *capture);
   EXPECT_FALSE(stale.ok());
   EXPECT_NE(stale.message().find("frame 2"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(AnalysisFile, AnAnalysisInMemoryEqualsItsFile) {
+  // The file stores vertex μ in 16 bits; analyze_capture leaves its frames at that precision,
+  // so whatever reads an analysis (the encoder's skin binding reads μ) sees the same values
+  // whether it was computed now or read back from a .t3da.
+  const fs::path dir = temp_dir("in_memory");
+  int i = 0;
+  for (Pose p : {Pose::kStand, Pose::kArmsUp, Pose::kSquat}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05d.obj", i++);
+    ASSERT_TRUE(write_obj(test::figure_mesh(p, 0.06f), (dir / name).string()).ok());
+  }
+  auto capture = open_capture(dir.string());
+  ASSERT_TRUE(capture.ok());
+  auto a = analyze_capture(*capture, {});
+  ASSERT_TRUE(a.ok());
+  const std::string path = (dir / "a.t3da").string();
+  ASSERT_TRUE(write_analysis(*a, path).ok());
+  auto back = read_analysis(path);
+  ASSERT_TRUE(back.ok());
+  ASSERT_EQ(back->frames.size(), a->frames.size());
+  std::size_t finite = 0;
+  for (std::size_t f = 0; f < a->frames.size(); ++f) {
+    const auto& m = a->frames[f].graph.vertex_mu;
+    const auto& r = back->frames[f].graph.vertex_mu;
+    ASSERT_EQ(m.size(), r.size());
+    for (std::size_t v = 0; v < m.size(); ++v) {
+      if (std::isnan(m[v])) {
+        EXPECT_TRUE(std::isnan(r[v])) << f << " " << v;
+        continue;
+      }
+      ++finite;
+      ASSERT_EQ(std::memcmp(&m[v], &r[v], sizeof(float)), 0) << "frame " << f << " vertex " << v;
+    }
+  }
+  EXPECT_GT(finite, 1000u);
+  // Rounding again changes nothing.
+  ReebGraph g = a->frames[0].graph;
+  round_vertex_mu_to_stored(g);
+  EXPECT_EQ(std::memcmp(g.vertex_mu.data(), a->frames[0].graph.vertex_mu.data(),
+                        g.vertex_mu.size() * sizeof(float)),
+            0);
   fs::remove_all(dir);
 }
 

@@ -45,6 +45,12 @@ struct AnalysisReadLimits {
 /// XXH3-64 of a byte range (the frame content hash).
 std::uint64_t content_hash(const void* data, std::size_t size);
 
+/// Rounds every vertex μ of `graph` to the precision a .t3da file stores (spec/t3da-format.md:
+/// round(μ · 65534) / 65534, NaN kept), which is how analyze_capture leaves its frames: an
+/// analysis made in memory equals the same analysis read back from its file, so an encode with
+/// `--analysis` and one without give the same bytes. Idempotent.
+void round_vertex_mu_to_stored(ReebGraph& graph);
+
 /// Serialises an analysis. Errors: kInvalidArgument (a graph fails validate_reeb_graph, levels
 /// differ between frames), kLimitExceeded (a frame with more than 65,534 finest nodes).
 Result<std::vector<std::uint8_t>> serialize_analysis(const AnalysisFile& file);

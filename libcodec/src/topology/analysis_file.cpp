@@ -74,6 +74,13 @@ constexpr std::uint16_t kNoNode = 0xffff;
 constexpr std::uint16_t kNoMu = 0xffff;
 constexpr float kMuScale = 65534.0f;
 
+std::uint16_t mu_code(float mu) {
+  return std::isnan(mu) ? kNoMu : std::uint16_t(std::lround(std::clamp(mu, 0.0f, 1.0f) * kMuScale));
+}
+float mu_of_code(std::uint16_t x) {
+  return x == kNoMu ? std::numeric_limits<float>::quiet_NaN() : float(x) / kMuScale;
+}
+
 void put_frame(Writer& w, const FrameAnalysis& f) {
   const ReebGraph& g = f.graph;
   w.put(f.content_hash);
@@ -124,10 +131,7 @@ void put_frame(Writer& w, const FrameAnalysis& f) {
   for (NodeIndex n : g.vertex_node) {
     w.put(n.valid() ? std::uint16_t(n.value() - finest) : kNoNode);
   }
-  for (float mu : g.vertex_mu) {
-    w.put(std::isnan(mu) ? kNoMu
-                         : std::uint16_t(std::lround(std::clamp(mu, 0.0f, 1.0f) * kMuScale)));
-  }
+  for (float mu : g.vertex_mu) w.put(mu_code(mu));
 }
 
 Status get_frame(Reader& r, FrameAnalysis& f, int levels, const AnalysisReadLimits& limits) {
@@ -214,7 +218,7 @@ Status get_frame(Reader& r, FrameAnalysis& f, int levels, const AnalysisReadLimi
   for (float& mu : g.vertex_mu) {
     std::uint16_t x = 0;
     r.get(x);
-    mu = x == kNoMu ? std::numeric_limits<float>::quiet_NaN() : float(x) / kMuScale;
+    mu = mu_of_code(x);
   }
   if (!std::isfinite(g.kept_area) || !std::isfinite(g.island_area)) {
     return r.corrupt_at(start, "non-finite area");
@@ -229,6 +233,10 @@ Status get_frame(Reader& r, FrameAnalysis& f, int levels, const AnalysisReadLimi
 
 std::uint64_t content_hash(const void* data, std::size_t size) {
   return XXH3_64bits(data, size);
+}
+
+void round_vertex_mu_to_stored(ReebGraph& graph) {
+  for (float& mu : graph.vertex_mu) mu = mu_of_code(mu_code(mu));
 }
 
 Result<std::vector<std::uint8_t>> serialize_analysis(const AnalysisFile& file) {

@@ -19,6 +19,7 @@ Result<FrameAnalysis> analyze_frame(const std::string& path, const TopologyOptio
   fa.name = std::filesystem::path(path).filename().string();
   T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
   T3DV_ASSIGN_OR_RETURN(fa.graph, analyze_mesh(mesh, options));
+  round_vertex_mu_to_stored(fa.graph);  // the file's precision: same result with or without it
   return fa;
 }
 
