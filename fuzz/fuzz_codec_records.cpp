@@ -1,6 +1,6 @@
 // Fuzzes the codec's payload parsers on raw bytes: the first byte picks SKIN, XFRM or RESD and
-// the next two a count (vertices or bones; RESD: also the midpoint bound); accepted results must re-encode to a valid payload
-// that parses to the same values.
+// the next two a count (vertices or bones; RESD: also the midpoint bound); accepted results must
+// re-encode to a valid payload that parses to the same values.
 #include "fuzz_common.h"
 #include "t3dv/codec_payloads.h"
 

@@ -344,8 +344,7 @@ Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& r
   if (!(r.step > 0.0f) || !std::isfinite(r.step))
     return invalid_argument("residual step must be positive and finite");
   if (r.subdivision > f::kMaxSubdivisionLevel)
-    return invalid_argument("subdivision level above " +
-                            std::to_string(f::kMaxSubdivisionLevel));
+    return invalid_argument("subdivision level above " + std::to_string(f::kMaxSubdivisionLevel));
   if (r.subdivision && (!(r.midpoint_step > 0.0f) || !std::isfinite(r.midpoint_step)))
     return invalid_argument("midpoint step must be positive and finite");
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, pack_values(r.values, "vertex"));
@@ -381,8 +380,8 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
   if (max_midpoints == 0 && r.subdivision != 0)
     return parse_error(at(1, "reserved bytes not zero"));
   if (r.subdivision > f::kMaxSubdivisionLevel)
-    return parse_error(at(1, "subdivision level " + std::to_string(r.subdivision) +
-                                 " (this reader knows 0 and 1)"));
+    return parse_error(at(
+        1, "subdivision level " + std::to_string(r.subdivision) + " (this reader knows 0 and 1)"));
   if (!reserved_zero(b, 2, 2)) return parse_error(at(2, "reserved bytes not zero"));
   if (r.kind != f::kResidualIntra && r.kind != f::kResidualPredicted)
     return parse_error(at(0, "unknown residual record kind " + std::to_string(r.kind)));
@@ -430,8 +429,7 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
     return parse_error(at(vertex_end + 8, "residual record of " + std::to_string(b.size()) +
                                               " bytes, its fields need " +
                                               std::to_string(mid_start + mid_bytes)));
-  T3DV_RETURN_IF_ERROR(
-      unpack_values(b.subspan(mid_start), m, mid_start, "midpoint", r.midpoints));
+  T3DV_RETURN_IF_ERROR(unpack_values(b.subspan(mid_start), m, mid_start, "midpoint", r.midpoints));
   return r;
 }
 

@@ -71,8 +71,9 @@ class PairTable {
         return x.other != y.other ? x.other < y.other : x.half_edge < y.half_edge;
       });
       for (auto it = begin; it != end; ++it)
-        first_[it->half_edge] =
-            it != begin && (it - 1)->other == it->other ? first_[(it - 1)->half_edge] : it->half_edge;
+        first_[it->half_edge] = it != begin && (it - 1)->other == it->other
+                                    ? first_[(it - 1)->half_edge]
+                                    : it->half_edge;
     }
     std::uint32_t next = 0;
     for (std::size_t p = 0; p < n; ++p) id_[p] = first_[p] == p ? next++ : id_[first_[p]];

@@ -2,16 +2,16 @@
 // submesh), the decoded canonical layout the decoder will see, its textures and skin binding.
 #pragma once
 
-#include <memory>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "t3dv/subdivision.h"
 #include "t3dv/dictionary.h"
 #include "t3dv/encoder.h"
 #include "t3dv/mesh.h"
 #include "t3dv/skinning.h"
+#include "t3dv/subdivision.h"
 #include "t3dv/topology.h"
 
 namespace t3dv::encoder_detail {
