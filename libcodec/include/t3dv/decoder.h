@@ -64,9 +64,8 @@ struct DecodedFrame {
   /// when present), triangles (u32 LE). Normals and submeshes are not part of it.
   std::vector<std::uint8_t> canonical_bytes() const;
 
-  // Identity of the connectivity currently held (set by the decoder), and scratch it reuses.
+  // Identity of the connectivity currently held (set by the decoder).
   const void* topology_owner = nullptr;
-  std::vector<Vec3f> subdivided_scratch;
 };
 
 /// The file name decode writes texture t to: "texture_<t>.<png|jpg>".

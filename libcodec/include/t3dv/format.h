@@ -18,6 +18,8 @@ inline constexpr std::uint16_t kVersionMinor = 2;
 /// The minor version a writer writes when the file uses no feature newer than 0.1's (0.2 adds
 /// subdivided residual records), so that 0.1 readers still read it.
 inline constexpr std::uint16_t kVersionMinorBase = 1;
+/// The first minor version with subdivided residual records (document 0.3).
+inline constexpr std::uint16_t kVersionMinorSubdivision = 2;
 
 // --- preamble (bytes 0..15) ------------------------------------------------------------------
 /// The 8 signature bytes: 0x89 (non-ASCII, catches 7-bit transfers), "T3DV", CR LF (catch

@@ -30,6 +30,7 @@ struct Keyframe {
   // The per-frame layouts of the binding and the weld classes (skinning.h, residual.h).
   SkinPlan skin_plan;
   NormalPlan normal_plan;
+  std::vector<std::uint32_t> weld;  // weld classes of rest (kept for the subdivision)
   std::uint64_t bytes = 0;
   // Built on the first subdivided frame of this keyframe (spec/reconstruction.md §4.1).
   mutable std::shared_ptr<const SubdivisionTopology> subdivision;
@@ -62,6 +63,7 @@ struct Decoder::Impl {
   std::vector<Vec3fPadded> positions;  // skinned (then displaced) positions
   NormalScratch normals;
   std::vector<Vec3f> residual_normals;  // per vertex, for the subdivision's midpoints
+  std::vector<Vec3f> unsubdivided;      // the displaced keyframe vertices of a subdivided frame
 
   explicit Impl(ContainerReader r) : reader(std::move(r)) {}
 
@@ -79,8 +81,7 @@ struct Decoder::Impl {
 
 Result<const SubdivisionTopology*> Decoder::Impl::subdivision_of(const Keyframe& kf) {
   if (!kf.subdivision) {
-    auto t = std::make_shared<SubdivisionTopology>(
-        subdivision_topology(kf.triangles, weld_classes(kf.rest)));
+    auto t = std::make_shared<SubdivisionTopology>(subdivision_topology(kf.triangles, kf.weld));
     if (t->vertex_count() > options.limits.max_vertices_per_keyframe)
       return limit_exceeded("keyframe " + std::to_string(kf.index.value()) + ": subdivided to " +
                             std::to_string(t->vertex_count()) + " vertices, the limit is " +
@@ -136,8 +137,9 @@ Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeInd
   if (!skin.ok()) return skin.status().with_context(where + " (SKIN)");
   kf->skin = std::move(skin).value();
   kf->skin_plan = make_skin_plan(kf->rest, kf->skin);
-  kf->normal_plan = make_normal_plan(kf->triangles, weld_classes(kf->rest));
-  kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 16) +
+  kf->weld = weld_classes(kf->rest);
+  kf->normal_plan = make_normal_plan(kf->triangles, kf->weld);
+  kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 16 + sizeof(std::uint32_t)) +
               kf->triangles.size() * sizeof(Triangle) + kf->skin.bone_count() * 12 +
               kf->skin_plan.bytes() + kf->normal_plan.bytes();
   ++stats.keyframe_loads;
@@ -226,6 +228,8 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
   residual_frame = FrameIndex::invalid();
   subdivision = 0;
   const std::uint32_t vertices = std::uint32_t(kf.rest.size());
+  const std::uint64_t max_midpoints =
+      residual_midpoint_bound(reader.header().version_minor, kf.triangles.size());
   // Walk back to the intra record (bounded by the frame numbers, which strictly decrease).
   std::vector<ResidualRecord> chain;
   FrameIndex at = i;
@@ -240,8 +244,6 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
                           reader.read_record(at, f::kSlotResiduals));
     if (bytes.empty())
       return corrupt(frame_at(i) + " (RESD): residual base " + frame_at(at) + " has no record");
-    const std::uint64_t max_midpoints =
-        reader.header().version_minor >= 2 ? 3ull * kf.triangles.size() : 0;
     auto rec = parse_residual_record(bytes, vertices, max_midpoints);
     if (!rec.ok()) return rec.status().with_context(frame_at(at) + " (RESD)");
     if (!chain.empty() && std::memcmp(&rec->step, &chain.back().step, 4) != 0)
@@ -380,12 +382,12 @@ namespace {
 void decode_subdivided(const Keyframe& kf, const SubdivisionTopology& st,
                        std::span<const Vec3f> residual_normals,
                        std::span<const std::int32_t> midpoints, float midpoint_step,
-                       DecodedFrame& out, bool normals, bool same_topology) {
+                       std::vector<Vec3f>& unsubdivided, DecodedFrame& out, bool normals,
+                       bool same_topology) {
   const std::uint32_t nv = st.vertex_count();
-  out.subdivided_scratch.swap(out.positions);
+  unsubdivided.swap(out.positions);  // no copy; both buffers are reused frame to frame
   out.positions.resize(nv);
-  subdivide_positions(st, out.subdivided_scratch, residual_normals, midpoints, midpoint_step,
-                      out.positions);
+  subdivide_positions(st, unsubdivided, residual_normals, midpoints, midpoint_step, out.positions);
   if (normals) {
     out.normals.resize(nv);
     weld_normals(out.positions, st.triangles, st.weld_topology, out.normals);
@@ -450,8 +452,8 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
     // The §4 normals the vertex residual used (of the skinned positions), per vertex.
     m.residual_normals.resize(nv);
     gather_normals(kf->normal_plan, m.normals, m.residual_normals);
-    decode_subdivided(*kf, *st, m.residual_normals, m.midpoint_values, m.midpoint_step, out,
-                      normals, same_topology);
+    decode_subdivided(*kf, *st, m.residual_normals, m.midpoint_values, m.midpoint_step,
+                      m.unsubdivided, out, normals, same_topology);
   } else {
     if (normals) {
       out.normals.resize(nv);

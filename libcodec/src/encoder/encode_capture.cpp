@@ -417,7 +417,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   std::tie(wo.fps_num, wo.fps_den) = fps_ratio(capture.fps);
   wo.frame_count = n;
   wo.faststart = o.faststart;
-  if (uses_subdivision(o)) wo.version_minor = format::kVersionMinor;
+  if (uses_subdivision(o)) wo.version_minor = format::kVersionMinorSubdivision;
   T3DV_ASSIGN_OR_RETURN(ContainerWriter w, ContainerWriter::create(out_path, wo));
   for (std::size_t t = 0; t < e.textures.payloads().size(); ++t)
     if (e.texture_order[t] != format::kNone)
@@ -471,7 +471,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
           pr.base = chain_prev;
           pr.subdivision = intra.subdivision;
           pr.midpoint_step = intra.midpoint_step;
-          pr.midpoints = intra.midpoints;
+          pr.midpoints = std::move(intra.midpoints);  // intra's bytes are already encoded
           pr.values.resize(fr.residual.size());
           const auto& base = e.frames[chain_prev.value()].residual;
           bool ok = true;

@@ -212,9 +212,9 @@ Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
   // The guard: a frame is never worse with its residual (and its subdivision) than without,
   // and is subdivided only when that makes it better still.
   double best_mse = plain_metric.mse;
+  bool keep_residual = false;
   if (with_metric.mse <= plain_metric.mse) {
-    r.residual = values;
-    r.residual_step = step;
+    keep_residual = true;
     r.psnr_db = with_metric.psnr_db;
     best_mse = with_metric.mse;
   }
@@ -226,13 +226,16 @@ Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
     subdivide_positions(st, displaced, normals, mids, mstep, sub);
     T3DV_ASSIGN_OR_RETURN(const VoxelSet sv, voxelize(as_mesh(sub, st.triangles), grid));
     T3DV_ASSIGN_OR_RETURN(const FrameMetric sm, compare_voxel_sets(ref, sv));
-    if (sm.mse <= plain_metric.mse && sm.mse < best_mse) {
-      r.residual = std::move(values);
-      r.residual_step = step;
+    if (sm.mse < best_mse) {  // best_mse <= the plain MSE: never worse than without
+      keep_residual = true;
       r.midpoints = std::move(mids);
       r.midpoint_step = mstep;
       r.psnr_db = sm.psnr_db;
     }
+  }
+  if (keep_residual) {
+    r.residual = std::move(values);
+    r.residual_step = step;
   }
   return r;
 }

@@ -107,7 +107,7 @@ class Transcoder {
   std::vector<std::uint32_t> key_map_, vertices_, bones_, triangles_;
   // Bound on a subdivided record's midpoints (0: the input's minor has no subdivision).
   std::uint64_t midpoint_bound(std::uint32_t key) const {
-    return in_.header().version_minor >= 2 ? 3ull * triangles_[key] : 0;
+    return residual_midpoint_bound(in_.header().version_minor, triangles_[key]);
   }
   std::vector<std::uint32_t> texture_map_;
   std::vector<FrameIndex> new_intra_;  // per output frame, its residual intra frame
