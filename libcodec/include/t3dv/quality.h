@@ -65,6 +65,11 @@ class VoxelSet {
   std::size_t size() const { return count_; }
   bool empty() const { return count_ == 0; }
   bool contains(const Voxel& v) const;
+  /// Heap bytes the set holds (for caches bounded in bytes).
+  std::size_t memory_bytes() const {
+    return blocks_.capacity() * sizeof(Block) +
+           (table_keys_.capacity() + table_masks_.capacity()) * sizeof(std::uint64_t);
+  }
   /// Every voxel, in the canonical order above.
   std::vector<Voxel> voxels() const;
 

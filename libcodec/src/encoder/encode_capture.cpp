@@ -2,9 +2,11 @@
 // on independent units whose results are stored by index and written in a fixed order, so the
 // file does not depend on the thread count.
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -14,6 +16,7 @@
 #include "frame_coding.h"
 #include "keyframe_merge.h"
 #include "keyframes.h"
+#include "reference_cache.h"
 #include "segment_trials.h"
 #include "segments.h"
 #include "t3dv/analysis_file.h"
@@ -35,6 +38,35 @@ double residual_step_mm(int quality) {
 }
 
 namespace {
+
+/// Frames of one segment being coded at once (each holds its mesh and surface target).
+constexpr std::size_t kFramesInFlight = 4;
+/// The reference voxels kept across stages: about 0.3 MB a frame, so a few thousand frames.
+constexpr std::size_t kReferenceCacheBytes = std::size_t(1) << 30;
+
+/// The error of the earliest failing frame (frames may fail in any order on threads; the
+/// message must not depend on which came first).
+class FirstError {
+ public:
+  void set(std::uint32_t frame, Status s) {
+    std::lock_guard<std::mutex> lock(m_);
+    if (!status_.ok() && frame_ <= frame) return;
+    frame_ = frame;
+    status_ = std::move(s);
+    failed_ = true;
+  }
+  bool failed() const { return failed_.load(); }
+  Status status() const {
+    std::lock_guard<std::mutex> lock(m_);
+    return status_;
+  }
+
+ private:
+  mutable std::mutex m_;
+  std::uint32_t frame_ = 0;
+  Status status_;
+  std::atomic<bool> failed_{false};
+};
 
 Status check_options(const EncoderOptions& o) {
   if (!(o.tau > 0.0 && o.tau <= 1.0)) return invalid_argument("--tau must be in (0, 1]");
@@ -310,33 +342,75 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   for (std::uint32_t f = 0; f < n; ++f) e.key_of[f] = e.dict.frame_class[f].value();
   e.frames.resize(n);
   progress.stage("fit", n);
+  ReferenceCache references(kReferenceCacheBytes);
   auto fit_segments = [&](const std::vector<Segment>& segs,
                           std::vector<FrameResult>& out) -> Status {
-    std::vector<Status> status(segs.size());
+    std::vector<FirstError> status(segs.size());
+    // Within a segment the fits are sequential (each starts from the previous frame's), but
+    // the rest of a frame's coding (metric, residual) depends only on its own fit: a pipeline
+    // fits frame f + 1 while frame f is finished, so even one long segment uses two cores.
     auto code_segment = [&](std::size_t s) {
-      const EncodedKeyframe& kf = e.keyframes[segs[s].key];
+      const Segment& seg = segs[s];
+      const EncodedKeyframe& kf = e.keyframes[seg.key];
       const ReebGraph& key_graph = *graphs[kf.frame.value()];
-      for (std::uint32_t f = segs[s].first; f <= segs[s].last; ++f) {
+      struct Fitted {
+        std::uint32_t frame = 0;
+        Mesh mesh;
+        SurfaceTarget target;
+      };
+      std::uint32_t next = seg.first;
+      std::vector<RigidTransform> previous;
+      auto fit_next = [&](tbb::flow_control& fc) -> std::shared_ptr<Fitted> {
+        if (next > seg.last || status[s].failed()) {
+          fc.stop();
+          return nullptr;
+        }
+        auto item = std::make_shared<Fitted>();
+        item->frame = next++;
+        const std::uint32_t f = item->frame;
+        auto fail = [&](const Status& st) {
+          status[s].set(f, st.with_context(capture.frame_paths[f]));
+          fc.stop();
+          return nullptr;
+        };
         auto mesh = read_mesh(capture.frame_paths[f]);
         if (!mesh.ok()) {
-          status[s] = mesh.status();
-          return;
+          status[s].set(f, mesh.status());
+          fc.stop();
+          return nullptr;
         }
-        const std::vector<RigidTransform>* prev = f > segs[s].first ? &out[f - 1].fitted : nullptr;
-        auto res = code_frame(*mesh, *graphs[f], kf, key_graph, prev, o);
-        if (!res.ok()) {
-          status[s] = res.status().with_context(capture.frame_paths[f]);
-          return;
-        }
+        item->mesh = std::move(mesh).value();
+        auto target = SurfaceTarget::build(item->mesh);
+        if (!target.ok()) return fail(target.status());
+        item->target = std::move(target).value();
+        auto res = fit_frame(item->target, *graphs[f], kf, key_graph,
+                             f > seg.first ? &previous : nullptr, o);
+        if (!res.ok()) return fail(res.status());
+        previous = res->fitted;
         out[f] = std::move(res).value();
+        return item;
+      };
+      auto finish = [&](std::shared_ptr<Fitted> item) {
+        if (!item) return;
+        const std::uint32_t f = item->frame;
+        auto ref = references.get(f, [&] { return frame_reference(item->mesh); });
+        Status st = ref.ok() ? finish_frame(item->target, **ref, kf, o, out[f]) : ref.status();
+        if (!st.ok()) {
+          status[s].set(f, st.with_context(capture.frame_paths[f]));
+          return;
+        }
         progress.step();
-      }
+      };
+      tbb::parallel_pipeline(kFramesInFlight, tbb::make_filter<void, std::shared_ptr<Fitted>>(
+                                                  tbb::filter_mode::serial_in_order, fit_next) &
+                                                  tbb::make_filter<std::shared_ptr<Fitted>, void>(
+                                                      tbb::filter_mode::parallel, finish));
     };
     tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
     arena.execute([&] {
       tbb::parallel_for(std::size_t(0), segs.size(), code_segment, tbb::simple_partitioner());
     });
-    for (const Status& st : status) T3DV_RETURN_IF_ERROR(st);
+    for (const FirstError& st : status) T3DV_RETURN_IF_ERROR(st.status());
     return {};
   };
   T3DV_RETURN_IF_ERROR(fit_segments(segments_of(e.key_of, e.dict), e.frames));

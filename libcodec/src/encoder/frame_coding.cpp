@@ -163,12 +163,18 @@ void skin_keyframe(const EncodedKeyframe& kf, const std::vector<RigidTransform>&
   skin_positions(kf.rest, kf.skin, bones, out);
 }
 
-Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
-                               const EncodedKeyframe& kf, const ReebGraph& key_graph,
-                               const std::vector<RigidTransform>* previous,
-                               const EncoderOptions& options) {
+Result<FrameReference> frame_reference(const Mesh& frame) {
+  FrameReference ref;
+  T3DV_ASSIGN_OR_RETURN(ref.grid, grid_for_reference(frame));
+  T3DV_ASSIGN_OR_RETURN(ref.voxels, voxelize(frame, ref.grid));
+  return ref;
+}
+
+Result<FrameResult> fit_frame(const SurfaceTarget& target, const ReebGraph& frame_graph,
+                              const EncodedKeyframe& kf, const ReebGraph& key_graph,
+                              const std::vector<RigidTransform>* previous,
+                              const EncoderOptions& options) {
   FrameResult r;
-  T3DV_ASSIGN_OR_RETURN(SurfaceTarget target, SurfaceTarget::build(frame));
   const std::vector<RigidTransform> initial =
       starting_transforms(kf, key_graph, frame_graph, target, previous);
   FitOptions fo;
@@ -180,17 +186,33 @@ Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
   r.fitted = fit.transforms;
   r.fit_error_mm = fit.mean_error * 1000.0;
   T3DV_ASSIGN_OR_RETURN(r.record, quantize_transforms(fit.transforms, options.translation_step));
+  return r;
+}
 
+Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
+                               const EncodedKeyframe& kf, const ReebGraph& key_graph,
+                               const std::vector<RigidTransform>* previous,
+                               const EncoderOptions& options) {
+  T3DV_ASSIGN_OR_RETURN(SurfaceTarget target, SurfaceTarget::build(frame));
+  T3DV_ASSIGN_OR_RETURN(FrameResult r,
+                        fit_frame(target, frame_graph, kf, key_graph, previous, options));
+  T3DV_ASSIGN_OR_RETURN(const FrameReference ref, frame_reference(frame));
+  T3DV_RETURN_IF_ERROR(finish_frame(target, ref, kf, options, r));
+  return r;
+}
+
+Status finish_frame(const SurfaceTarget& target, const FrameReference& reference,
+                    const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r) {
   std::vector<Vec3f> skinned;
   skin_keyframe(kf, dequantize_transforms(r.record), skinned);
 
   // The metric on the frame's own grid, for the guard and the summary.
-  T3DV_ASSIGN_OR_RETURN(const MetricGrid grid, grid_for_reference(frame));
-  T3DV_ASSIGN_OR_RETURN(const VoxelSet ref, voxelize(frame, grid));
+  const MetricGrid& grid = reference.grid;
+  const VoxelSet& ref = reference.voxels;
   T3DV_ASSIGN_OR_RETURN(const VoxelSet plain, voxelize(as_mesh(skinned, kf.triangles), grid));
   T3DV_ASSIGN_OR_RETURN(const FrameMetric plain_metric, compare_voxel_sets(ref, plain));
   r.psnr_without_residual_db = r.psnr_db = plain_metric.psnr_db;
-  if (options.quality <= 0) return r;
+  if (options.quality <= 0) return {};
 
   const float step = float(residual_step_mm(options.quality) / 1000.0);
   std::vector<Vec3f> normals(skinned.size());
@@ -237,7 +259,7 @@ Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
     r.residual = std::move(values);
     r.residual_step = step;
   }
-  return r;
+  return {};
 }
 
 }  // namespace t3dv::encoder_detail

@@ -9,6 +9,7 @@
 #include "keyframes.h"
 #include "t3dv/codec_payloads.h"
 #include "t3dv/fitting.h"
+#include "t3dv/quality.h"
 
 namespace t3dv::encoder_detail {
 
@@ -28,8 +29,31 @@ struct FrameResult {
   double psnr_without_residual_db = 0;
 };
 
-/// Codes one frame against its keyframe. `previous` (may be null) is the previous frame's fit
-/// when it used the same keyframe. Deterministic.
+/// The frame's voxels on its own metric grid: what every coding of the frame is measured against
+/// (the same for every keyframe tried, so the encoder may keep it across trials).
+struct FrameReference {
+  MetricGrid grid;
+  VoxelSet voxels;
+};
+
+/// Voxelises `frame` on its own grid. Errors: the metric's (grid_for_reference, voxelize).
+Result<FrameReference> frame_reference(const Mesh& frame);
+
+/// The sequential half of coding a frame: node transforms fitted to the frame's surface, from
+/// `previous` (the previous frame's fit when it used the same keyframe; may be null) or a rigid
+/// alignment. Sets record, fitted and fit_error_mm. Deterministic.
+Result<FrameResult> fit_frame(const SurfaceTarget& target, const ReebGraph& frame_graph,
+                              const EncodedKeyframe& kf, const ReebGraph& key_graph,
+                              const std::vector<RigidTransform>* previous,
+                              const EncoderOptions& options);
+
+/// The independent half: the metric of the skinned keyframe and the residual layer (with its
+/// guard) on top of a fit_frame result. Frames of one run may be finished in any order and in
+/// parallel. Deterministic.
+Status finish_frame(const SurfaceTarget& target, const FrameReference& reference,
+                    const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r);
+
+/// Codes one frame against its keyframe: fit_frame, then finish_frame.
 Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
                                const EncodedKeyframe& kf, const ReebGraph& key_graph,
                                const std::vector<RigidTransform>* previous,

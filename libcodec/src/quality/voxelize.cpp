@@ -2,6 +2,7 @@
 #include <emmintrin.h>  // SSE2, part of the x86-64 baseline
 
 #include <algorithm>
+#include <bit>
 #include <string>
 
 #include "block_key.h"
@@ -115,24 +116,45 @@ class TriangleRasterizer {
     const std::int64_t bx0 = lo[0] >> 2, by0 = lo[1] >> 2, bz0 = lo[2] >> 2;
     const std::int64_t nx = (hi[0] >> 2) - bx0 + 1, ny = (hi[1] >> 2) - by0 + 1,
                        nz = (hi[2] >> 2) - bz0 + 1;
-    const std::int64_t blocks = nx * ny * nz;
-    if (blocks > kLocalBlocks) return add_checked(a, b, c, n);
-    std::fill_n(local_, 2 * blocks, 0);
     const std::int64_t x0 = bx0 * 4, y0 = by0 * 4, z0 = bz0 * 4;
     if (n <= kFlatMaxDivisions) {
-      // Small triangles (all of a capture mesh's): one SSE2 loop over the whole lattice.
+      // Small triangles (all of a capture mesh's): one SSE2 loop over the whole lattice, local
+      // blocks at power-of-two strides so that a sample's block is shifts and ors.
+      const int sx = std::bit_width(std::uint64_t(nx - 1)),
+                sy = std::bit_width(std::uint64_t(ny - 1)),
+                sz = std::bit_width(std::uint64_t(nz - 1));
+      const std::int64_t blocks = std::int64_t(1) << (sx + sy + sz);
+      if (blocks > kLocalBlocks) return add_checked(a, b, c, n);
       const FlatLattice& lattice = flat_lattice(n);
       const std::size_t len = lattice.u.size();
-      if (row_x_.size() < len) {
-        row_x_.resize(len);
-        row_y_.resize(len);
-        row_z_.resize(len);
+      if (row_x_.size() < len + 3) {
+        row_x_.resize(len + 3);
+        row_y_.resize(len + 3);
+        row_z_.resize(len + 3);
       }
       lattice_flat(lattice, a.x(), b.x() - a.x(), c.x() - a.x(), origin_.x(), row_x_.data());
       lattice_flat(lattice, a.y(), b.y() - a.y(), c.y() - a.y(), origin_.y(), row_y_.data());
       lattice_flat(lattice, a.z(), b.z() - a.z(), c.z() - a.z(), origin_.z(), row_z_.data());
-      scatter(len, x0, y0, z0, nx, ny, nz, blocks);
-    } else {
+      if (!scatter_strided(len, x0, y0, z0, nx, ny, nz, sx, sy, blocks)) {
+        // A sample outside the box (not reached with a one-voxel margin): one by one.
+        for (std::size_t i = 0; i < len; ++i) acc_.add(row_x_[i], row_y_[i], row_z_[i]);
+        return true;
+      }
+      for (std::int64_t bz = 0; bz < nz; ++bz) {
+        for (std::int64_t by = 0; by < ny; ++by) {
+          for (std::int64_t bx = 0; bx < nx; ++bx) {
+            const std::int64_t k = (bz << (sx + sy)) | (by << sx) | bx;
+            const std::uint64_t m = local_[k] | local_[k + blocks];
+            if (m) acc_.add_mask((bx0 + bx) * 4, (by0 + by) * 4, (bz0 + bz) * 4, m);
+          }
+        }
+      }
+      return true;
+    }
+    const std::int64_t blocks = nx * ny * nz;
+    if (blocks > kLocalBlocks) return add_checked(a, b, c, n);
+    std::fill_n(local_, 2 * blocks, 0);
+    {
       // The lattice of for_each_lattice_point, one row (fixed j) at a time, two samples per SSE2
       // instruction: the divisions dominate the metric's cost. Inside the checked box no range
       // checks are needed and every coordinate fits 32 bits.
@@ -210,6 +232,65 @@ class TriangleRasterizer {
     }
   }
 
+  /// Sets the bits of the voxels row_x_/row_y_/row_z_[0, len) in two copies of the local
+  /// block masks, block (bx, by, bz) of the box at bx | by << sx | bz << (sx + sy), after one
+  /// SSE2 pass that computes every sample's block and bit and checks it lies in the box of
+  /// nx × ny × nz blocks whose first voxel is (x0, y0, z0). False (nothing set) when one does
+  /// not. Precondition: the rows hold len + 3 entries (the last group of four reads past len).
+  bool scatter_strided(std::size_t len, std::int64_t x0, std::int64_t y0, std::int64_t z0,
+                       std::int64_t nx, std::int64_t ny, std::int64_t nz, int sx, int sy,
+                       std::int64_t blocks) {
+    if (slot_.size() < len + 3) {
+      slot_.resize(len + 3);
+      bit_.resize(len + 3);
+    }
+    const __m128i vx0 = _mm_set1_epi32(std::int32_t(x0)), vy0 = _mm_set1_epi32(std::int32_t(y0)),
+                  vz0 = _mm_set1_epi32(std::int32_t(z0));
+    // lx in [0, wx) ⟺ lx ≥ 0 and (wx − 1) − lx ≥ 0: the sign bits of both, ored, catch both.
+    const __m128i wx = _mm_set1_epi32(std::int32_t(nx * 4 - 1)),
+                  wy = _mm_set1_epi32(std::int32_t(ny * 4 - 1)),
+                  wz = _mm_set1_epi32(std::int32_t(nz * 4 - 1));
+    const __m128i three = _mm_set1_epi32(3);
+    const __m128i shift_y = _mm_cvtsi32_si128(sx), shift_z = _mm_cvtsi32_si128(sx + sy);
+    __m128i outside = _mm_setzero_si128();
+    const std::size_t groups = (len + 3) / 4;
+    for (std::size_t g = 0; g < groups; ++g) {
+      const std::size_t i = 4 * g;
+      const __m128i lx =
+          _mm_sub_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row_x_.data() + i)), vx0);
+      const __m128i ly =
+          _mm_sub_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row_y_.data() + i)), vy0);
+      const __m128i lz =
+          _mm_sub_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row_z_.data() + i)), vz0);
+      __m128i bad = _mm_or_si128(_mm_or_si128(lx, _mm_sub_epi32(wx, lx)),
+                                 _mm_or_si128(ly, _mm_sub_epi32(wy, ly)));
+      bad = _mm_or_si128(bad, _mm_or_si128(lz, _mm_sub_epi32(wz, lz)));
+      if (i + 4 > len) {
+        // Lanes past len hold stale values: ignore them.
+        const int valid = int(len - i);
+        alignas(16) std::int32_t keep[4] = {-1, valid > 1 ? -1 : 0, valid > 2 ? -1 : 0, 0};
+        bad = _mm_and_si128(bad, _mm_load_si128(reinterpret_cast<const __m128i*>(keep)));
+      }
+      outside = _mm_or_si128(outside, bad);
+      const __m128i bit = _mm_or_si128(
+          _mm_or_si128(_mm_and_si128(lx, three), _mm_slli_epi32(_mm_and_si128(ly, three), 2)),
+          _mm_slli_epi32(_mm_and_si128(lz, three), 4));
+      const __m128i slot = _mm_or_si128(
+          _mm_or_si128(_mm_srli_epi32(lx, 2), _mm_sll_epi32(_mm_srli_epi32(ly, 2), shift_y)),
+          _mm_sll_epi32(_mm_srli_epi32(lz, 2), shift_z));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(slot_.data() + i), slot);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(bit_.data() + i), bit);
+    }
+    if (_mm_movemask_ps(_mm_castsi128_ps(outside)) != 0) return false;
+    std::fill_n(local_, 2 * blocks, 0);
+    for (std::size_t i = 0; i < len; ++i) {
+      // Consecutive samples mostly hit the same block: alternating between two copies of the
+      // masks halves the read-modify-write dependency chain through memory.
+      local_[std::size_t(slot_[i]) + (i & 1) * std::size_t(blocks)] |= std::uint64_t(1) << bit_[i];
+    }
+    return true;
+  }
+
   /// Sets the bits of the voxels row_x_/row_y_/row_z_[0, len) in the local block masks of the
   /// box of nx × ny × nz blocks whose first voxel is (x0, y0, z0).
   void scatter(std::size_t len, std::int64_t x0, std::int64_t y0, std::int64_t z0, std::int64_t nx,
@@ -285,6 +366,7 @@ class TriangleRasterizer {
   std::vector<double> table_;
   std::uint64_t table_n_ = 0;
   std::vector<std::int32_t> row_x_, row_y_, row_z_;
+  std::vector<std::int32_t> slot_, bit_;  // scatter_strided: per sample, its local block and bit
   std::vector<FlatLattice> flat_;
   std::uint64_t local_[2 * kLocalBlocks];
 };
