@@ -36,7 +36,7 @@ Scene make(const std::vector<std::uint32_t>& classes) {
 // A fit where frames served by keyframe k score psnr[k] (default 60 dB) and the calls are
 // counted.
 FitSegments fake_fit(std::map<std::uint32_t, double> psnr, int* calls) {
-  return [psnr, calls](const std::vector<Segment>& segs, std::vector<FrameResult>& out) {
+  return [psnr, calls](const std::vector<Segment>& segs, std::vector<FrameResult>& out, Coding) {
     ++*calls;
     for (const Segment& s : segs)
       for (std::uint32_t f = s.first; f <= s.last; ++f) {

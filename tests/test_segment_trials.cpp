@@ -34,7 +34,7 @@ Scene make(const std::vector<std::uint32_t>& classes, const std::vector<double>&
 // A fit where frames served by keyframe k score score[k] (default: 40 dB, a bad keyframe);
 // the calls are counted.
 FitSegments fake_fit(const std::map<std::uint32_t, double>* score, int* calls) {
-  return [score, calls](const std::vector<Segment>& segs, std::vector<FrameResult>& out) {
+  return [score, calls](const std::vector<Segment>& segs, std::vector<FrameResult>& out, Coding) {
     ++*calls;
     for (const Segment& s : segs)
       for (std::uint32_t f = s.first; f <= s.last; ++f) {
@@ -216,7 +216,7 @@ TEST(SegmentTrials, TheTailGuardStopsWhenNothingHelps) {
 TEST(SegmentTrials, FitErrorsPropagate) {
   Scene s = make({0, 0, 1, 1}, {60, 60, 30, 30});
   Assignment a = s.assignment();
-  FitSegments failing = [](const std::vector<Segment>&, std::vector<FrameResult>&) {
+  FitSegments failing = [](const std::vector<Segment>&, std::vector<FrameResult>&, Coding) {
     return Status(io_error("frame_00002.obj: unreadable"));
   };
   std::map<std::uint32_t, double> score;

@@ -60,6 +60,8 @@ class SurfaceTarget {
   std::optional<float> along(const Vec3f& p, const Vec3f& dir, float max_s) const;
 
   std::size_t vertex_count() const;
+  /// Heap bytes the target holds (for caches bounded in bytes).
+  std::size_t memory_bytes() const;
   /// Area-weighted unit vertex normals (zero for a vertex without a non-degenerate triangle).
   std::span<const Vec3f> vertex_normals() const;
 

@@ -12,11 +12,12 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <optional>
 
+#include "frame_cache.h"
 #include "frame_coding.h"
 #include "keyframe_merge.h"
 #include "keyframes.h"
-#include "reference_cache.h"
 #include "segment_trials.h"
 #include "segments.h"
 #include "t3dv/analysis_file.h"
@@ -43,6 +44,9 @@ namespace {
 constexpr std::size_t kFramesInFlight = 4;
 /// The reference voxels kept across stages: about 0.3 MB a frame, so a few thousand frames.
 constexpr std::size_t kReferenceCacheBytes = std::size_t(1) << 30;
+/// The surface targets kept across stages (about 3 MB a frame on 30k triangles): the frames of
+/// one round of trials, which try each hard run against up to three keyframes.
+constexpr std::size_t kTargetCacheBytes = std::size_t(512) << 20;
 
 /// The error of the earliest failing frame (frames may fail in any order on threads; the
 /// message must not depend on which came first).
@@ -342,9 +346,12 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   for (std::uint32_t f = 0; f < n; ++f) e.key_of[f] = e.dict.frame_class[f].value();
   e.frames.resize(n);
   progress.stage("fit", n);
-  ReferenceCache references(kReferenceCacheBytes);
-  auto fit_segments = [&](const std::vector<Segment>& segs,
-                          std::vector<FrameResult>& out) -> Status {
+  FrameCache<FrameReference> references(
+      kReferenceCacheBytes, [](const FrameReference& r) { return r.voxels.memory_bytes(); });
+  FrameCache<SurfaceTarget> targets(kTargetCacheBytes,
+                                    [](const SurfaceTarget& t) { return t.memory_bytes(); });
+  auto fit_segments = [&](const std::vector<Segment>& segs, std::vector<FrameResult>& out,
+                          Coding coding) -> Status {
     std::vector<FirstError> status(segs.size());
     // Within a segment the fits are sequential (each starts from the previous frame's), but
     // the rest of a frame's coding (metric, residual) depends only on its own fit: a pipeline
@@ -355,8 +362,16 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
       const ReebGraph& key_graph = *graphs[kf.frame.value()];
       struct Fitted {
         std::uint32_t frame = 0;
-        Mesh mesh;
-        SurfaceTarget target;
+        std::optional<Mesh> mesh;  // read only when the frame's target or reference is not cached
+        std::shared_ptr<const SurfaceTarget> target;
+      };
+      // The frame's mesh, read on first use.
+      auto mesh_of = [&](Fitted& item) -> Result<const Mesh*> {
+        if (!item.mesh) {
+          T3DV_ASSIGN_OR_RETURN(Mesh m, read_mesh(capture.frame_paths[item.frame]));
+          item.mesh = std::move(m);
+        }
+        return &*item.mesh;
       };
       std::uint32_t next = seg.first;
       std::vector<RigidTransform> previous;
@@ -368,24 +383,26 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
         auto item = std::make_shared<Fitted>();
         item->frame = next++;
         const std::uint32_t f = item->frame;
-        auto fail = [&](const Status& st) {
-          status[s].set(f, st.with_context(capture.frame_paths[f]));
-          fc.stop();
-          return nullptr;
-        };
-        auto mesh = read_mesh(capture.frame_paths[f]);
-        if (!mesh.ok()) {
-          status[s].set(f, mesh.status());
+        auto target = targets.get(f, [&]() -> Result<SurfaceTarget> {
+          T3DV_ASSIGN_OR_RETURN(const Mesh* mesh, mesh_of(*item));
+          return SurfaceTarget::build(*mesh);
+        });
+        if (!target.ok()) {
+          // A read error names its file; a build error does not.
+          status[s].set(f, item->mesh ? target.status().with_context(capture.frame_paths[f])
+                                      : target.status());
           fc.stop();
           return nullptr;
         }
-        item->mesh = std::move(mesh).value();
-        auto target = SurfaceTarget::build(item->mesh);
-        if (!target.ok()) return fail(target.status());
         item->target = std::move(target).value();
-        auto res = fit_frame(item->target, *graphs[f], kf, key_graph,
+        if (coding == Coding::kFinish) return item;  // out[f] holds the fit
+        auto res = fit_frame(*item->target, *graphs[f], kf, key_graph,
                              f > seg.first ? &previous : nullptr, o);
-        if (!res.ok()) return fail(res.status());
+        if (!res.ok()) {
+          status[s].set(f, res.status().with_context(capture.frame_paths[f]));
+          fc.stop();
+          return nullptr;
+        }
         previous = res->fitted;
         out[f] = std::move(res).value();
         return item;
@@ -393,13 +410,24 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
       auto finish = [&](std::shared_ptr<Fitted> item) {
         if (!item) return;
         const std::uint32_t f = item->frame;
-        auto ref = references.get(f, [&] { return frame_reference(item->mesh); });
-        Status st = ref.ok() ? finish_frame(item->target, **ref, kf, o, out[f]) : ref.status();
+        auto ref = references.get(f, [&]() -> Result<FrameReference> {
+          T3DV_ASSIGN_OR_RETURN(const Mesh* mesh, mesh_of(*item));
+          return frame_reference(*mesh);
+        });
+        if (!ref.ok()) {
+          status[s].set(
+              f, item->mesh ? ref.status().with_context(capture.frame_paths[f]) : ref.status());
+          return;
+        }
+        const Status st =
+            coding == Coding::kFull      ? finish_frame(*item->target, **ref, kf, o, out[f])
+            : coding == Coding::kFitOnly ? measure_plain(**ref, kf, out[f])
+                                         : add_residual(*item->target, **ref, kf, o, out[f]);
         if (!st.ok()) {
           status[s].set(f, st.with_context(capture.frame_paths[f]));
           return;
         }
-        progress.step();
+        if (coding != Coding::kFinish) progress.step();  // finishing completes a counted trial
       };
       tbb::parallel_pipeline(kFramesInFlight, tbb::make_filter<void, std::shared_ptr<Fitted>>(
                                                   tbb::filter_mode::serial_in_order, fit_next) &
@@ -413,7 +441,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
     for (const FirstError& st : status) T3DV_RETURN_IF_ERROR(st.status());
     return {};
   };
-  T3DV_RETURN_IF_ERROR(fit_segments(segments_of(e.key_of, e.dict), e.frames));
+  T3DV_RETURN_IF_ERROR(fit_segments(segments_of(e.key_of, e.dict), e.frames, Coding::kFull));
   Assignment assignment{e.dict, e.key_of, e.frames};
   const NewKeyframe new_keyframe = [&](FrameIndex f) -> Result<std::uint32_t> {
     const std::string& path = capture.frame_paths[f.value()];

@@ -203,17 +203,30 @@ Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
 
 Status finish_frame(const SurfaceTarget& target, const FrameReference& reference,
                     const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r) {
+  T3DV_RETURN_IF_ERROR(measure_plain(reference, kf, r));
+  return add_residual(target, reference, kf, options, r);
+}
+
+Status measure_plain(const FrameReference& reference, const EncodedKeyframe& kf, FrameResult& r) {
   std::vector<Vec3f> skinned;
   skin_keyframe(kf, dequantize_transforms(r.record), skinned);
-
   // The metric on the frame's own grid, for the guard and the summary.
+  T3DV_ASSIGN_OR_RETURN(const VoxelSet plain,
+                        voxelize(as_mesh(skinned, kf.triangles), reference.grid));
+  T3DV_ASSIGN_OR_RETURN(const FrameMetric plain_metric,
+                        compare_voxel_sets(reference.voxels, plain));
+  r.psnr_without_residual_db = r.psnr_db = plain_metric.psnr_db;
+  r.plain_mse = plain_metric.mse;
+  return {};
+}
+
+Status add_residual(const SurfaceTarget& target, const FrameReference& reference,
+                    const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r) {
+  if (options.quality <= 0) return {};
+  std::vector<Vec3f> skinned;
+  skin_keyframe(kf, dequantize_transforms(r.record), skinned);
   const MetricGrid& grid = reference.grid;
   const VoxelSet& ref = reference.voxels;
-  T3DV_ASSIGN_OR_RETURN(const VoxelSet plain, voxelize(as_mesh(skinned, kf.triangles), grid));
-  T3DV_ASSIGN_OR_RETURN(const FrameMetric plain_metric, compare_voxel_sets(ref, plain));
-  r.psnr_without_residual_db = r.psnr_db = plain_metric.psnr_db;
-  if (options.quality <= 0) return {};
-
   const float step = float(residual_step_mm(options.quality) / 1000.0);
   std::vector<Vec3f> normals(skinned.size());
   weld_normals(skinned, kf.triangles, kf.weld, normals);
@@ -233,9 +246,9 @@ Status finish_frame(const SurfaceTarget& target, const FrameReference& reference
   T3DV_ASSIGN_OR_RETURN(const FrameMetric with_metric, compare_voxel_sets(ref, with));
   // The guard: a frame is never worse with its residual (and its subdivision) than without,
   // and is subdivided only when that makes it better still.
-  double best_mse = plain_metric.mse;
+  double best_mse = r.plain_mse;
   bool keep_residual = false;
-  if (with_metric.mse <= plain_metric.mse) {
+  if (with_metric.mse <= r.plain_mse) {
     keep_residual = true;
     r.psnr_db = with_metric.psnr_db;
     best_mse = with_metric.mse;

@@ -27,6 +27,7 @@ struct FrameResult {
   double fit_error_mm = 0;  ///< mean distance of the skinned keyframe to the frame's surface
   double psnr_db = 0;       ///< metric PSNR of what the decoder outputs for this frame if stored
   double psnr_without_residual_db = 0;
+  double plain_mse = 0;  ///< metric MSE without residual (the residual guard's bound)
 };
 
 /// The frame's voxels on its own metric grid: what every coding of the frame is measured against
@@ -47,10 +48,18 @@ Result<FrameResult> fit_frame(const SurfaceTarget& target, const ReebGraph& fram
                               const std::vector<RigidTransform>* previous,
                               const EncoderOptions& options);
 
-/// The independent half: the metric of the skinned keyframe and the residual layer (with its
-/// guard) on top of a fit_frame result. Frames of one run may be finished in any order and in
-/// parallel. Deterministic.
+/// The independent half: the metric of the skinned keyframe (measure_plain), then the residual
+/// layer with its guard (add_residual), on top of a fit_frame result. Frames of one run may be
+/// finished in any order and in parallel. Deterministic.
 Status finish_frame(const SurfaceTarget& target, const FrameReference& reference,
+                    const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r);
+
+/// Sets psnr_db, psnr_without_residual_db and plain_mse of a fit_frame result: what the fit
+/// alone scores (all a trial judged by the fit needs).
+Status measure_plain(const FrameReference& reference, const EncodedKeyframe& kf, FrameResult& r);
+
+/// The residual layer of a measure_plain result (nothing at quality 0).
+Status add_residual(const SurfaceTarget& target, const FrameReference& reference,
                     const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r);
 
 /// Codes one frame against its keyframe: fit_frame, then finish_frame.

@@ -84,7 +84,7 @@ Result<std::size_t> merge_keyframes(const Dictionary& dict,
     }
     if (cands.empty()) break;
     std::vector<FrameResult> out(n);
-    T3DV_RETURN_IF_ERROR(fit(trials, out));
+    T3DV_RETURN_IF_ERROR(fit(trials, out, Coding::kFull));
     for (Candidate& c : cands) {
       double bytes_before =
           double(keyframes[c.key].kfrm.size() + keyframes[c.key].skin_payload.size());

@@ -42,17 +42,20 @@ Result<std::size_t> try_segments(Assignment& a, const std::vector<Segment>& tria
                                  const FitSegments& fit, Measure m) {
   if (trials.empty()) return std::size_t(0);
   std::vector<FrameResult> out(a.frames.size());
-  T3DV_RETURN_IF_ERROR(fit(trials, out));
-  std::size_t adopted = 0;
+  // Judged by the fit alone, a trial needs no residual: only the runs adopted get theirs.
+  T3DV_RETURN_IF_ERROR(fit(trials, out, m == Measure::kFit ? Coding::kFitOnly : Coding::kFull));
+  std::vector<Segment> adopted;
   for (const Segment& t : trials) {
     if (mean_psnr(out, t, m) < mean_psnr(a.frames, t, m) + 0.5) continue;
     for (std::uint32_t f = t.first; f <= t.last; ++f) {
       a.frames[f] = std::move(out[f]);
       a.key_of[f] = t.key;
     }
-    ++adopted;
+    adopted.push_back(t);
   }
-  return adopted;
+  if (m == Measure::kFit && !adopted.empty())
+    T3DV_RETURN_IF_ERROR(fit(adopted, a.frames, Coding::kFinish));
+  return adopted.size();
 }
 
 Status try_neighbour_keyframes(Assignment& a, double bound, Measure m, const FitSegments& fit) {

@@ -28,7 +28,15 @@ inline std::vector<Segment> segments_of(const std::vector<std::uint32_t>& key_of
   return segs;
 }
 
-/// Fits every segment (frames first..last against keyframe `key`) into out[first..last].
-using FitSegments = std::function<Status(const std::vector<Segment>&, std::vector<FrameResult>&)>;
+/// How much of a frame's coding a FitSegments call does.
+enum class Coding {
+  kFull,     ///< fit, metric and residual layer
+  kFitOnly,  ///< fit and the metric without residual (a trial judged by the fit alone)
+  kFinish,   ///< the residual layer of frames that hold a kFitOnly result
+};
+
+/// Codes every segment (frames first..last against keyframe `key`) into out[first..last].
+using FitSegments =
+    std::function<Status(const std::vector<Segment>&, std::vector<FrameResult>&, Coding)>;
 
 }  // namespace t3dv::encoder_detail

@@ -226,6 +226,17 @@ std::size_t SurfaceTarget::vertex_count() const {
   return impl_->positions.size();
 }
 
+std::size_t SurfaceTarget::memory_bytes() const {
+  const Impl& m = *impl_;
+  // The kd-tree holds a permutation of the vertices and about one node per 5 of them.
+  const std::size_t tree = m.positions.size() * (sizeof(std::uint32_t) + 16);
+  return m.positions.capacity() * sizeof(Vec3f) + m.triangles.capacity() * sizeof(Triangle) +
+         m.triangle_normals.capacity() * sizeof(Vec3f) +
+         m.corners.capacity() * sizeof(std::array<Vec3f, 3>) +
+         m.vertex_normals.capacity() * sizeof(Vec3f) +
+         (m.incident_offset.capacity() + m.incident.capacity()) * sizeof(std::uint32_t) + tree;
+}
+
 std::span<const Vec3f> SurfaceTarget::vertex_normals() const {
   return impl_->vertex_normals;
 }
