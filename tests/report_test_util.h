@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include "scratch_dir.h"
+
 namespace t3dv::test {
 
 namespace fs = std::filesystem;
@@ -29,11 +31,7 @@ inline std::string read_text(const fs::path& p) {
 }
 
 inline fs::path report_temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("t3dv_report_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return scratch_dir("t3dv_report_" + name);
 }
 
 /// Runs `env_prefix "T3DV_TOOL" args` through the shell, capturing stdout and stderr.

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "scratch_dir.h"
 #include "t3dv/analysis_file.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
@@ -28,11 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("t3dv_encoder_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test::scratch_dir("t3dv_encoder_" + name);
 }
 
 /// A small capture shared by the tests of this binary (written once).

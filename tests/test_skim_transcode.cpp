@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "scratch_dir.h"
 #include "t3dv/codec_payloads.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
@@ -33,11 +34,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("t3dv_skim_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test::scratch_dir("t3dv_skim_" + name);
 }
 
 /// The source file at store level 1 (or 0: every frame stored, with predicted residual chains),

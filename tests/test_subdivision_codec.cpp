@@ -12,6 +12,7 @@
 #include <fstream>
 #include <random>
 
+#include "scratch_dir.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
 #include "t3dv/encoder.h"
@@ -26,11 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("t3dv_subdiv_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test::scratch_dir("t3dv_subdiv_" + name);
 }
 
 struct Fixture {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch_dir.h"
 #include "t3dv/synth.h"
 
 namespace t3dv {
@@ -13,9 +14,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string write_script(const std::string& name, const std::string& text) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("t3dv_synth_script_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  static const fs::path dir = test::scratch_dir("t3dv_synth_script");
   const fs::path p = dir / name;
   std::ofstream(p) << text;
   return p.string();

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "scratch_dir.h"
 #include "t3dv/analysis_file.h"
 #include "t3dv/io.h"
 #include "test_topology_shapes.h"
@@ -17,11 +18,7 @@ namespace fs = std::filesystem;
 using test::Pose;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("t3dv_topology_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return test::scratch_dir("t3dv_topology_" + name);
 }
 
 AnalysisFile small_analysis() {
