@@ -27,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     }
     default: {
-      // Odd selectors allow subdivided records (a version_minor 2 file) with up to 3·count
+      // Odd selectors allow subdivided records (as the decoder does) with up to 3·count
       // midpoints, as for a keyframe of `count` triangles.
       const std::uint64_t max_midpoints = (data[0] / 3) % 2 ? 3ull * count : 0;
       auto r = parse_residual_record(p, count, max_midpoints);

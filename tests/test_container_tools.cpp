@@ -40,7 +40,7 @@ TEST(ContainerTools, InfoJsonHasTheContractKeys) {
                           "class_count", "keyframe_count"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
-  EXPECT_EQ(j["version"], "0.1");
+  EXPECT_EQ(j["version"], "1.0");
   EXPECT_NEAR(j["fps"].get<double>(), 29.97, 1e-3);
   EXPECT_EQ(j["frame_count"], 24);
   EXPECT_EQ(j["file_bytes"], std::filesystem::file_size(file));

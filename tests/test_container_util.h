@@ -324,9 +324,9 @@ inline std::vector<GoldenCase> golden_cases() {
   }
   {
     auto b = base;
-    put_u16(b, 8, 1);
+    put_u16(b, 8, f::kVersionMajor + 1);
     reseal(b);
-    must_reject("newer_major", b, StatusCode::kUnsupported, "format version 1.1 is not supported");
+    must_reject("newer_major", b, StatusCode::kUnsupported, "format version 2.0 is not supported");
   }
   {
     auto b = base;

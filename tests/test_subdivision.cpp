@@ -177,7 +177,7 @@ TEST(Subdivision, RecordRoundTripAndRejections) {
   EXPECT_EQ(back->midpoints, r.midpoints);
   EXPECT_EQ(back->midpoint_step, r.midpoint_step);
   EXPECT_EQ(back->base, r.base);
-  // A version_minor 1 file: byte 1 is reserved.
+  // A caller that allows no subdivision (max_midpoints 0): byte 1 must be 0.
   EXPECT_EQ(parse_residual_record(*bytes, 4, 0).status().code(), StatusCode::kParseError);
   // More midpoints than the keyframe can have.
   EXPECT_EQ(parse_residual_record(*bytes, 4, 5).status().code(), StatusCode::kCorrupt);

@@ -3,7 +3,7 @@
 // topology (4 triangles per keyframe triangle, submesh ranges scaled, UVs per vertex), seeking
 // equals sequential decoding (one DecodedFrame reused across subdivided and plain frames), the
 // guard never makes a frame worse than the same encode without subdivision, and the file says
-// version_minor 2 only when the encode may subdivide.
+// version 1.0 whether it subdivides or not (subdivision is part of every 1.x file).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -75,7 +75,7 @@ TEST(SubdivisionCodec, DecoderOutputsWhatTheEncoderMeasured) {
   auto reader = ContainerReader::open(fx.on.string());
   ASSERT_TRUE(reader.ok());
   EXPECT_TRUE(reader->verify().ok());
-  EXPECT_EQ(reader->header().version_minor, 2);
+  EXPECT_EQ(reader->header().version_minor, format::kVersionMinor);
   auto dec = Decoder::open(fx.on.string());
   ASSERT_TRUE(dec.ok());
   const Capture cap = open_capture(fx.capture.string()).value();
@@ -152,7 +152,7 @@ TEST(SubdivisionCodec, GuardNeverMakesAFrameWorse) {
   EXPECT_GT(sum_on, sum_off);
   auto reader = ContainerReader::open(fx.off.string());
   ASSERT_TRUE(reader.ok());
-  EXPECT_EQ(reader->header().version_minor, 1);  // nothing of 0.2 used
+  EXPECT_EQ(reader->header().version_minor, format::kVersionMinor);
 }
 
 TEST(SubdivisionCodec, SeekingEqualsSequentialDecoding) {
@@ -198,7 +198,7 @@ TEST(SubdivisionCodec, SkimTranscodeKeepsSubdividedFrames) {
   ASSERT_TRUE(s.ok()) << s.status().message();
   auto reader = ContainerReader::open(out.string());
   ASSERT_TRUE(reader.ok());
-  EXPECT_EQ(reader->header().version_minor, 2);
+  EXPECT_EQ(reader->header().version_minor, format::kVersionMinor);
   auto src = Decoder::open(fx.on.string());
   auto dst = Decoder::open(out.string());
   ASSERT_TRUE(src.ok() && dst.ok());

@@ -234,8 +234,8 @@ def nonzero_padding(data):
 
 def newer_major(data):
     m = Model(data)
-    m.major = 1
-    return m.write(), 0, "unsupported", "version_major 1"
+    m.major = 2
+    return m.write(), 0, "unsupported", "version_major 2"
 
 
 def xfrm_bone_count(data):

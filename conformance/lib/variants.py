@@ -22,10 +22,10 @@ def with_ancillary(data):
 
 
 def newer_minor(data):
-    """version_minor 3 (newer than the reader's 2) with a longer HEAD (56 bytes) and non-zero
+    """version_minor 1 (newer than the reader's 0) with a longer HEAD (56 bytes) and non-zero
     HEAD reserved bytes: a reader ignores what it does not know."""
     m = Model(data)
-    m.minor = 3
+    m.minor = 1
     h = m.head()
     h.payload[40:48] = b"future\0\0"
     h.payload += struct.pack("<Q", 0x0123456789ABCDEF)

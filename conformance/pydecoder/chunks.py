@@ -354,8 +354,8 @@ def parse_resd(f, frame, record, vertex_count, max_midpoints=0):
     if len(b) < 24:
         raise parse(w, "record shorter than 24 bytes")
     kind = b[0]
-    level = b[1] if f.minor >= 2 else 0
-    if (any(b[2:4]) or any(b[20:24]) or (f.minor < 2 and b[1])) and not f.newer:
+    level = b[1]
+    if (any(b[2:4]) or any(b[20:24])) and not f.newer:
         raise parse(w, "non-zero reserved field")
     if level > 1:
         raise parse(w, f"subdivision level {level} (0 and 1 are defined)")

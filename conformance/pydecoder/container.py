@@ -13,8 +13,8 @@ from errors import corrupt, limit, parse, unsupported
 
 SIGNATURE = bytes([0x89, 0x54, 0x33, 0x44, 0x56, 0x0D, 0x0A, 0x1A])
 END_MARKER = b"T3DVEND\0"
-MAJOR = 0
-MINOR = 2
+MAJOR = 1
+MINOR = 0
 NONE = 0xFFFFFFFF
 U64 = (1 << 64) - 1
 
@@ -117,7 +117,7 @@ class File:
             raise corrupt(self.where(12), "preamble checksum mismatch")
         major, minor = struct.unpack_from("<HH", d, 8)
         if major != MAJOR:
-            raise unsupported(self.where(8), f"format version {major}.{minor} (this reader: 0.x)")
+            raise unsupported(self.where(8), f"format version {major}.{minor} (this reader: {MAJOR}.x)")
         self.minor = minor
         self.newer = minor > MINOR
 

@@ -85,15 +85,13 @@ struct ResidualRecord {
 Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& record);
 /// Parses a record for a keyframe with `vertex_count` vertices. `max_midpoints` bounds the
 /// midpoint count of a subdivided record before anything is allocated (the caller checks the
-/// exact count against the keyframe's subdivision topology); 0 = subdivision not allowed (a
-/// version_minor 1 file: byte 1 is reserved). Errors: kParseError, kCorrupt (vertex count
+/// exact count against the keyframe's subdivision topology); 0 = subdivision not allowed (byte 1
+/// must then be 0). Errors: kParseError, kCorrupt (vertex count
 /// differs, bad step, a value outside ±kResidualMaxUnits, midpoints over max_midpoints).
-/// The `max_midpoints` of parse_residual_record for a keyframe of `triangle_count` triangles
-/// in a file of `version_minor`: 3·T (a weld edge per triangle side at most) from
-/// kVersionMinorSubdivision on, else 0 (subdivision not allowed).
-inline std::uint64_t residual_midpoint_bound(std::uint16_t version_minor,
-                                             std::uint64_t triangle_count) {
-  return version_minor >= format::kVersionMinorSubdivision ? 3 * triangle_count : 0;
+/// The `max_midpoints` of parse_residual_record for a keyframe of `triangle_count` triangles:
+/// 3·T (a weld edge per triangle side at most).
+inline std::uint64_t residual_midpoint_bound(std::uint64_t triangle_count) {
+  return 3 * triangle_count;
 }
 
 Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> bytes,

@@ -10,16 +10,12 @@
 namespace t3dv::format {
 
 // --- versions ------------------------------------------------------------------------------
-/// A reader rejects a file whose major version differs from this one.
-inline constexpr std::uint16_t kVersionMajor = 0;
+/// Format 1.0 (spec/t3dv-format.md). A reader rejects a file whose major version differs from
+/// this one, the 0.x drafts included (same layout, but their files must be re-encoded).
+inline constexpr std::uint16_t kVersionMajor = 1;
 /// The newest minor version this SDK writes and fully understands. A file with a newer minor
 /// version is accepted: fields and chunks it does not know are skipped by the rules of the spec.
-inline constexpr std::uint16_t kVersionMinor = 2;
-/// The minor version a writer writes when the file uses no feature newer than 0.1's (0.2 adds
-/// subdivided residual records), so that 0.1 readers still read it.
-inline constexpr std::uint16_t kVersionMinorBase = 1;
-/// The first minor version with subdivided residual records (document 0.3).
-inline constexpr std::uint16_t kVersionMinorSubdivision = 2;
+inline constexpr std::uint16_t kVersionMinor = 0;
 
 // --- preamble (bytes 0..15) ------------------------------------------------------------------
 /// The 8 signature bytes: 0x89 (non-ASCII, catches 7-bit transfers), "T3DV", CR LF (catch
@@ -182,7 +178,7 @@ inline constexpr std::uint8_t kResidualPredicted = 1;  ///< added to base_frame'
 /// (kNone for intra), packed_bytes u32, reserved u32, then a zstd frame decompressing to exactly
 /// 2 * vertex_count bytes: the low then the high bytes of each vertex's zigzag-coded i16 value.
 inline constexpr std::uint64_t kResidualPrefixBytes = 24;
-/// Byte 1 of a residual record from version_minor 2 on: the subdivision level (0 or 1). A level-1
+/// Byte 1 of a residual record: the subdivision level (0 or 1). A level-1
 /// record is followed by the midpoint block: midpoint_count u32, midpoint_step f32,
 /// midpoint_packed_bytes u32, reserved u32, then a zstd frame of exactly 2 * midpoint_count
 /// bytes (planes as for the vertex values; never predicted from the base frame).

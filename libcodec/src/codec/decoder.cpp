@@ -228,8 +228,7 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
   residual_frame = FrameIndex::invalid();
   subdivision = 0;
   const std::uint32_t vertices = std::uint32_t(kf.rest.size());
-  const std::uint64_t max_midpoints =
-      residual_midpoint_bound(reader.header().version_minor, kf.triangles.size());
+  const std::uint64_t max_midpoints = residual_midpoint_bound(kf.triangles.size());
   // Walk back to the intra record (bounded by the frame numbers, which strictly decrease).
   std::vector<ResidualRecord> chain;
   FrameIndex at = i;

@@ -140,7 +140,8 @@ Status ContainerReader::Impl::read_preamble() {
                "format version " + std::to_string(header.version_major) + "." +
                    std::to_string(header.version_minor) +
                    " is not supported (this reader reads major version " +
-                   std::to_string(f::kVersionMajor) + ")");
+                   std::to_string(f::kVersionMajor) +
+                   (header.version_major == 0 ? "; 0.x drafts must be re-encoded" : "") + ")");
   }
   return {};
 }
@@ -214,7 +215,8 @@ Status ContainerReader::Impl::read_head() {
     if (h.flags != 0) return chunk_err(StatusCode::kParseError, h.type, at, "unknown chunk flags");
     if (h.payload_bytes != f::kHeadPayloadBytes) {
       return chunk_err(StatusCode::kParseError, h.type, at,
-                       "payload of " + std::to_string(h.payload_bytes) + " bytes, version 0." +
+                       "payload of " + std::to_string(h.payload_bytes) + " bytes, version " +
+                           std::to_string(f::kVersionMajor) + "." +
                            std::to_string(header.version_minor) + " defines " +
                            std::to_string(f::kHeadPayloadBytes));
     }

@@ -386,7 +386,7 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   if (options.fps_num == 0 || options.fps_den == 0) {
     return invalid_argument(path + ": frame rate terms must be positive");
   }
-  if (options.version_minor < f::kVersionMinorBase || options.version_minor > f::kVersionMinor) {
+  if (options.version_minor > f::kVersionMinor) {
     return invalid_argument(path + ": version_minor " + std::to_string(options.version_minor) +
                             " is not written by this writer");
   }

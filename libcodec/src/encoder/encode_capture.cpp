@@ -519,7 +519,6 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   std::tie(wo.fps_num, wo.fps_den) = fps_ratio(capture.fps);
   wo.frame_count = n;
   wo.faststart = o.faststart;
-  if (uses_subdivision(o)) wo.version_minor = format::kVersionMinorSubdivision;
   T3DV_ASSIGN_OR_RETURN(ContainerWriter w, ContainerWriter::create(out_path, wo));
   for (std::size_t t = 0; t < e.textures.payloads().size(); ++t)
     if (e.texture_order[t] != format::kNone)

@@ -105,9 +105,9 @@ class Transcoder {
   std::vector<std::uint32_t> out_of_;  // per source frame, its output frame or kCut
   // Per source keyframe: its output index (kCut: unused), vertex and bone counts.
   std::vector<std::uint32_t> key_map_, vertices_, bones_, triangles_;
-  // Bound on a subdivided record's midpoints (0: the input's minor has no subdivision).
+  // Bound on a subdivided record's midpoints.
   std::uint64_t midpoint_bound(std::uint32_t key) const {
-    return residual_midpoint_bound(in_.header().version_minor, triangles_[key]);
+    return residual_midpoint_bound(triangles_[key]);
   }
   std::vector<std::uint32_t> texture_map_;
   std::vector<FrameIndex> new_intra_;  // per output frame, its residual intra frame
@@ -406,7 +406,6 @@ Status Transcoder::run(const std::string& output, const SkimTranscodeOptions& op
   wo.fps_den = in_.header().fps_den;
   wo.frame_count = nout;
   wo.faststart = (in_.header().flags & f::kFileFlagFaststart) != 0;
-  wo.version_minor = std::clamp(in_.header().version_minor, f::kVersionMinorBase, f::kVersionMinor);
   auto created = ContainerWriter::create(output, wo);
   if (!created.ok()) return created.status().with_context(output);
   ContainerWriter w = std::move(created).value();
