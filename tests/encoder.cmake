@@ -14,3 +14,6 @@ target_include_directories(test_keyframe_merge PRIVATE ${PROJECT_SOURCE_DIR}/lib
 t3dv_add_test(test_segment_trials SOURCES test_segment_trials.cpp
               MODULES ${T3DV_ENCODER_TEST_MODULES})
 target_include_directories(test_segment_trials PRIVATE ${PROJECT_SOURCE_DIR}/libcodec/src/encoder)
+# The encoder's per-frame cache (internal encoder header).
+t3dv_add_test(test_frame_cache SOURCES test_frame_cache.cpp MODULES core)
+target_include_directories(test_frame_cache PRIVATE ${PROJECT_SOURCE_DIR}/libcodec/src/encoder)

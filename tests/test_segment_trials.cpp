@@ -91,6 +91,47 @@ TEST(SegmentTrials, ATrialIsAdoptedOnlyWhenItGainsHalfADecibel) {
   EXPECT_DOUBLE_EQ(s.frames[0].psnr_db, 50.0);
 }
 
+TEST(SegmentTrials, TrialsJudgedByTheFitFinishOnlyTheAdoptedRuns) {
+  // A fit-judged trial is coded without its residual layer; the runs adopted are then finished
+  // (with the keyframe they adopted), the others never are.
+  Scene s = make({0, 0, 1, 1, 2}, {50, 50, 50, 50, 50});
+  std::vector<std::pair<Coding, std::vector<Segment>>> seen;
+  FitSegments fit = [&](const std::vector<Segment>& segs, std::vector<FrameResult>& out,
+                        Coding coding) {
+    seen.push_back({coding, segs});
+    for (const Segment& g : segs)
+      for (std::uint32_t f = g.first; f <= g.last; ++f) {
+        if (coding == Coding::kFinish) {
+          out[f].residual = {int(g.key)};  // what finishing adds
+          continue;
+        }
+        out[f].psnr_db = out[f].psnr_without_residual_db = g.key == 6 ? 55.0 : 50.2;
+      }
+    return Status();
+  };
+  Assignment a = s.assignment();
+  auto adopted = try_segments(a, {{0, 1, 5}, {2, 3, 6}, {4, 4, 7}}, fit, Measure::kFit);
+  ASSERT_TRUE(adopted.ok());
+  EXPECT_EQ(*adopted, 1u);
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_EQ(seen[0].first, Coding::kFitOnly);
+  EXPECT_EQ(seen[0].second.size(), 3u);
+  EXPECT_EQ(seen[1].first, Coding::kFinish);
+  ASSERT_EQ(seen[1].second.size(), 1u);
+  EXPECT_EQ(seen[1].second[0].first, 2u);
+  EXPECT_EQ(seen[1].second[0].key, 6u);
+  EXPECT_EQ(s.frames[2].residual, (std::vector<std::int32_t>{6}));
+  EXPECT_EQ(s.frames[3].residual, (std::vector<std::int32_t>{6}));
+  EXPECT_TRUE(s.frames[0].residual.empty());
+  // Judged by the output, a trial is coded in full at once and nothing is finished later.
+  seen.clear();
+  Scene t = make({0, 0, 1, 1}, {50, 50, 50, 50});
+  Assignment b = t.assignment();
+  ASSERT_TRUE(try_segments(b, {{2, 3, 6}}, fit, Measure::kOutput).ok());
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].first, Coding::kFull);
+}
+
 std::vector<std::uint32_t> centres(const std::vector<TailGroup>& groups) {
   std::vector<std::uint32_t> c;
   for (const TailGroup& g : groups) c.push_back(g.centre.value());
