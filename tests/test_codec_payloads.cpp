@@ -182,6 +182,45 @@ TEST(ResidualRecord, RoundTripIntraAndPredicted) {
   EXPECT_FALSE(encode_residual_record(r).ok());
 }
 
+TEST(Records, ReservedFieldsAreErrorsUnlessTheFileIsOfANewerMinor) {
+  // spec/t3dv-format.md §1: rejected in a file the reader fully understands, ignored in a
+  // newer-minor file (which may define them).
+  EXPECT_EQ(format::reserved_rule(format::kVersionMinor), format::Reserved::kReject);
+  EXPECT_EQ(format::reserved_rule(format::kVersionMinor + 1), format::Reserved::kIgnore);
+  TransformRecord t;
+  t.kind = format::kTransformInterpolated;
+  t.from = FrameIndex(1);
+  t.to = FrameIndex(4);
+  auto tb = encode_transform_record(t);
+  ASSERT_TRUE(tb.ok());
+  for (std::size_t at : {std::size_t(1), std::size_t(13)}) {
+    auto b = *tb;
+    b[at] = 0x5A;
+    EXPECT_EQ(parse_transform_record(b, 3).status().code(), StatusCode::kParseError) << at;
+    auto back = parse_transform_record(b, 3, format::Reserved::kIgnore);
+    ASSERT_TRUE(back.ok()) << at;
+    EXPECT_EQ(back->to, FrameIndex(4));
+  }
+  ResidualRecord r;
+  r.step = 1e-3f;
+  r.values = {1, -2, 3, 0};
+  auto rb = encode_residual_record(r);
+  ASSERT_TRUE(rb.ok());
+  for (std::size_t at : {std::size_t(2), std::size_t(3), std::size_t(21)}) {
+    auto b = *rb;
+    b[at] = 0x5A;
+    EXPECT_EQ(parse_residual_record(b, 4).status().code(), StatusCode::kParseError) << at;
+    auto back = parse_residual_record(b, 4, 0, format::Reserved::kIgnore);
+    ASSERT_TRUE(back.ok()) << at;
+    EXPECT_EQ(back->values, r.values);
+  }
+  // Byte 1 is the subdivision level, not a reserved field: a level where subdivision is not
+  // allowed stays an error in every minor.
+  auto level = *rb;
+  level[1] = 1;
+  EXPECT_FALSE(parse_residual_record(level, 4, 0, format::Reserved::kIgnore).ok());
+}
+
 TEST(ResidualRecord, ZstdSizeMustMatchTheLayout) {
   ResidualRecord r;
   r.values.assign(100, 3);

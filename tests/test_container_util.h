@@ -329,6 +329,16 @@ inline std::vector<GoldenCase> golden_cases() {
     must_reject("newer_major", b, StatusCode::kUnsupported, "format version 2.0 is not supported");
   }
   {
+    // A file of the 0.x drafts: the same layout, but another major version.
+    auto b = base;
+    put_u16(b, 8, 0);
+    put_u16(b, 10, 2);
+    reseal(b);
+    must_reject("draft_major0", b, StatusCode::kUnsupported,
+                "format version 0.2 is not supported (this reader reads major version 1; 0.x "
+                "drafts must be re-encoded)");
+  }
+  {
     auto b = base;
     const std::uint32_t i = walked_index(b, f::kChunkSkin);
     const auto c = walk_chunks(b)[i];

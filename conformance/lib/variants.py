@@ -22,10 +22,18 @@ def with_ancillary(data):
 
 
 def newer_minor(data):
-    """version_minor 1 (newer than the reader's 0) with a longer HEAD (56 bytes) and non-zero
-    HEAD reserved bytes: a reader ignores what it does not know."""
+    """version_minor 1 (newer than the reader's 0) with a longer HEAD (56 bytes), non-zero HEAD
+    reserved bytes and non-zero reserved fields in every KFRM, TEXR, XFRM and RESD payload: a
+    reader ignores what it does not know."""
     m = Model(data)
     m.minor = 1
+    for c in m.of_type(b"KFRM") + m.of_type(b"TEXR"):
+        c.payload[12:16] = b"fut1"  # the prefix's reserved u32 (both layouts)
+    for i, fr in enumerate(m.frames):
+        m.patch_record(i, 0, 1, b"\x5a")  # XFRM byte 1 (reserved)
+        if fr.records[1] is not None:
+            m.patch_record(i, 1, 2, b"\x5a\x5a")  # RESD bytes 2-3 (reserved)
+            m.patch_record(i, 1, 20, b"fut2")  # RESD's reserved u32
     h = m.head()
     h.payload[40:48] = b"future\0\0"
     h.payload += struct.pack("<Q", 0x0123456789ABCDEF)

@@ -59,9 +59,11 @@ void dequantize_transforms(const TransformRecord& record, std::vector<RigidTrans
 Result<std::vector<std::uint8_t>> encode_transform_record(const TransformRecord& record);
 /// Parses a record for a keyframe with `bone_count` bones. Errors: kParseError (sizes, kind,
 /// reserved fields, zstd), kCorrupt (bone count differs, rotation code invalid, step not
-/// positive and finite, anchors not ordered).
-Result<TransformRecord> parse_transform_record(std::span<const std::uint8_t> bytes,
-                                               std::uint32_t bone_count);
+/// positive and finite, anchors not ordered). Reserved fields are ignored when `reserved` is
+/// kIgnore (a newer-minor file).
+Result<TransformRecord> parse_transform_record(
+    std::span<const std::uint8_t> bytes, std::uint32_t bone_count,
+    format::Reserved reserved = format::Reserved::kReject);
 
 // --- RESD records -----------------------------------------------------------------------------
 
@@ -72,7 +74,7 @@ struct ResidualRecord {
   float step = 1e-3f;
   FrameIndex base;  ///< kResidualPredicted only
   std::vector<std::int32_t> values;
-  /// Subdivision level (0 or 1, format 0.2): level 1 subdivides the frame's output
+  /// Subdivision level (0 or 1): level 1 subdivides the frame's output
   /// (t3dv/subdivision.h) and carries one value per midpoint in units of midpoint_step. The
   /// midpoint values are the frame's own (never added to the base frame's).
   std::uint8_t subdivision = 0;
@@ -96,6 +98,7 @@ inline std::uint64_t residual_midpoint_bound(std::uint64_t triangle_count) {
 
 Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> bytes,
                                              std::uint32_t vertex_count,
-                                             std::uint64_t max_midpoints = 0);
+                                             std::uint64_t max_midpoints = 0,
+                                             format::Reserved reserved = format::Reserved::kReject);
 
 }  // namespace t3dv

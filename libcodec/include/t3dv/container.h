@@ -73,7 +73,7 @@ struct RecordRef {
 struct FrameEntry {
   KeyframeIndex keyframe;     ///< always valid in an opened file (< keyframe_count())
   FrameIndex residual_intra;  ///< the residual intra frame it depends on, or invalid()
-  std::uint32_t flags = 0;    ///< draft frame flags (codec)
+  std::uint32_t flags = 0;    ///< frame flags (codec; none in 1.0)
   std::span<const RecordRef> records;
 };
 
@@ -222,12 +222,14 @@ struct TextureChunk {
   std::span<const std::uint8_t> image;  ///< the PNG / JPEG file bytes
 };
 /// Checks format (known tag and matching image signature), dimensions (non-zero, within
-/// limits), reserved zero. Errors: kParseError, kUnsupported (unknown format), kLimitExceeded.
+/// limits), reserved zero (unless `reserved` is kIgnore: a newer-minor file). Errors:
+/// kParseError, kUnsupported (unknown format), kLimitExceeded.
 Result<TextureChunk> parse_texture_chunk(std::span<const std::uint8_t> payload,
-                                         const DecoderLimits& limits = {});
+                                         const DecoderLimits& limits = {},
+                                         format::Reserved reserved = format::Reserved::kReject);
 std::vector<std::uint8_t> encode_texture_chunk(const TextureChunk& texture);
 
-/// One submesh of a KFRM payload (draft layout): its own Draco bitstream and material.
+/// One submesh of a KFRM payload (spec §7.1): its own Draco bitstream and material.
 struct SubmeshEntry {
   std::uint32_t texture = format::kNone;  ///< TEXR ordinal or kNone
   std::uint32_t vertex_count = 0;         ///< after decoding (Draco may split seams)
@@ -240,16 +242,18 @@ struct KeyframeChunk {
   std::uint32_t triangle_count = 0;
   std::vector<SubmeshEntry> submeshes;
 };
-/// Checks the draft layout: counts within limits and summing to the totals, texture references
-/// < texture_count, Draco byte ranges inside the payload, after the table and not overlapping.
-/// Errors: kParseError, kCorrupt (bad reference), kLimitExceeded.
+/// Checks the layout (spec §7.1): counts within limits and summing to the totals, texture
+/// references < texture_count, Draco byte ranges inside the payload, after the table and not
+/// overlapping, reserved fields zero (unless `reserved` is kIgnore). Errors: kParseError, kCorrupt
+/// (bad reference), kLimitExceeded.
 Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload,
                                            std::uint32_t texture_count,
-                                           const DecoderLimits& limits = {});
+                                           const DecoderLimits& limits = {},
+                                           format::Reserved reserved = format::Reserved::kReject);
 /// Lays out a KFRM payload (the Draco bitstreams are placed in order after the table).
 std::vector<std::uint8_t> encode_keyframe_chunk(const KeyframeChunk& keyframe);
 
-/// The prefix of a dict payload (draft): what `info` reports without the dictionary code.
+/// The prefix of a dict payload: what `info` reports without the dictionary code.
 struct DictionarySummary {
   std::uint32_t class_count = 0;
 };

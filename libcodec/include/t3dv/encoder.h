@@ -87,7 +87,7 @@ struct EncoderOptions {
 /// q = 5 → 1 mm, q = 9 → 0.25 mm). Precondition: 1 <= q <= 9.
 double residual_step_mm(int quality);
 
-/// Whether an encode with these options may write subdivided residual records (format 0.2).
+/// Whether an encode with these options may write subdivided residual records.
 inline bool uses_subdivision(const EncoderOptions& o) {
   return o.quality > 0 && o.quality >= o.subdivision_quality;
 }

@@ -17,6 +17,13 @@ inline constexpr std::uint16_t kVersionMajor = 1;
 /// version is accepted: fields and chunks it does not know are skipped by the rules of the spec.
 inline constexpr std::uint16_t kVersionMinor = 0;
 
+/// What a payload parser does with a non-zero reserved field: reject it in a file whose minor
+/// version the reader implements, ignore it in a newer-minor file (which may define it).
+enum class Reserved { kReject, kIgnore };
+inline constexpr Reserved reserved_rule(std::uint16_t version_minor) {
+  return version_minor > kVersionMinor ? Reserved::kIgnore : Reserved::kReject;
+}
+
 // --- preamble (bytes 0..15) ------------------------------------------------------------------
 /// The 8 signature bytes: 0x89 (non-ASCII, catches 7-bit transfers), "T3DV", CR LF (catch
 /// line-ending conversion), 0x1A (stops `type` on DOS).
@@ -61,26 +68,25 @@ constexpr bool is_valid_type(std::uint32_t type) {
 /// "HEAD", or "0x12345678" when the bytes are not printable.
 std::string type_name(std::uint32_t type);
 
-// Chunk types defined by version 0.1 (spec section "Chunk types").
-inline constexpr std::uint32_t kChunkHeader = fourcc("HEAD");    ///< file header, first chunk
-inline constexpr std::uint32_t kChunkKeyframe = fourcc("KFRM");  ///< keyframe mesh (draft)
-inline constexpr std::uint32_t kChunkTexture = fourcc("TEXR");   ///< embedded texture image
-inline constexpr std::uint32_t kChunkSkin = fourcc("SKIN");      ///< skin binding (draft)
-inline constexpr std::uint32_t kChunkTransforms =
-    fourcc("XFRM");                                               ///< node-transform stream (draft)
-inline constexpr std::uint32_t kChunkResiduals = fourcc("RESD");  ///< residual stream (draft)
+// Chunk types defined by version 1.0 (spec section "Chunk types").
+inline constexpr std::uint32_t kChunkHeader = fourcc("HEAD");      ///< file header, first chunk
+inline constexpr std::uint32_t kChunkKeyframe = fourcc("KFRM");    ///< keyframe mesh
+inline constexpr std::uint32_t kChunkTexture = fourcc("TEXR");     ///< embedded texture image
+inline constexpr std::uint32_t kChunkSkin = fourcc("SKIN");        ///< skin binding
+inline constexpr std::uint32_t kChunkTransforms = fourcc("XFRM");  ///< node-transform stream
+inline constexpr std::uint32_t kChunkResiduals = fourcc("RESD");   ///< residual stream
 inline constexpr std::uint32_t kChunkDictionary =
-    fourcc("dict");  ///< topology dictionary (ancillary, draft)
-inline constexpr std::uint32_t kChunkSkim = fourcc("skim");     ///< skim tables (ancillary, draft)
+    fourcc("dict");                                             ///< topology dictionary (ancillary)
+inline constexpr std::uint32_t kChunkSkim = fourcc("skim");     ///< skim tables (ancillary)
 inline constexpr std::uint32_t kChunkIndex = fourcc("INDX");    ///< chunk table + frame index
 inline constexpr std::uint32_t kChunkTrailer = fourcc("TRLR");  ///< trailer, last chunk
 
-/// Chunk flags: 0.1 defines none. A chunk with a flag bit this reader does not know is treated
+/// Chunk flags: 1.0 defines none. A chunk with a flag bit this reader does not know is treated
 /// as a chunk of unknown type (critical: error; ancillary: skipped).
 inline constexpr std::uint32_t kKnownChunkFlags = 0;
 
 // --- HEAD ---------------------------------------------------------------------------------------
-/// HEAD payload of version 0.1: flags u32, profile u32, fps_num u32, fps_den u32,
+/// HEAD payload of version 1.0: flags u32, profile u32, fps_num u32, fps_den u32,
 /// frame_count u32, reserved[28] (zero). Newer minors may append fields.
 inline constexpr std::uint64_t kHeadPayloadBytes = 48;
 /// Upper bound of a HEAD payload a reader accepts (newer minors may grow it up to this).
@@ -120,11 +126,11 @@ inline constexpr std::uint64_t kFrameEntryPrefixBytes = 16;
 inline constexpr std::uint64_t kRecordRefBytes = 24;
 /// "No value" for a u32 reference (keyframe, residual intra frame, record chunk).
 inline constexpr std::uint32_t kNone = 0xFFFFFFFFu;
-/// Record slots of 0.1; a newer minor may add slots after these (readers ignore them).
+/// Record slots of 1.0; a newer minor may add slots after these (readers ignore them).
 inline constexpr std::uint32_t kSlotTransforms = 0;  ///< the frame's record in an XFRM chunk
 inline constexpr std::uint32_t kSlotResiduals = 1;   ///< the frame's record in a RESD chunk
 inline constexpr std::uint32_t kRecordSlots = 2;
-/// Frame flags (draft, defined by the codec): 0.1 defines none.
+/// Frame flags (defined by the codec): 1.0 defines none.
 inline constexpr std::uint32_t kKnownFrameFlags = 0;
 
 // --- TRLR ---------------------------------------------------------------------------------------
@@ -187,7 +193,7 @@ inline constexpr std::uint64_t kResidualMidpointPrefixBytes = 16;
 /// Largest |residual| in quantisation units after prediction (an i16).
 inline constexpr std::int32_t kResidualMaxUnits = 32767;
 
-// --- dict (draft) -----------------------------------------------------------------------------
+// --- dict -------------------------------------------------------------------------------------
 /// dict payload begins with: class_count u32, reserved u32; the rest is defined by the
 /// dictionary specification.
 inline constexpr std::uint64_t kDictionaryPrefixBytes = 8;

@@ -96,7 +96,8 @@ Result<const SubdivisionTopology*> Decoder::Impl::subdivision_of(const Keyframe&
 Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeIndex k) {
   const std::string where = "keyframe " + std::to_string(k.value());
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> payload, reader.read_keyframe(k));
-  auto parsed = parse_keyframe_chunk(payload, reader.texture_count(), options.limits);
+  auto parsed = parse_keyframe_chunk(payload, reader.texture_count(), options.limits,
+                                     format::reserved_rule(reader.header().version_minor));
   if (!parsed.ok()) return parsed.status().with_context(where + " (KFRM)");
   auto kf = std::make_shared<Keyframe>();
   kf->index = k;
@@ -172,7 +173,8 @@ Status Decoder::Impl::stored_transforms(FrameIndex i, const Keyframe& kf,
                                         std::vector<RigidTransform>& out) {
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, reader.read_record(i, f::kSlotTransforms));
   if (bytes.empty()) return corrupt(frame_at(i) + " has no transform record");
-  auto rec = parse_transform_record(bytes, std::uint32_t(kf.skin.bone_count()));
+  auto rec = parse_transform_record(bytes, std::uint32_t(kf.skin.bone_count()),
+                                    format::reserved_rule(reader.header().version_minor));
   if (!rec.ok()) return rec.status().with_context(frame_at(i) + " (XFRM)");
   if (rec->kind != f::kTransformStored)
     return corrupt(frame_at(i) + " is an interpolation anchor but is itself interpolated");
@@ -186,7 +188,8 @@ Status Decoder::Impl::transforms_of(FrameIndex i, const Keyframe& kf,
                                     std::vector<RigidTransform>& out, bool* interpolated) {
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, reader.read_record(i, f::kSlotTransforms));
   if (bytes.empty()) return corrupt(frame_at(i) + " has no transform record");
-  auto rec = parse_transform_record(bytes, std::uint32_t(kf.skin.bone_count()));
+  auto rec = parse_transform_record(bytes, std::uint32_t(kf.skin.bone_count()),
+                                    format::reserved_rule(reader.header().version_minor));
   if (!rec.ok()) return rec.status().with_context(frame_at(i) + " (XFRM)");
   if (rec->kind == f::kTransformStored) {
     *interpolated = false;
@@ -243,7 +246,8 @@ Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* presen
                           reader.read_record(at, f::kSlotResiduals));
     if (bytes.empty())
       return corrupt(frame_at(i) + " (RESD): residual base " + frame_at(at) + " has no record");
-    auto rec = parse_residual_record(bytes, vertices, max_midpoints);
+    auto rec = parse_residual_record(bytes, vertices, max_midpoints,
+                                     format::reserved_rule(reader.header().version_minor));
     if (!rec.ok()) return rec.status().with_context(frame_at(at) + " (RESD)");
     if (!chain.empty() && std::memcmp(&rec->step, &chain.back().step, 4) != 0)
       return corrupt(frame_at(at) + " (RESD): step differs from the frame predicted from it");
@@ -365,7 +369,8 @@ Result<EmbeddedTexture> Decoder::texture(std::uint32_t t) const {
     return invalid_argument("texture " + std::to_string(t) + " of " +
                             std::to_string(texture_count()));
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> payload, impl_->reader.read_texture(t));
-  auto parsed = parse_texture_chunk(payload, impl_->options.limits);
+  auto parsed = parse_texture_chunk(payload, impl_->options.limits,
+                                    format::reserved_rule(impl_->reader.header().version_minor));
   if (!parsed.ok()) return parsed.status().with_context("texture " + std::to_string(t));
   EmbeddedTexture e;
   e.format = parsed->format;

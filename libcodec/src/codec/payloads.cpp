@@ -250,20 +250,21 @@ Result<std::vector<std::uint8_t>> encode_transform_record(const TransformRecord&
 }
 
 Result<TransformRecord> parse_transform_record(std::span<const std::uint8_t> b,
-                                               std::uint32_t bone_count) {
+                                               std::uint32_t bone_count, f::Reserved rule) {
+  const bool reject = rule == f::Reserved::kReject;
   if (b.size() < 16)
     return parse_error(at(0, "transform record of " + std::to_string(b.size()) +
                                  " bytes is shorter than its 16-byte prefix"));
   TransformRecord r;
   r.kind = b[0];
-  if (!reserved_zero(b, 1, 3)) return parse_error(at(1, "reserved bytes not zero"));
+  if (!reserved_zero(b, 1, 3) && reject) return parse_error(at(1, "reserved bytes not zero"));
   FieldReader fr(b.subspan(4));
   if (r.kind == f::kTransformInterpolated) {
     if (b.size() != f::kTransformInterpolatedBytes)
       return parse_error(
           at(0, "interpolated transform record of " + std::to_string(b.size()) + " bytes, not 16"));
     const std::uint32_t from = fr.u32(), to = fr.u32(), reserved = fr.u32();
-    if (reserved != 0) return parse_error(at(12, "reserved field not zero"));
+    if (reserved != 0 && reject) return parse_error(at(12, "reserved field not zero"));
     if (!(from < to)) return corrupt(at(4, "interpolation anchors are not ordered"));
     r.from = FrameIndex(from);
     r.to = FrameIndex(to);
@@ -370,7 +371,8 @@ Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& r
 
 Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
                                              std::uint32_t vertex_count,
-                                             std::uint64_t max_midpoints) {
+                                             std::uint64_t max_midpoints, f::Reserved rule) {
+  const bool reject = rule == f::Reserved::kReject;
   if (b.size() < f::kResidualPrefixBytes)
     return parse_error(at(
         0, "residual record of " + std::to_string(b.size()) + " bytes is shorter than its prefix"));
@@ -378,11 +380,12 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
   r.kind = b[0];
   r.subdivision = b[1];
   if (max_midpoints == 0 && r.subdivision != 0)
-    return parse_error(at(1, "reserved bytes not zero"));
+    return parse_error(at(1, "subdivision level " + std::to_string(r.subdivision) +
+                                 " where subdivision is not allowed"));
   if (r.subdivision > f::kMaxSubdivisionLevel)
     return parse_error(at(
         1, "subdivision level " + std::to_string(r.subdivision) + " (this reader knows 0 and 1)"));
-  if (!reserved_zero(b, 2, 2)) return parse_error(at(2, "reserved bytes not zero"));
+  if (!reserved_zero(b, 2, 2) && reject) return parse_error(at(2, "reserved bytes not zero"));
   if (r.kind != f::kResidualIntra && r.kind != f::kResidualPredicted)
     return parse_error(at(0, "unknown residual record kind " + std::to_string(r.kind)));
   FieldReader fr(b.subspan(4));
@@ -402,7 +405,7 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
     if (base == f::kNone) return corrupt(at(12, "predicted residual record has no base frame"));
     r.base = FrameIndex(base);
   }
-  if (reserved != 0) return parse_error(at(20, "reserved field not zero"));
+  if (reserved != 0 && reject) return parse_error(at(20, "reserved field not zero"));
   const std::uint64_t vertex_end = f::kResidualPrefixBytes + std::uint64_t(packed_bytes);
   const std::uint64_t mid_start = vertex_end + f::kResidualMidpointPrefixBytes;
   if (r.subdivision == 0 ? std::uint64_t(b.size()) != vertex_end
@@ -424,7 +427,8 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
                                       std::to_string(max_midpoints)));
   if (!(r.midpoint_step > 0.0f) || !std::isfinite(r.midpoint_step))
     return corrupt(at(vertex_end + 4, "midpoint step is not positive and finite"));
-  if (mid_reserved != 0) return parse_error(at(vertex_end + 12, "reserved field not zero"));
+  if (mid_reserved != 0 && reject)
+    return parse_error(at(vertex_end + 12, "reserved field not zero"));
   if (std::uint64_t(b.size()) != mid_start + mid_bytes)
     return parse_error(at(vertex_end + 8, "residual record of " + std::to_string(b.size()) +
                                               " bytes, its fields need " +

@@ -1,5 +1,5 @@
 // Parsers and encoders of the payloads this layer defines: TEXR (normative), the KFRM submesh
-// table (draft) and the dict prefix (draft). Each parser checks every field before use.
+// table and the dict prefix. Each parser checks every field before use.
 #include <algorithm>
 
 #include "bytes.h"
@@ -22,7 +22,7 @@ std::string at(std::uint64_t offset, const std::string& what) {
 }  // namespace
 
 Result<TextureChunk> parse_texture_chunk(std::span<const std::uint8_t> payload,
-                                         const DecoderLimits& limits) {
+                                         const DecoderLimits& limits, f::Reserved rule) {
   if (payload.size() < f::kTexturePrefixBytes) {
     return parse_error(at(0, "texture payload of " + std::to_string(payload.size()) +
                                  " bytes, shorter than its " +
@@ -34,7 +34,8 @@ Result<TextureChunk> parse_texture_chunk(std::span<const std::uint8_t> payload,
   t.width = r.u32();
   t.height = r.u32();
   const std::uint32_t reserved = r.u32();
-  if (reserved != 0) return parse_error(at(12, "reserved field not zero"));
+  if (reserved != 0 && rule == f::Reserved::kReject)
+    return parse_error(at(12, "reserved field not zero"));
   t.image = payload.subspan(f::kTexturePrefixBytes);
   if (t.format == f::kTextureFormatPng) {
     if (t.image.size() < sizeof kPngSignature ||
@@ -75,8 +76,8 @@ std::vector<std::uint8_t> encode_texture_chunk(const TextureChunk& texture) {
 }
 
 Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload,
-                                           std::uint32_t texture_count,
-                                           const DecoderLimits& limits) {
+                                           std::uint32_t texture_count, const DecoderLimits& limits,
+                                           f::Reserved rule) {
   if (payload.size() < f::kKeyframePrefixBytes) {
     return parse_error(at(0, "keyframe payload of " + std::to_string(payload.size()) +
                                  " bytes, shorter than its prefix"));
@@ -86,7 +87,8 @@ Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload
   KeyframeChunk k;
   k.vertex_count = r.u32();
   k.triangle_count = r.u32();
-  if (r.u32() != 0) return parse_error(at(12, "reserved field not zero"));
+  const bool reject = rule == f::Reserved::kReject;
+  if (r.u32() != 0 && reject) return parse_error(at(12, "reserved field not zero"));
   if (submesh_count == 0) return parse_error(at(0, "a keyframe without submeshes"));
   if (submesh_count > limits.max_submeshes) {
     return limit_exceeded(at(0, std::to_string(submesh_count) +
@@ -116,9 +118,9 @@ Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload
     s.texture = r.u32();
     s.vertex_count = r.u32();
     s.triangle_count = r.u32();
-    if (r.u32() != 0) return parse_error(at(e + 12, sub + ": reserved field not zero"));
+    if (r.u32() != 0 && reject) return parse_error(at(e + 12, sub + ": reserved field not zero"));
     for (float& c : s.diffuse) c = r.f32();
-    if (r.u32() != 0) return parse_error(at(e + 28, sub + ": reserved field not zero"));
+    if (r.u32() != 0 && reject) return parse_error(at(e + 28, sub + ": reserved field not zero"));
     const std::uint64_t off = r.u64();
     const std::uint64_t bytes = r.u64();
     if (s.texture != f::kNone && s.texture >= texture_count) {

@@ -799,9 +799,10 @@ Status ContainerReader::verify() const {
     const std::uint32_t idx = std::uint32_t(&c - m.chunks.data());
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> p, read_chunk(idx));
     Status s;
-    if (c.type == f::kChunkTexture) s = parse_texture_chunk(p, m.limits).status();
+    const f::Reserved rule = f::reserved_rule(m.header.version_minor);
+    if (c.type == f::kChunkTexture) s = parse_texture_chunk(p, m.limits, rule).status();
     if (c.type == f::kChunkKeyframe)
-      s = parse_keyframe_chunk(p, texture_count(), m.limits).status();
+      s = parse_keyframe_chunk(p, texture_count(), m.limits, rule).status();
     if (c.type == f::kChunkDictionary) s = parse_dictionary_summary(p).status();
     if (!s.ok())
       return {s.code(), at_byte(m.name, c.offset, f::type_name(c.type) + " chunk: " + s.message())};

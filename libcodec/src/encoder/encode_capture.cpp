@@ -352,6 +352,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
                                     [](const SurfaceTarget& t) { return t.memory_bytes(); });
   auto fit_segments = [&](const std::vector<Segment>& segs, std::vector<FrameResult>& out,
                           Coding coding) -> Status {
+    if (coding == Coding::kFinish && o.quality <= 0) return {};  // no residual layer to add
     std::vector<FirstError> status(segs.size());
     // Within a segment the fits are sequential (each starts from the previous frame's), but
     // the rest of a frame's coding (metric, residual) depends only on its own fit: a pipeline
@@ -487,6 +488,9 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
                                    })
                              .status());
   }
+  // No more trials: the per-frame caches (up to 1.5 GB) are not needed by the stages below.
+  references.clear();
+  targets.clear();
   T3DV_RETURN_IF_ERROR(compact_keyframes(e));
 
   // 5. Skims with the real interpolation error.

@@ -44,6 +44,14 @@ class FrameCache {
     return value;
   }
 
+  /// Drops every value (the memory is freed once no caller holds one). Thread-safe.
+  void clear() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    entries_.clear();
+    lru_.clear();
+    bytes_ = 0;
+  }
+
   /// The cached value of `frame`, or null. Thread-safe.
   std::shared_ptr<const T> find(std::uint32_t frame) {
     std::lock_guard<std::mutex> lock(mutex_);

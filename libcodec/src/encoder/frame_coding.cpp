@@ -189,18 +189,6 @@ Result<FrameResult> fit_frame(const SurfaceTarget& target, const ReebGraph& fram
   return r;
 }
 
-Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
-                               const EncodedKeyframe& kf, const ReebGraph& key_graph,
-                               const std::vector<RigidTransform>* previous,
-                               const EncoderOptions& options) {
-  T3DV_ASSIGN_OR_RETURN(SurfaceTarget target, SurfaceTarget::build(frame));
-  T3DV_ASSIGN_OR_RETURN(FrameResult r,
-                        fit_frame(target, frame_graph, kf, key_graph, previous, options));
-  T3DV_ASSIGN_OR_RETURN(const FrameReference ref, frame_reference(frame));
-  T3DV_RETURN_IF_ERROR(finish_frame(target, ref, kf, options, r));
-  return r;
-}
-
 Status finish_frame(const SurfaceTarget& target, const FrameReference& reference,
                     const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r) {
   T3DV_RETURN_IF_ERROR(measure_plain(reference, kf, r));

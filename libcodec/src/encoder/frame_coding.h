@@ -62,12 +62,6 @@ Status measure_plain(const FrameReference& reference, const EncodedKeyframe& kf,
 Status add_residual(const SurfaceTarget& target, const FrameReference& reference,
                     const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r);
 
-/// Codes one frame against its keyframe: fit_frame, then finish_frame.
-Result<FrameResult> code_frame(const Mesh& frame, const ReebGraph& frame_graph,
-                               const EncodedKeyframe& kf, const ReebGraph& key_graph,
-                               const std::vector<RigidTransform>* previous,
-                               const EncoderOptions& options);
-
 /// Decoder-exact skinning of `kf` by the transforms of a stored record (or any dequantized
 /// set): bone matrices, then skin_positions.
 void skin_keyframe(const EncodedKeyframe& kf, const std::vector<RigidTransform>& transforms,

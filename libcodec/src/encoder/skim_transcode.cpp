@@ -98,6 +98,8 @@ class Transcoder {
   std::vector<FrameIndex> output_level1() const;
 
   const ContainerReader& in_;
+  // Reserved fields of a newer-minor input are ignored (and written as zero).
+  const format::Reserved reserved_ = format::reserved_rule(in_.header().version_minor);
   std::string name_;
   ParsedDictionary src_;
   std::vector<SkimLevel> src_skims_;
@@ -169,7 +171,7 @@ Status Transcoder::load_keyframes() {
     key_map_[k] = next++;
     const std::string where = "keyframe " + std::to_string(k);
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> kfrm, in_.read_keyframe(KeyframeIndex(k)));
-    auto table = parse_keyframe_chunk(kfrm, in_.texture_count());
+    auto table = parse_keyframe_chunk(kfrm, in_.texture_count(), {}, reserved_);
     if (!table.ok()) return table.status().with_context(where + " (KFRM)");
     vertices_[k] = table->vertex_count;
     triangles_[k] = table->triangle_count;
@@ -192,7 +194,7 @@ Result<TransformRecord> Transcoder::stored_record(std::uint32_t src) {
   const std::uint32_t key = in_.frame(FrameIndex(src)).keyframe.value();
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes,
                         in_.read_record(FrameIndex(src), f::kSlotTransforms));
-  auto rec = parse_transform_record(bytes, bones_[key]);
+  auto rec = parse_transform_record(bytes, bones_[key], reserved_);
   if (!rec.ok()) return rec.status().with_context(frame_at(src) + " (XFRM)");
   if (rec->kind != f::kTransformStored)
     return corrupt(frame_at(src) + " (XFRM) is an interpolation anchor but is interpolated");
@@ -206,7 +208,7 @@ Result<std::vector<std::uint8_t>> Transcoder::transform_record(std::uint32_t k, 
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes,
                         in_.read_record(FrameIndex(src), f::kSlotTransforms));
   if (bytes.empty()) return corrupt(frame_at(src) + " has no transform record");
-  auto rec = parse_transform_record(bytes, bones_[entry.keyframe.value()]);
+  auto rec = parse_transform_record(bytes, bones_[entry.keyframe.value()], reserved_);
   if (!rec.ok()) return rec.status().with_context(frame_at(src) + " (XFRM)");
   *materialised = false;
   if (rec->kind == f::kTransformStored) {
@@ -265,7 +267,7 @@ Result<std::vector<std::int32_t>> Transcoder::decoded_residual(std::uint32_t src
                           in_.read_record(FrameIndex(at), f::kSlotResiduals));
     if (bytes.empty())
       return corrupt(frame_at(src) + " (RESD): residual base " + frame_at(at) + " has no record");
-    auto rec = parse_residual_record(bytes, vertices_[key], midpoint_bound(key));
+    auto rec = parse_residual_record(bytes, vertices_[key], midpoint_bound(key), reserved_);
     if (!rec.ok()) return rec.status().with_context(frame_at(at) + " (RESD)");
     if (!chain.empty() && std::memcmp(&rec->step, &chain.back().step, 4) != 0)
       return corrupt(frame_at(at) + " (RESD): step differs from the frame predicted from it");
@@ -317,7 +319,7 @@ Result<std::vector<std::uint8_t>> Transcoder::residual_record(std::uint32_t k,
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes,
                         in_.read_record(FrameIndex(src), f::kSlotResiduals));
   auto rec = parse_residual_record(bytes, vertices_[entry.keyframe.value()],
-                                   midpoint_bound(entry.keyframe.value()));
+                                   midpoint_bound(entry.keyframe.value()), reserved_);
   if (!rec.ok()) return rec.status().with_context(frame_at(src) + " (RESD)");
   if (rec->kind == f::kResidualIntra) {
     *residual_intra = FrameIndex(k);
@@ -424,7 +426,7 @@ Status Transcoder::run(const std::string& output, const SkimTranscodeOptions& op
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> kfrm, in_.read_keyframe(KeyframeIndex(k)));
     if (textures_renumbered) {
       // Only the submesh table changes; the Draco bitstreams are copied.
-      auto table = parse_keyframe_chunk(kfrm, in_.texture_count());
+      auto table = parse_keyframe_chunk(kfrm, in_.texture_count(), {}, reserved_);
       if (!table.ok()) return table.status();
       for (SubmeshEntry& s : table->submeshes)
         if (s.texture != f::kNone) s.texture = texture_map_[s.texture];
