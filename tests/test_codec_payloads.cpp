@@ -127,12 +127,16 @@ TEST(TransformRecord, StoredRoundTripAndQuantisationBound) {
   }
 }
 
-TEST(TransformRecord, InterpolatedAnchorsAndBadInput) {
+TransformRecord interpolated(std::uint32_t from, std::uint32_t to) {
   TransformRecord r;
   r.kind = format::kTransformInterpolated;
-  r.from = FrameIndex(3);
-  r.to = FrameIndex(9);
-  auto bytes = encode_transform_record(r);
+  r.from = FrameIndex(from);
+  r.to = FrameIndex(to);
+  return r;
+}
+
+TEST(TransformRecord, InterpolatedAnchorsAndBadInput) {
+  auto bytes = encode_transform_record(interpolated(3, 9));
   ASSERT_TRUE(bytes.ok());
   ASSERT_EQ(bytes->size(), format::kTransformInterpolatedBytes);
   auto back = parse_transform_record(*bytes, 17);
@@ -187,11 +191,7 @@ TEST(Records, ReservedFieldsAreErrorsUnlessTheFileIsOfANewerMinor) {
   // newer-minor file (which may define them).
   EXPECT_EQ(format::reserved_rule(format::kVersionMinor), format::Reserved::kReject);
   EXPECT_EQ(format::reserved_rule(format::kVersionMinor + 1), format::Reserved::kIgnore);
-  TransformRecord t;
-  t.kind = format::kTransformInterpolated;
-  t.from = FrameIndex(1);
-  t.to = FrameIndex(4);
-  auto tb = encode_transform_record(t);
+  auto tb = encode_transform_record(interpolated(1, 4));
   ASSERT_TRUE(tb.ok());
   for (std::size_t at : {std::size_t(1), std::size_t(13)}) {
     auto b = *tb;

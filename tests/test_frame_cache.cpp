@@ -75,7 +75,7 @@ TEST(FrameCache, ErrorsAreReturnedAndNotCached) {
   EXPECT_EQ(calls, 1);
 }
 
-TEST(FrameCache, ConcurrentUseKeepsOneValuePerFrame) {
+TEST(FrameCache, ConcurrentUseReturnsEachFramesValueWithinTheBudget) {
   auto c = cache(64 * (100 + sizeof(Value)));
   std::atomic<int> made{0};
   std::vector<std::thread> threads;
@@ -93,7 +93,12 @@ TEST(FrameCache, ConcurrentUseKeepsOneValuePerFrame) {
     });
   }
   for (auto& th : threads) th.join();
-  EXPECT_GE(made.load(), 96);
+  // 96 frames through a budget of 64: the bookkeeping under contention still evicts.
+  int kept = 0;
+  for (std::uint32_t frame = 0; frame < 96; ++frame) kept += c.find(frame) != nullptr;
+  EXPECT_GT(kept, 0);
+  EXPECT_LE(kept, 64);
+  EXPECT_GT(made.load(), 96);  // evicted frames were made again
 }
 
 }  // namespace

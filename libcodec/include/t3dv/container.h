@@ -142,8 +142,6 @@ struct WriterOptions {
   std::uint32_t frame_count = 0;  ///< the number of add_frame calls finish() expects
   std::uint32_t profile = format::kProfileBaseline;
   bool faststart = false;  ///< put INDX right after HEAD (the data is copied once at finish)
-  /// The preamble's version_minor, at most format::kVersionMinor (1.0 defines only 0).
-  std::uint16_t version_minor = format::kVersionMinor;
   /// A stream chunk is closed (and a new one begun) before it would exceed this many bytes.
   std::uint64_t stream_chunk_bytes = 4ull << 20;
   /// The limits the written file must respect (default: the baseline profile).

@@ -386,10 +386,6 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   if (options.fps_num == 0 || options.fps_den == 0) {
     return invalid_argument(path + ": frame rate terms must be positive");
   }
-  if (options.version_minor > f::kVersionMinor) {
-    return invalid_argument(path + ": version_minor " + std::to_string(options.version_minor) +
-                            " is not written by this writer");
-  }
   if (options.profile != f::kProfileBaseline) {
     return invalid_argument(path + ": unknown profile " + std::to_string(options.profile));
   }
@@ -414,7 +410,7 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   FieldWriter w(pre);
   w.bytes(f::kSignature);
   w.u16(f::kVersionMajor);
-  w.u16(options.version_minor);
+  w.u16(f::kVersionMinor);
   w.u32(std::uint32_t(XXH3_64bits(pre.data(), pre.size())));
   T3DV_RETURN_IF_ERROR(impl->emit(impl->out.fd, pre, true));
   impl->out_pos = pre.size();

@@ -366,7 +366,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
         std::optional<Mesh> mesh;  // read only when the frame's target or reference is not cached
         std::shared_ptr<const SurfaceTarget> target;
       };
-      // The frame's mesh, read on first use.
+      // The frame's mesh, read on first use (a read error names the file).
       auto mesh_of = [&](Fitted& item) -> Result<const Mesh*> {
         if (!item.mesh) {
           T3DV_ASSIGN_OR_RETURN(Mesh m, read_mesh(capture.frame_paths[item.frame]));
@@ -386,12 +386,12 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
         const std::uint32_t f = item->frame;
         auto target = targets.get(f, [&]() -> Result<SurfaceTarget> {
           T3DV_ASSIGN_OR_RETURN(const Mesh* mesh, mesh_of(*item));
-          return SurfaceTarget::build(*mesh);
+          auto built = SurfaceTarget::build(*mesh);
+          if (!built.ok()) return built.status().with_context(capture.frame_paths[f]);
+          return built;
         });
         if (!target.ok()) {
-          // A read error names its file; a build error does not.
-          status[s].set(f, item->mesh ? target.status().with_context(capture.frame_paths[f])
-                                      : target.status());
+          status[s].set(f, target.status());
           fc.stop();
           return nullptr;
         }
@@ -413,11 +413,12 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
         const std::uint32_t f = item->frame;
         auto ref = references.get(f, [&]() -> Result<FrameReference> {
           T3DV_ASSIGN_OR_RETURN(const Mesh* mesh, mesh_of(*item));
-          return frame_reference(*mesh);
+          auto made = frame_reference(*mesh);
+          if (!made.ok()) return made.status().with_context(capture.frame_paths[f]);
+          return made;
         });
         if (!ref.ok()) {
-          status[s].set(
-              f, item->mesh ? ref.status().with_context(capture.frame_paths[f]) : ref.status());
+          status[s].set(f, ref.status());
           return;
         }
         const Status st =

@@ -189,15 +189,17 @@ Result<FrameResult> fit_frame(const SurfaceTarget& target, const ReebGraph& fram
   return r;
 }
 
-Status finish_frame(const SurfaceTarget& target, const FrameReference& reference,
-                    const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r) {
-  T3DV_RETURN_IF_ERROR(measure_plain(reference, kf, r));
-  return add_residual(target, reference, kf, options, r);
-}
+namespace {
 
-Status measure_plain(const FrameReference& reference, const EncodedKeyframe& kf, FrameResult& r) {
+/// The decoder's positions of a fitted frame without residual.
+std::vector<Vec3f> skinned_positions(const EncodedKeyframe& kf, const FrameResult& r) {
   std::vector<Vec3f> skinned;
   skin_keyframe(kf, dequantize_transforms(r.record), skinned);
+  return skinned;
+}
+
+Status measure_skinned(const FrameReference& reference, const EncodedKeyframe& kf,
+                       const std::vector<Vec3f>& skinned, FrameResult& r) {
   // The metric on the frame's own grid, for the guard and the summary.
   T3DV_ASSIGN_OR_RETURN(const VoxelSet plain,
                         voxelize(as_mesh(skinned, kf.triangles), reference.grid));
@@ -208,11 +210,10 @@ Status measure_plain(const FrameReference& reference, const EncodedKeyframe& kf,
   return {};
 }
 
-Status add_residual(const SurfaceTarget& target, const FrameReference& reference,
-                    const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r) {
-  if (options.quality <= 0) return {};
-  std::vector<Vec3f> skinned;
-  skin_keyframe(kf, dequantize_transforms(r.record), skinned);
+/// The residual layer and its guard on the skinned positions of a measured frame.
+Status residual_skinned(const SurfaceTarget& target, const FrameReference& reference,
+                        const EncodedKeyframe& kf, const EncoderOptions& options,
+                        const std::vector<Vec3f>& skinned, FrameResult& r) {
   const MetricGrid& grid = reference.grid;
   const VoxelSet& ref = reference.voxels;
   const float step = float(residual_step_mm(options.quality) / 1000.0);
@@ -261,6 +262,26 @@ Status add_residual(const SurfaceTarget& target, const FrameReference& reference
     r.residual_step = step;
   }
   return {};
+}
+
+}  // namespace
+
+Status finish_frame(const SurfaceTarget& target, const FrameReference& reference,
+                    const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r) {
+  const std::vector<Vec3f> skinned = skinned_positions(kf, r);
+  T3DV_RETURN_IF_ERROR(measure_skinned(reference, kf, skinned, r));
+  if (options.quality <= 0) return {};
+  return residual_skinned(target, reference, kf, options, skinned, r);
+}
+
+Status measure_plain(const FrameReference& reference, const EncodedKeyframe& kf, FrameResult& r) {
+  return measure_skinned(reference, kf, skinned_positions(kf, r), r);
+}
+
+Status add_residual(const SurfaceTarget& target, const FrameReference& reference,
+                    const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r) {
+  if (options.quality <= 0) return {};
+  return residual_skinned(target, reference, kf, options, skinned_positions(kf, r), r);
 }
 
 }  // namespace t3dv::encoder_detail

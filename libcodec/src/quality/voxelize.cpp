@@ -117,53 +117,29 @@ class TriangleRasterizer {
     const std::int64_t nx = (hi[0] >> 2) - bx0 + 1, ny = (hi[1] >> 2) - by0 + 1,
                        nz = (hi[2] >> 2) - bz0 + 1;
     const std::int64_t x0 = bx0 * 4, y0 = by0 * 4, z0 = bz0 * 4;
+    // Local blocks at power-of-two strides, so that a sample's block is shifts and ors.
+    const int sx = std::bit_width(std::uint64_t(nx - 1)),
+              sy = std::bit_width(std::uint64_t(ny - 1)),
+              sz = std::bit_width(std::uint64_t(nz - 1));
+    const std::int64_t blocks = std::int64_t(1) << (sx + sy + sz);
+    if (blocks > kLocalBlocks) return add_checked(a, b, c, n);
+    std::fill_n(local_, 2 * blocks, 0);
+    const Box box{x0, y0, z0, nx, ny, nz, sx, sy, blocks};
     if (n <= kFlatMaxDivisions) {
-      // Small triangles (all of a capture mesh's): one SSE2 loop over the whole lattice, local
-      // blocks at power-of-two strides so that a sample's block is shifts and ors.
-      const int sx = std::bit_width(std::uint64_t(nx - 1)),
-                sy = std::bit_width(std::uint64_t(ny - 1)),
-                sz = std::bit_width(std::uint64_t(nz - 1));
-      const std::int64_t blocks = std::int64_t(1) << (sx + sy + sz);
-      if (blocks > kLocalBlocks) return add_checked(a, b, c, n);
+      // Small triangles (all of a capture mesh's): one SSE2 loop over the whole lattice.
       const FlatLattice& lattice = flat_lattice(n);
       const std::size_t len = lattice.u.size();
-      if (row_x_.size() < len + 3) {
-        row_x_.resize(len + 3);
-        row_y_.resize(len + 3);
-        row_z_.resize(len + 3);
-      }
+      reserve_rows(len);
       lattice_flat(lattice, a.x(), b.x() - a.x(), c.x() - a.x(), origin_.x(), row_x_.data());
       lattice_flat(lattice, a.y(), b.y() - a.y(), c.y() - a.y(), origin_.y(), row_y_.data());
       lattice_flat(lattice, a.z(), b.z() - a.z(), c.z() - a.z(), origin_.z(), row_z_.data());
-      if (!scatter_strided(len, x0, y0, z0, nx, ny, nz, sx, sy, blocks)) {
-        // A sample outside the box (not reached with a one-voxel margin): one by one.
-        for (std::size_t i = 0; i < len; ++i) acc_.add(row_x_[i], row_y_[i], row_z_[i]);
-        return true;
-      }
-      for (std::int64_t bz = 0; bz < nz; ++bz) {
-        for (std::int64_t by = 0; by < ny; ++by) {
-          for (std::int64_t bx = 0; bx < nx; ++bx) {
-            const std::int64_t k = (bz << (sx + sy)) | (by << sx) | bx;
-            const std::uint64_t m = local_[k] | local_[k + blocks];
-            if (m) acc_.add_mask((bx0 + bx) * 4, (by0 + by) * 4, (bz0 + bz) * 4, m);
-          }
-        }
-      }
-      return true;
-    }
-    const std::int64_t blocks = nx * ny * nz;
-    if (blocks > kLocalBlocks) return add_checked(a, b, c, n);
-    std::fill_n(local_, 2 * blocks, 0);
-    {
+      scatter(len, box);
+    } else {
       // The lattice of for_each_lattice_point, one row (fixed j) at a time, two samples per SSE2
       // instruction: the divisions dominate the metric's cost. Inside the checked box no range
       // checks are needed and every coordinate fits 32 bits.
       fill_table(n);
-      if (row_x_.size() < n + 2) {
-        row_x_.resize(n + 2);
-        row_y_.resize(n + 2);
-        row_z_.resize(n + 2);
-      }
+      reserve_rows(std::size_t(n) + 1);
       const double e1x = b.x() - a.x(), e1y = b.y() - a.y(), e1z = b.z() - a.z();
       const double e2x = c.x() - a.x(), e2y = c.y() - a.y(), e2z = c.z() - a.z();
       for (std::uint64_t j = 0; j <= n; ++j) {
@@ -172,13 +148,13 @@ class TriangleRasterizer {
         lattice_row(table_.data(), len, a.x(), e1x, v * e2x, origin_.x(), voxel_, row_x_.data());
         lattice_row(table_.data(), len, a.y(), e1y, v * e2y, origin_.y(), voxel_, row_y_.data());
         lattice_row(table_.data(), len, a.z(), e1z, v * e2z, origin_.z(), voxel_, row_z_.data());
-        scatter(len, x0, y0, z0, nx, ny, nz, blocks);
+        scatter(len, box);
       }
     }
     for (std::int64_t bz = 0; bz < nz; ++bz) {
       for (std::int64_t by = 0; by < ny; ++by) {
         for (std::int64_t bx = 0; bx < nx; ++bx) {
-          const std::int64_t k = (bz * ny + by) * nx + bx;
+          const std::int64_t k = (bz << (sx + sy)) | (by << sx) | bx;
           const std::uint64_t m = local_[k] | local_[k + blocks];
           if (m) acc_.add_mask((bx0 + bx) * 4, (by0 + by) * 4, (bz0 + bz) * 4, m);
         }
@@ -232,26 +208,39 @@ class TriangleRasterizer {
     }
   }
 
-  /// Sets the bits of the voxels row_x_/row_y_/row_z_[0, len) in two copies of the local
-  /// block masks, block (bx, by, bz) of the box at bx | by << sx | bz << (sx + sy), after one
-  /// SSE2 pass that computes every sample's block and bit and checks it lies in the box of
-  /// nx × ny × nz blocks whose first voxel is (x0, y0, z0). False (nothing set) when one does
-  /// not. Precondition: the rows hold len + 3 entries (the last group of four reads past len).
-  bool scatter_strided(std::size_t len, std::int64_t x0, std::int64_t y0, std::int64_t z0,
-                       std::int64_t nx, std::int64_t ny, std::int64_t nz, int sx, int sy,
-                       std::int64_t blocks) {
-    if (slot_.size() < len + 3) {
+  /// The local box of a triangle: nx × ny × nz blocks whose first voxel is (x0, y0, z0), block
+  /// (bx, by, bz) at bx | by << sx | bz << (sx + sy) of `blocks` (two copies of the masks).
+  struct Box {
+    std::int64_t x0, y0, z0, nx, ny, nz;
+    int sx, sy;
+    std::int64_t blocks;
+  };
+
+  /// Room for `len` samples in the rows (scatter reads them in groups of four).
+  void reserve_rows(std::size_t len) {
+    if (row_x_.size() < len + 3) {
+      row_x_.resize(len + 3);
+      row_y_.resize(len + 3);
+      row_z_.resize(len + 3);
       slot_.resize(len + 3);
       bit_.resize(len + 3);
     }
-    const __m128i vx0 = _mm_set1_epi32(std::int32_t(x0)), vy0 = _mm_set1_epi32(std::int32_t(y0)),
-                  vz0 = _mm_set1_epi32(std::int32_t(z0));
+  }
+
+  /// Sets the bits of the voxels row_x_/row_y_/row_z_[0, len) in the local block masks, after
+  /// one SSE2 pass that computes every sample's block and bit and checks it lies in the box; a
+  /// run with a sample outside (not reached with a one-voxel margin) goes to the accumulator
+  /// sample by sample instead. Precondition: reserve_rows(len).
+  void scatter(std::size_t len, const Box& box) {
+    const __m128i vx0 = _mm_set1_epi32(std::int32_t(box.x0)),
+                  vy0 = _mm_set1_epi32(std::int32_t(box.y0)),
+                  vz0 = _mm_set1_epi32(std::int32_t(box.z0));
     // lx in [0, wx) ⟺ lx ≥ 0 and (wx − 1) − lx ≥ 0: the sign bits of both, ored, catch both.
-    const __m128i wx = _mm_set1_epi32(std::int32_t(nx * 4 - 1)),
-                  wy = _mm_set1_epi32(std::int32_t(ny * 4 - 1)),
-                  wz = _mm_set1_epi32(std::int32_t(nz * 4 - 1));
+    const __m128i wx = _mm_set1_epi32(std::int32_t(box.nx * 4 - 1)),
+                  wy = _mm_set1_epi32(std::int32_t(box.ny * 4 - 1)),
+                  wz = _mm_set1_epi32(std::int32_t(box.nz * 4 - 1));
     const __m128i three = _mm_set1_epi32(3);
-    const __m128i shift_y = _mm_cvtsi32_si128(sx), shift_z = _mm_cvtsi32_si128(sx + sy);
+    const __m128i shift_y = _mm_cvtsi32_si128(box.sx), shift_z = _mm_cvtsi32_si128(box.sx + box.sy);
     __m128i outside = _mm_setzero_si128();
     const std::size_t groups = (len + 3) / 4;
     for (std::size_t g = 0; g < groups; ++g) {
@@ -281,36 +270,15 @@ class TriangleRasterizer {
       _mm_storeu_si128(reinterpret_cast<__m128i*>(slot_.data() + i), slot);
       _mm_storeu_si128(reinterpret_cast<__m128i*>(bit_.data() + i), bit);
     }
-    if (_mm_movemask_ps(_mm_castsi128_ps(outside)) != 0) return false;
-    std::fill_n(local_, 2 * blocks, 0);
+    if (_mm_movemask_ps(_mm_castsi128_ps(outside)) != 0) {
+      for (std::size_t i = 0; i < len; ++i) acc_.add(row_x_[i], row_y_[i], row_z_[i]);
+      return;
+    }
     for (std::size_t i = 0; i < len; ++i) {
       // Consecutive samples mostly hit the same block: alternating between two copies of the
       // masks halves the read-modify-write dependency chain through memory.
-      local_[std::size_t(slot_[i]) + (i & 1) * std::size_t(blocks)] |= std::uint64_t(1) << bit_[i];
-    }
-    return true;
-  }
-
-  /// Sets the bits of the voxels row_x_/row_y_/row_z_[0, len) in the local block masks of the
-  /// box of nx × ny × nz blocks whose first voxel is (x0, y0, z0).
-  void scatter(std::size_t len, std::int64_t x0, std::int64_t y0, std::int64_t z0, std::int64_t nx,
-               std::int64_t ny, std::int64_t nz, std::int64_t blocks) {
-    const std::uint64_t wx = std::uint64_t(nx * 4), wy = std::uint64_t(ny * 4),
-                        wz = std::uint64_t(nz * 4);
-    for (std::size_t i = 0; i < len; ++i) {
-      const std::uint64_t lx = std::uint64_t(row_x_[i] - x0), ly = std::uint64_t(row_y_[i] - y0),
-                          lz = std::uint64_t(row_z_[i] - z0);
-      if (lx < wx && ly < wy && lz < wz) [[likely]] {
-        // Consecutive samples mostly hit the same block: alternating between two copies of
-        // the masks halves the read-modify-write dependency chain through memory.
-        const std::size_t idx =
-            std::size_t(((lz >> 2) * std::uint64_t(ny) + (ly >> 2)) * std::uint64_t(nx) +
-                        (lx >> 2)) +
-            (i & 1) * std::size_t(blocks);
-        local_[idx] |= std::uint64_t(1) << ((lx & 3) | (ly & 3) << 2 | (lz & 3) << 4);
-      } else {
-        acc_.add(row_x_[i], row_y_[i], row_z_[i]);  // not reached with a one-voxel margin
-      }
+      local_[std::size_t(slot_[i]) + (i & 1) * std::size_t(box.blocks)] |= std::uint64_t(1)
+                                                                           << bit_[i];
     }
   }
 
@@ -366,7 +334,7 @@ class TriangleRasterizer {
   std::vector<double> table_;
   std::uint64_t table_n_ = 0;
   std::vector<std::int32_t> row_x_, row_y_, row_z_;
-  std::vector<std::int32_t> slot_, bit_;  // scatter_strided: per sample, its local block and bit
+  std::vector<std::int32_t> slot_, bit_;  // scatter: per sample, its local block and bit
   std::vector<FlatLattice> flat_;
   std::uint64_t local_[2 * kLocalBlocks];
 };
