@@ -62,7 +62,7 @@ set_target_properties(t3dv_lib_decoder PROPERTIES EXPORT_NAME decoder OUTPUT_NAM
 t3dv_aggregate(t3dv_lib_codec ${T3DV_CODEC_MODULES})
 target_link_libraries(t3dv_lib_codec PUBLIC Eigen3::Eigen PRIVATE
   OpenImageIO::OpenImageIO TBB::tbb tinyobjloader::tinyobjloader meshoptimizer::meshoptimizer
-  nanoflann::nanoflann draco::draco zstd::libzstd_shared PkgConfig::XXHASH)
+  nanoflann::nanoflann embree draco::draco zstd::libzstd_shared PkgConfig::XXHASH)
 set_target_properties(t3dv_lib_codec PROPERTIES EXPORT_NAME codec OUTPUT_NAME t3dv_codec)
 
 add_library(t3dv::decoder ALIAS t3dv_lib_decoder)

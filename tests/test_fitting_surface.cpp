@@ -104,11 +104,6 @@ TEST(SurfaceTarget, BadMeshesAreErrors) {
   Mesh bad = box;
   bad.triangles[2][1] = 99;
   EXPECT_EQ(SurfaceTarget::build(bad).status().code(), StatusCode::kInvalidArgument);
-  SurfaceTargetOptions o;
-  o.candidates = 0;
-  EXPECT_EQ(SurfaceTarget::build(box, o).status().code(), StatusCode::kInvalidArgument);
-  o.candidates = 17;
-  EXPECT_EQ(SurfaceTarget::build(box, o).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(SurfaceTarget, DegenerateTrianglesAndUnusedVerticesAreHandled) {

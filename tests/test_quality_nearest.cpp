@@ -60,24 +60,32 @@ TEST(QualityNearest, MatchesBruteForceOnRandomSets) {
 }
 
 TEST(QualityNearest, MatchesBruteForceOnNearbySurfaces) {
-  // Two noisy copies of a surface (most queries at distance 0..5), and a copy far away.
+  // Two noisy copies of a surface (most queries at distance 0..5), a copy far away, and a copy
+  // half of which moved 11 to 29 voxels off.
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     std::mt19937_64 rng(seed);
     std::uniform_int_distribution<int> jitter(-3, 3);
-    std::vector<Voxel> a, b, far;
+    std::vector<Voxel> a, b, far, moved;
+    const int shift = 5 + int(seed) * 6;  // 11 ... 29 voxels: a limb the coding lost
     for (int x = -20; x < 20; ++x) {
       for (int y = -20; y < 20; ++y) {
         const std::int64_t z = (x * x + y * y) / 40;
         a.push_back({x, y, z});
         if (jitter(rng) != 0) b.push_back({x + jitter(rng) / 2, y, z + jitter(rng)});
         far.push_back({x + 5000, y - 3000, z});
+        // Half the surface moved off (every query block of it far), half in place.
+        if (x < 0)
+          moved.push_back({x - shift, y + shift / 2, z + shift + jitter(rng)});
+        else
+          moved.push_back({x, y, z + jitter(rng)});
       }
     }
     Result<VoxelSet> sa = VoxelSet::from_voxels(a), sb = VoxelSet::from_voxels(b),
-                     sf = VoxelSet::from_voxels(far);
-    ASSERT_TRUE(sa.ok() && sb.ok() && sf.ok());
+                     sf = VoxelSet::from_voxels(far), sm = VoxelSet::from_voxels(moved);
+    ASSERT_TRUE(sa.ok() && sb.ok() && sf.ok() && sm.ok());
     expect_matches_brute_force(*sa, *sb);
     expect_matches_brute_force(*sa, *sf);
+    expect_matches_brute_force(*sa, *sm);
   }
 }
 

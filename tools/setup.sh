@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libdraco-dev draco libzstd-dev libopenimageio-dev openimageio-tools
   libgtest-dev libgmock-dev libxxhash-dev
   libcli11-dev nlohmann-json3-dev libtbb-dev libbenchmark-dev
-  libmeshoptimizer-dev libnanoflann-dev libtinyobjloader-dev
+  libmeshoptimizer-dev libnanoflann-dev libtinyobjloader-dev libembree-dev
   python3 python3-numpy python3-xxhash python3-zstandard
   graphviz chromium fonts-dejavu-core
 )

@@ -23,40 +23,35 @@ namespace t3dv {
 
 // --- closest points ------------------------------------------------------------------------
 
-/// Options of a SurfaceTarget.
-struct SurfaceTargetOptions {
-  /// Nearest vertices whose incident triangles are searched per query (1 ... 16). The closest
-  /// point returned is the closest over those triangles: exact on a mesh of fairly uniform
-  /// triangles, an upper bound of the true distance elsewhere.
-  int candidates = 4;
-};
-
 /// The closest point on a target surface.
 struct SurfaceHit {
   Vec3f point = Vec3f::Zero();    ///< on a triangle of the target
   Vec3f normal = Vec3f::UnitZ();  ///< that triangle's unit normal (outward for a CCW mesh)
   float distance = 0;             ///< |point − query|
-  TriangleIndex triangle;         ///< invalid only for a mesh vertex without triangles
+  TriangleIndex triangle;         ///< the triangle the point lies on
 };
 
-/// One target frame's surface, prepared for many closest-point queries: a kd-tree (nanoflann)
-/// over the vertices, area-weighted vertex normals, unit triangle normals and a
-/// vertex → incident-triangles table. Immutable after build; queries are thread-safe. Copies
-/// share the (read-only) data.
+/// One target frame's surface, prepared for many closest-point and line queries: an Embree BVH
+/// over its triangles, area-weighted vertex normals and unit triangle normals. Immutable after
+/// build; queries are thread-safe and exact (the true closest point over every triangle, the
+/// true nearest crossing), so they do not depend on how the mesh is triangulated or on the
+/// order of its triangles beyond ties, which go to the lower triangle index. Copies share the
+/// (read-only) data.
 class SurfaceTarget {
  public:
   /// Builds the target of `mesh` (copied). Errors: kInvalidArgument when the mesh has no
-  /// vertex or no triangle, a non-finite position, an out-of-range index or bad options.
-  static Result<SurfaceTarget> build(const Mesh& mesh, const SurfaceTargetOptions& options = {});
+  /// vertex or no triangle, a non-finite position or an out-of-range index; kInternal when
+  /// Embree cannot make its device or scene.
+  static Result<SurfaceTarget> build(const Mesh& mesh);
 
-  /// Closest point on the triangles incident to the `candidates` nearest vertices of `p`.
-  /// A few µs. Precondition: `p` finite.
+  /// Closest point on the surface to `p` (ties: the lowest triangle index). About a µs near
+  /// the surface. Precondition: `p` finite.
   SurfaceHit closest(const Vec3f& p) const;
 
   /// The signed offset s, |s| ≤ max_s, of the surface crossing of the line p + s·dir nearest
-  /// to p (smallest |s|), searched over the triangles near p and near p's projection along
-  /// `dir`; nullopt if the line meets none of them within max_s. The residual layer displaces
-  /// skinned vertices along their normal with it. Preconditions: p finite, dir unit, max_s ≥ 0.
+  /// to p (smallest |s|); nullopt if the line meets no triangle within max_s. The residual
+  /// layer displaces skinned vertices along their normal with it. Preconditions: p finite,
+  /// dir unit, max_s ≥ 0.
   std::optional<float> along(const Vec3f& p, const Vec3f& dir, float max_s) const;
 
   std::size_t vertex_count() const;

@@ -2,4 +2,4 @@
 # Linked into t3dv::codec only (the decoder needs none of it).
 t3dv_module(fitting
   SOURCES surface_target.cpp skin_binding.cpp initial_transforms.cpp fit_transforms.cpp
-  DEPS t3dv_core t3dv_mesh t3dv_codec t3dv_topology nanoflann::nanoflann Eigen3::Eigen)
+  DEPS t3dv_core t3dv_mesh t3dv_codec t3dv_topology nanoflann::nanoflann embree Eigen3::Eigen)

@@ -1,9 +1,13 @@
-// SurfaceTarget: closest points and line crossings on a frame's surface through a nanoflann
-// kd-tree over its vertices and the triangles incident to the nearest ones.
+// SurfaceTarget: closest points and line crossings on a frame's surface through an Embree BVH
+// over its triangles (point queries with a closest-point-on-triangle callback, and rays).
+#include <embree3/rtcore.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <nanoflann.hpp>
+#include <limits>
+#include <mutex>
+#include <string>
 
 #include "geometry.h"
 #include "t3dv/fitting.h"
@@ -12,23 +16,38 @@ namespace t3dv {
 
 using fitting_detail::closest_on_triangle;
 using fitting_detail::finite;
-using fitting_detail::line_triangle;
 
 namespace {
 
-struct PointCloud {
-  const std::vector<Vec3f>* pts = nullptr;
-  std::size_t kdtree_get_point_count() const { return pts->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*pts)[i][int(d)]; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
+/// The process's Embree device, made on first use and kept to exit (a device is costly to make
+/// and every scene may share it; Embree's calls on one device are thread-safe).
+class EmbreeDevice {
+ public:
+  static Result<RTCDevice> get() {
+    static EmbreeDevice instance;
+    if (!instance.device_) {
+      return internal_error("SurfaceTarget: Embree device unavailable (" + instance.error_ + ")");
+    }
+    return instance.device_;
+  }
+  ~EmbreeDevice() {
+    if (device_) rtcReleaseDevice(device_);
+  }
+
+ private:
+  EmbreeDevice() {
+    device_ = rtcNewDevice("verbose=0");
+    if (!device_) error_ = "rtcNewDevice error " + std::to_string(int(rtcGetDeviceError(nullptr)));
+  }
+  RTCDevice device_ = nullptr;
+  std::string error_;
+};
+
+struct SceneDeleter {
+  void operator()(RTCScene s) const {
+    if (s) rtcReleaseScene(s);
   }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointCloud>,
-                                                   PointCloud, 3, std::uint32_t>;
-
-constexpr int kMaxCandidates = 16;
 
 }  // namespace
 
@@ -36,35 +55,49 @@ struct SurfaceTarget::Impl {
   std::vector<Vec3f> positions;
   std::vector<Triangle> triangles;
   std::vector<Vec3f> triangle_normals;  // unit, zero for degenerate triangles
-  /// Per triangle: corner a and the edges b − a, c − a (contiguous: one cache line per test).
+  /// Per triangle its three corners (contiguous: one cache line per test).
   std::vector<std::array<Vec3f, 3>> corners;
   std::vector<Vec3f> vertex_normals;
-  std::vector<std::uint32_t> incident_offset;  // CSR: vertex → triangles
-  std::vector<std::uint32_t> incident;
-  PointCloud cloud;
-  std::unique_ptr<KdTree> tree;
-  int candidates = 4;
-
-  /// The `k` nearest vertices of p (fewer when the mesh is smaller).
-  int nearest(const Vec3f& p, int k, std::uint32_t* out) const {
-    float d2[kMaxCandidates];
-    return int(tree->knnSearch(p.data(), std::size_t(k), out, d2));
-  }
-
-  /// Appends the triangles incident to `verts` to `tris` (no duplicates). Returns the count.
-  int gather(const std::uint32_t* verts, int n, std::uint32_t* tris, int count, int cap) const {
-    for (int i = 0; i < n; ++i) {
-      const std::uint32_t v = verts[i];
-      for (std::uint32_t j = incident_offset[v]; j < incident_offset[v + 1]; ++j) {
-        const std::uint32_t t = incident[j];
-        if (std::find(tris, tris + count, t) != tris + count) continue;
-        if (count == cap) return count;
-        tris[count++] = t;
-      }
-    }
-    return count;
-  }
+  std::unique_ptr<RTCSceneTy, SceneDeleter> scene;
+  std::size_t bvh_bytes = 0;
 };
+
+namespace {
+
+/// A point query's running best: squared distance, then the lower triangle index on a tie, so
+/// that the answer does not depend on the order Embree visits the triangles in.
+struct ClosestSearch {
+  const SurfaceTarget::Impl* target;
+  Vec3f p;
+  float best_d2 = std::numeric_limits<float>::infinity();
+  std::uint32_t best = std::numeric_limits<std::uint32_t>::max();
+  Vec3f point = Vec3f::Zero();
+};
+
+bool closest_callback(RTCPointQueryFunctionArguments* args) {
+  auto& s = *static_cast<ClosestSearch*>(args->userPtr);
+  const std::uint32_t t = args->primID;
+  const auto& c = s.target->corners[t];
+  // The triangle's plane is no nearer than the triangle: a cheap rejection of most candidates.
+  const float h = s.target->triangle_normals[t].dot(s.p - c[0]);
+  if (h * h > s.best_d2) return false;
+  const Vec3f q = closest_on_triangle(s.p, c[0], c[1], c[2]);
+  const float d2 = (q - s.p).squaredNorm();
+  if (d2 < s.best_d2 || (d2 == s.best_d2 && t < s.best)) {
+    s.best_d2 = d2;
+    s.best = t;
+    s.point = q;
+    // Shrink the search to the best distance, with a margin that keeps ties in reach.
+    const float r = std::sqrt(d2) * (1 + 1e-6f) + 1e-12f;
+    if (r < args->query->radius) {
+      args->query->radius = r;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
 
 std::vector<Vec3f> vertex_normals(const Mesh& mesh) {
   std::vector<Vec3f> n(mesh.vertex_count(), Vec3f::Zero());
@@ -81,15 +114,13 @@ std::vector<Vec3f> vertex_normals(const Mesh& mesh) {
   return n;
 }
 
-Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh, const SurfaceTargetOptions& options) {
-  if (options.candidates < 1 || options.candidates > kMaxCandidates) {
-    return invalid_argument("SurfaceTarget: candidates must be in 1..16");
-  }
+Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh) {
   if (mesh.positions.empty() || mesh.triangles.empty()) {
     return invalid_argument("SurfaceTarget: the target mesh has no vertex or no triangle");
   }
-  if (mesh.positions.size() > std::size_t(UINT32_MAX) - 1) {
-    return invalid_argument("SurfaceTarget: too many vertices");
+  if (mesh.positions.size() > std::size_t(UINT32_MAX) - 1 ||
+      mesh.triangles.size() > std::size_t(UINT32_MAX) - 1) {
+    return invalid_argument("SurfaceTarget: too many vertices or triangles");
   }
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
     if (!finite(mesh.positions[i])) {
@@ -105,52 +136,58 @@ Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh, const SurfaceTarget
       }
     }
   }
+  T3DV_ASSIGN_OR_RETURN(RTCDevice device, EmbreeDevice::get());
   auto impl = std::make_shared<Impl>();
-  impl->candidates = options.candidates;
   impl->positions = mesh.positions;
   impl->triangles = mesh.triangles;
   impl->vertex_normals = t3dv::vertex_normals(mesh);
-  impl->triangle_normals.resize(mesh.triangles.size());
-  impl->corners.resize(mesh.triangles.size());
-  impl->incident_offset.assign(std::size_t(nv) + 1, 0);
-  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+  const std::size_t nt = mesh.triangles.size();
+  impl->triangle_normals.resize(nt);
+  impl->corners.resize(nt);
+  for (std::size_t i = 0; i < nt; ++i) {
     const Triangle& t = mesh.triangles[i];
     const Vec3f& a = mesh.positions[t[0]];
     const Vec3f c = (mesh.positions[t[1]] - a).cross(mesh.positions[t[2]] - a);
     const float len = c.norm();
     impl->triangle_normals[i] = len > 0 ? Vec3f(c / len) : Vec3f::Zero();
     impl->corners[i] = {a, mesh.positions[t[1]], mesh.positions[t[2]]};
-    for (int k = 0; k < 3; ++k) ++impl->incident_offset[t[k] + 1];
   }
-  for (std::uint32_t v = 0; v < nv; ++v) impl->incident_offset[v + 1] += impl->incident_offset[v];
-  impl->incident.resize(impl->incident_offset[nv]);
-  std::vector<std::uint32_t> fill(impl->incident_offset.begin(), impl->incident_offset.end() - 1);
-  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-    const Triangle& t = mesh.triangles[i];
-    for (int k = 0; k < 3; ++k) {
-      // A triangle repeating a vertex is listed once for it.
-      if (k > 0 && t[k] == t[0]) continue;
-      if (k > 1 && t[k] == t[1]) continue;
-      impl->incident[fill[t[k]]++] = std::uint32_t(i);
-    }
+
+  impl->scene.reset(rtcNewScene(device));
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  if (!impl->scene || !geom) {
+    if (geom) rtcReleaseGeometry(geom);
+    return internal_error("SurfaceTarget: Embree could not make a scene (error " +
+                          std::to_string(int(rtcGetDeviceError(device))) + ")");
   }
-  // Drop the unused tail left by repeated vertices (keep offsets consistent).
-  {
-    std::uint32_t w = 0;
-    std::vector<std::uint32_t> offs(std::size_t(nv) + 1, 0);
-    for (std::uint32_t v = 0; v < nv; ++v) {
-      for (std::uint32_t j = impl->incident_offset[v]; j < fill[v]; ++j) {
-        impl->incident[w++] = impl->incident[j];
-      }
-      offs[v + 1] = w;
-    }
-    impl->incident.resize(w);
-    impl->incident_offset = std::move(offs);
+  // Robust: no arithmetic shortcuts, so that a line through a shared edge meets a triangle.
+  rtcSetSceneFlags(impl->scene.get(), RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(impl->scene.get(), RTC_BUILD_QUALITY_MEDIUM);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                         RTC_FORMAT_FLOAT3, sizeof(Vec3f), nv));
+  auto* ib = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+      geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nt));
+  if (!vb || !ib) {
+    rtcReleaseGeometry(geom);
+    return internal_error("SurfaceTarget: Embree could not allocate the mesh buffers");
   }
-  impl->cloud.pts = &impl->positions;
-  impl->tree =
-      std::make_unique<KdTree>(3, impl->cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  impl->tree->buildIndex();
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    for (int k = 0; k < 3; ++k) vb[3 * v + std::uint32_t(k)] = mesh.positions[v][k];
+  }
+  for (std::size_t i = 0; i < nt; ++i) {
+    for (int k = 0; k < 3; ++k) ib[3 * i + std::size_t(k)] = mesh.triangles[i][std::size_t(k)];
+  }
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(impl->scene.get(), geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(impl->scene.get());
+  if (const RTCError e = rtcGetDeviceError(device); e != RTC_ERROR_NONE) {
+    return internal_error("SurfaceTarget: Embree could not build the scene (error " +
+                          std::to_string(int(e)) + ")");
+  }
+  // Embree does not report its BVH size; about 64 bytes per triangle for its BVH4 of
+  // triangle quadruples, plus the copied buffers.
+  impl->bvh_bytes = nt * 64 + std::size_t(nv) * sizeof(Vec3f) + nt * 3 * sizeof(std::uint32_t);
   SurfaceTarget s;
   s.impl_ = std::move(impl);
   return s;
@@ -158,67 +195,62 @@ Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh, const SurfaceTarget
 
 SurfaceHit SurfaceTarget::closest(const Vec3f& p) const {
   const Impl& m = *impl_;
-  std::uint32_t verts[kMaxCandidates];
-  const int nverts = m.nearest(p, m.candidates, verts);
-  constexpr int kCap = 128;
-  std::uint32_t tris[kCap];
-  const int ntris = m.gather(verts, nverts, tris, 0, kCap);
+  ClosestSearch s{&m, p};
+  RTCPointQuery q;
+  q.x = p.x();
+  q.y = p.y();
+  q.z = p.z();
+  q.time = 0;
+  q.radius = std::numeric_limits<float>::infinity();
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(m.scene.get(), &q, &ctx, closest_callback, &s);
   SurfaceHit best;
-  float best_d2 = INFINITY;
-  for (int i = 0; i < ntris; ++i) {
-    const auto& c = m.corners[tris[i]];
-    const Vec3f q = closest_on_triangle(p, c[0], c[1], c[2]);
-    const float d2 = (q - p).squaredNorm();
-    if (d2 < best_d2) {
-      best_d2 = d2;
-      best.point = q;
-      best.triangle = TriangleIndex(tris[i]);
-    }
-  }
-  if (!best.triangle.valid()) {
-    // The nearest vertices have no triangle: the nearest vertex itself.
-    best.point = m.positions[verts[0]];
-    best.normal = m.vertex_normals[verts[0]];
+  if (s.best == std::numeric_limits<std::uint32_t>::max()) {
+    // Embree keeps no triangle it cannot bound (none here: positions are finite); a guard.
+    best.point = m.positions[m.triangles[0][0]];
+    best.normal = m.vertex_normals[m.triangles[0][0]];
     best.distance = (best.point - p).norm();
+    best.triangle = TriangleIndex(0);
     return best;
   }
-  best.distance = std::sqrt(best_d2);
-  best.normal = m.triangle_normals[best.triangle.value()];
+  best.point = s.point;
+  best.triangle = TriangleIndex(s.best);
+  best.distance = std::sqrt(s.best_d2);
+  best.normal = m.triangle_normals[s.best];
   if (best.normal.squaredNorm() == 0) {
     // A degenerate triangle: the normal of its first vertex stands in.
-    best.normal = m.vertex_normals[m.triangles[best.triangle.value()][0]];
+    best.normal = m.vertex_normals[m.triangles[s.best][0]];
   }
   return best;
 }
 
 std::optional<float> SurfaceTarget::along(const Vec3f& p, const Vec3f& dir, float max_s) const {
   const Impl& m = *impl_;
-  const int k = std::min(kMaxCandidates, 2 * m.candidates);
-  std::uint32_t verts[kMaxCandidates];
-  constexpr int kCap = 256;
-  std::uint32_t tris[kCap];
   std::optional<float> best;
-  auto test = [&](int from, int to) {
-    for (int i = from; i < to; ++i) {
-      const auto& c = m.corners[tris[i]];
-      float s = 0;
-      if (!line_triangle(p, dir, c[0], c[1], c[2], 1e-4f, s)) continue;
-      if (std::fabs(s) > max_s) continue;
-      if (!best || std::fabs(s) < std::fabs(*best)) best = s;
-    }
-  };
-  const int n1 = m.gather(verts, m.nearest(p, k, verts), tris, 0, kCap);
-  test(0, n1);
-  if (best) return best;
-  // Not near p: search around where the line meets the tangent plane of the closest point (a
-  // vertex centimetres off the surface may cross it away from its nearest vertices).
-  const SurfaceHit hit = closest(p);
-  const float nd = hit.normal.dot(dir);
-  if (!(std::fabs(nd) > 0.2f)) return best;
-  const float s0 = std::clamp(hit.normal.dot(hit.point - p) / nd, -max_s, max_s);
-  const Vec3f p2 = p + s0 * dir;
-  const int n2 = m.gather(verts, m.nearest(p2, k, verts), tris, n1, kCap);
-  test(n1, n2);
+  for (const float sign : {1.0f, -1.0f}) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = p.x();
+    rh.ray.org_y = p.y();
+    rh.ray.org_z = p.z();
+    rh.ray.dir_x = sign * dir.x();
+    rh.ray.dir_y = sign * dir.y();
+    rh.ray.dir_z = sign * dir.z();
+    rh.ray.tnear = 0;
+    // The backward ray only needs to beat the forward hit.
+    rh.ray.tfar = best ? std::fabs(*best) : max_s;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.ray.flags = 0;
+    rh.ray.time = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(m.scene.get(), &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+    const float s = sign * rh.ray.tfar;
+    if (!best || std::fabs(s) < std::fabs(*best)) best = s;
+  }
   return best;
 }
 
@@ -228,13 +260,10 @@ std::size_t SurfaceTarget::vertex_count() const {
 
 std::size_t SurfaceTarget::memory_bytes() const {
   const Impl& m = *impl_;
-  // The kd-tree holds a permutation of the vertices and about one node per 5 of them.
-  const std::size_t tree = m.positions.size() * (sizeof(std::uint32_t) + 16);
   return m.positions.capacity() * sizeof(Vec3f) + m.triangles.capacity() * sizeof(Triangle) +
          m.triangle_normals.capacity() * sizeof(Vec3f) +
          m.corners.capacity() * sizeof(std::array<Vec3f, 3>) +
-         m.vertex_normals.capacity() * sizeof(Vec3f) +
-         (m.incident_offset.capacity() + m.incident.capacity()) * sizeof(std::uint32_t) + tree;
+         m.vertex_normals.capacity() * sizeof(Vec3f) + m.bvh_bytes;
 }
 
 std::span<const Vec3f> SurfaceTarget::vertex_normals() const {

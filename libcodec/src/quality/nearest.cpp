@@ -4,15 +4,16 @@
 // (4³ voxels); for each query block the 27 surrounding target blocks are fetched once from the
 // hash index, and every query voxel tests the voxel offsets of squared length < 25 in
 // increasing order against their masks: the first hit is the nearest voxel. Offsets that short
-// never leave the 27 blocks. When none hits (the nearest voxel is 5 or more voxels away; rare
-// unless the sets are far apart) the query falls back to a kd-tree over the target's voxels. All
-// arithmetic is on integers (the kd-tree uses doubles holding integers below 2^53, which is exact),
-// so the result does not depend on the search order.
+// never leave the 27 blocks. The voxels none hits (the nearest voxel is 5 or more voxels away;
+// common only when a coding is badly off) are searched together per query block over the
+// target's blocks (FarSearch). Distances are integers, so the result does not depend on the
+// search order.
 #include <nanoflann.hpp>
 
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cmath>
 #include <limits>
 #include <memory>
 
@@ -57,8 +58,9 @@ const std::vector<Offset>& sorted_offsets() {
   return offsets;
 }
 
-/// nanoflann adaptor over voxel coordinates held as doubles.
-struct VoxelCloud {
+/// nanoflann adaptor over the centres of the target's blocks (voxel units, held as doubles:
+/// integers plus 1.5, exact).
+struct BlockCloud {
   std::vector<std::array<double, 3>> pts;
   std::size_t kdtree_get_point_count() const { return pts.size(); }
   double kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i][d]; }
@@ -67,36 +69,91 @@ struct VoxelCloud {
     return false;
   }
 };
-using VoxelKdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, VoxelCloud>,
-                                        VoxelCloud, 3>;
+using BlockKdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, BlockCloud>,
+                                        BlockCloud, 3>;
 
-/// The kd-tree fallback, built on first use.
+/// Every voxel of a block lies within this distance of the block's centre (√3 · 1.5 ≈ 2.598,
+/// rounded up so that bounds built from it stay conservative).
+constexpr double kBlockRadius = 2.6;
+
+/// The search for query voxels with no target voxel within the 27-block neighbourhood, one
+/// query block at a time. A kd-tree over the target's block centres (built on first use, a
+/// sixteenth or less of the voxels) gives the target block nearest the query block; its voxels
+/// bound each query voxel's distance, so every target block that can hold a nearer voxel has
+/// its centre within that bound plus two block radii. Those blocks are searched exactly,
+/// nearest first, skipping a block whose every voxel is farther than the best found. The
+/// distances themselves are integers, so the result does not depend on the search order.
 class FarSearch {
  public:
   explicit FarSearch(const VoxelSet& to) : to_(to) {}
-  std::int64_t nearest(std::int64_t x, std::int64_t y, std::int64_t z) {
-    if (!tree_) {
-      for (const Voxel& v : to_.voxels()) {
-        cloud_.pts.push_back({double(v.x), double(v.y), double(v.z)});
-      }
-      tree_ =
-          std::make_unique<VoxelKdTree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(8));
-    }
-    const double q[3] = {double(x), double(y), double(z)};
-    std::uint32_t index = 0;
+
+  /// Squared distances of `n` query voxels (coordinates xs, ys, zs) of the query block with
+  /// centre (cx, cy, cz) to their nearest target voxels, into out.
+  void resolve(const double centre[3], const std::int64_t* xs, const std::int64_t* ys,
+               const std::int64_t* zs, int n, std::int64_t* out) {
+    if (!tree_) build();
+    std::uint32_t first = 0;
     double d2 = 0;
-    tree_->knnSearch(q, 1, &index, &d2);
-    // Recompute in integers rather than trusting the double (exact anyway below 2^53).
-    const auto& p = cloud_.pts[index];
-    return squared_distance({x, y, z},
-                            {std::int64_t(p[0]), std::int64_t(p[1]), std::int64_t(p[2])});
+    tree_->knnSearch(centre, 1, &first, &d2);
+    std::int64_t bound = 0;
+    for (int i = 0; i < n; ++i) {
+      out[i] = block_distance(first, xs[i], ys[i], zs[i], std::numeric_limits<std::int64_t>::max());
+      bound = std::max(bound, out[i]);
+    }
+    const double radius = std::sqrt(double(bound)) + 2 * kBlockRadius;
+    matches_.clear();
+    nanoflann::SearchParams params;
+    params.sorted = true;
+    tree_->radiusSearch(centre, radius * radius, matches_, params);
+    for (const auto& [block, centre_d2] : matches_) {
+      const double reach = std::sqrt(centre_d2) - 2 * kBlockRadius;
+      // Sorted by centre distance: once no voxel of the query block can be nearer than a
+      // candidate's lower bound, no later candidate can help either.
+      bool useful = false;
+      for (int i = 0; i < n; ++i) useful = useful || reach <= 0 || reach * reach <= double(out[i]);
+      if (!useful) break;
+      if (block == first) continue;
+      const auto& c = cloud_.pts[block];
+      for (int i = 0; i < n; ++i) {
+        const double dx = double(xs[i]) - c[0], dy = double(ys[i]) - c[1],
+                     dz = double(zs[i]) - c[2];
+        const double lower = std::sqrt(dx * dx + dy * dy + dz * dz) - kBlockRadius;
+        if (lower > 0 && lower * lower > double(out[i])) continue;
+        out[i] = block_distance(block, xs[i], ys[i], zs[i], out[i]);
+      }
+    }
   }
 
  private:
+  void build() {
+    blocks_ = &to_.blocks();
+    for (const VoxelSet::Block& b : *blocks_) {
+      cloud_.pts.push_back({double(block_origin(block_x(b.key))) + 1.5,
+                            double(block_origin(block_y(b.key))) + 1.5,
+                            double(block_origin(block_z(b.key))) + 1.5});
+    }
+    tree_ = std::make_unique<BlockKdTree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(8));
+  }
+  /// min(best, the squared distance of (x, y, z) to the nearest voxel of target block i).
+  std::int64_t block_distance(std::size_t i, std::int64_t x, std::int64_t y, std::int64_t z,
+                              std::int64_t best) const {
+    const VoxelSet::Block& b = (*blocks_)[i];
+    const std::int64_t ox = block_origin(block_x(b.key)), oy = block_origin(block_y(b.key)),
+                       oz = block_origin(block_z(b.key));
+    for (std::uint64_t m = b.mask; m; m &= m - 1) {
+      const int bit = std::countr_zero(m);
+      best = std::min(best, squared_distance({x, y, z}, {ox + (bit & 3), oy + ((bit >> 2) & 3),
+                                                         oz + (bit >> 4)}));
+    }
+    return best;
+  }
+
   const VoxelSet& to_;
-  VoxelCloud cloud_;
-  std::unique_ptr<VoxelKdTree> tree_;
+  const std::vector<VoxelSet::Block>* blocks_ = nullptr;
+  BlockCloud cloud_;
+  std::unique_ptr<BlockKdTree> tree_;
+  std::vector<std::pair<std::uint32_t, double>> matches_;
 };
 
 }  // namespace
@@ -122,6 +179,13 @@ std::vector<std::int64_t> nearest_squared_distances(const VoxelSet& from, const 
       const bool valid = x <= kBlockCoordMask && y <= kBlockCoordMask && z <= kBlockCoordMask;
       masks[std::size_t(k)] = k == 13 ? own : valid ? to.block_mask(pack_block(x, y, z)) : 0;
     }
+    // With no target voxel in the 27 blocks, every voxel of the block is far: skip the scan.
+    bool near_any = false;
+    for (std::uint64_t mk : masks) near_any = near_any || mk != 0;
+    int far_n = 0;
+    std::array<std::int64_t, 64> fx, fy, fz, fd;
+    std::array<std::size_t, 64> fslot;
+    const std::int64_t ox = block_origin(bx), oy = block_origin(by), oz = block_origin(bz);
     for (std::uint64_t m = qb.mask; m; m &= m - 1) {
       const int bit = std::countr_zero(m);
       if ((own >> bit) & 1) {
@@ -131,18 +195,29 @@ std::vector<std::int64_t> nearest_squared_distances(const VoxelSet& from, const 
       const int lx = bit & 3, ly = (bit >> 2) & 3, lz = bit >> 4;
       // Offsets in increasing squared length: the first occupied one is the nearest voxel.
       std::int64_t best = std::numeric_limits<std::int64_t>::max();
-      for (const Offset& o : offsets) {
-        const int x = lx + o.dx, y = ly + o.dy, z = lz + o.dz;  // in [-4, 7]
-        const int block = ((z >> 2) + 1) * 9 + ((y >> 2) + 1) * 3 + ((x >> 2) + 1);
-        if ((masks[std::size_t(block)] >> ((x & 3) | (y & 3) << 2 | (z & 3) << 4)) & 1) {
-          best = o.d2;
-          break;
+      if (near_any) {
+        for (const Offset& o : offsets) {
+          const int x = lx + o.dx, y = ly + o.dy, z = lz + o.dz;  // in [-4, 7]
+          const int block = ((z >> 2) + 1) * 9 + ((y >> 2) + 1) * 3 + ((x >> 2) + 1);
+          if ((masks[std::size_t(block)] >> ((x & 3) | (y & 3) << 2 | (z & 3) << 4)) & 1) {
+            best = o.d2;
+            break;
+          }
         }
       }
       if (best == std::numeric_limits<std::int64_t>::max()) {  // nothing within the margin
-        best = far.nearest(block_origin(bx) + lx, block_origin(by) + ly, block_origin(bz) + lz);
+        fx[std::size_t(far_n)] = ox + lx;
+        fy[std::size_t(far_n)] = oy + ly;
+        fz[std::size_t(far_n)] = oz + lz;
+        fslot[std::size_t(far_n)] = out.size();
+        ++far_n;
       }
       out.push_back(best);
+    }
+    if (far_n > 0) {
+      const double centre[3] = {double(ox) + 1.5, double(oy) + 1.5, double(oz) + 1.5};
+      far.resolve(centre, fx.data(), fy.data(), fz.data(), far_n, fd.data());
+      for (int i = 0; i < far_n; ++i) out[fslot[std::size_t(i)]] = fd[std::size_t(i)];
     }
   }
   return out;
