@@ -49,6 +49,37 @@ TEST(SurfaceTarget, ClosestOnBoxFaceIsExact) {
   EXPECT_NEAR(in.distance, 0.1f, 1e-6f);
 }
 
+TEST(SurfaceTarget, ClosestDoesNotDependOnTheHint) {
+  // A hint only narrows the search: any hint, good, bad or invalid, gives the same answer,
+  // also for points equidistant from several triangles (the box's centre planes and edges).
+  const Mesh sphere = test::make_sphere(32, 64, 0.5f);
+  const Mesh box = test::make_box(Vec3f(-1, -1, -1), Vec3f(1, 1, 1));
+  for (const Mesh* mesh : {&sphere, &box}) {
+    auto target = SurfaceTarget::build(*mesh);
+    ASSERT_TRUE(target.ok());
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1.3f, 1.3f);
+    std::uniform_int_distribution<std::uint32_t> tri(0, std::uint32_t(mesh->triangles.size()) - 1);
+    std::vector<Vec3f> points;
+    for (int i = 0; i < 400; ++i) points.push_back(Vec3f(u(rng), u(rng), u(rng)));
+    for (float a : {-1.0f, -0.5f, 0.0f, 0.5f, 1.0f}) {
+      points.push_back(Vec3f(a, 0, 0));
+      points.push_back(Vec3f(a, a, 1.2f));
+      points.push_back(Vec3f(1.1f, a, 1.1f));
+    }
+    for (const Vec3f& p : points) {
+      const SurfaceHit plain = target->closest(p);
+      for (TriangleIndex hint : {TriangleIndex(tri(rng)), plain.triangle, TriangleIndex(0),
+                                 TriangleIndex(std::uint32_t(mesh->triangles.size()) + 5)}) {
+        const SurfaceHit h = target->closest(p, hint);
+        ASSERT_EQ(h.triangle, plain.triangle) << p.transpose();
+        ASSERT_EQ(h.point, plain.point);
+        ASSERT_EQ(h.distance, plain.distance);
+      }
+    }
+  }
+}
+
 TEST(SurfaceTarget, AlongFindsTheCrossingOnBothSides) {
   const float r = 0.5f;
   const Mesh sphere = test::make_sphere(48, 96, r);

@@ -45,8 +45,10 @@ class SurfaceTarget {
   static Result<SurfaceTarget> build(const Mesh& mesh);
 
   /// Closest point on the surface to `p` (ties: the lowest triangle index). About a µs near
-  /// the surface. Precondition: `p` finite.
-  SurfaceHit closest(const Vec3f& p) const;
+  /// the surface. `hint`, a triangle the answer is likely on or near (e.g. the previous answer
+  /// for a point that moved a little), only speeds the search up: the result is the same for
+  /// any hint, valid or not. Precondition: `p` finite.
+  SurfaceHit closest(const Vec3f& p, TriangleIndex hint = {}) const;
 
   /// The signed offset s, |s| ≤ max_s, of the surface crossing of the line p + s·dir nearest
   /// to p (smallest |s|); nullopt if the line meets no triangle within max_s. The residual

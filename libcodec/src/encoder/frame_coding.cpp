@@ -35,14 +35,17 @@ struct Rigid {
 double rigid_icp(const EncodedKeyframe& kf, const SurfaceTarget& target, Rigid& m) {
   double mean = 0;
   std::vector<double> d;
+  std::vector<TriangleIndex> hint(kf.sample.size());  // each sample's last closest triangle
   for (int it = 0; it < 10; ++it) {
     Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
     d.clear();
     std::vector<std::pair<Eigen::Vector3d, SurfaceHit>> pairs;
-    for (std::uint32_t v : kf.sample) {
+    for (std::size_t i = 0; i < kf.sample.size(); ++i) {
+      const std::uint32_t v = kf.sample[i];
       const Eigen::Vector3d p = m.r * kf.rest[v].cast<double>() + m.t;
-      const SurfaceHit h = target.closest(p.cast<float>());
+      const SurfaceHit h = target.closest(p.cast<float>(), hint[i]);
+      hint[i] = h.triangle;
       pairs.push_back({p, h});
       d.push_back(h.distance);
     }

@@ -389,6 +389,9 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
   }
   std::vector<Corr> corr;
   std::vector<double> dists;
+  // Each window sample's last closest triangle: the next pass's query starts from it.
+  std::vector<std::vector<TriangleIndex>> hint(B);
+  for (std::size_t b = 0; b < B; ++b) hint[b].resize(window[b].size());
   // Each pass scores the current transforms (mean distance capped at `cap`, rejected
   // correspondences counting as `cap`); a bone whose score got worse goes back to its previous
   // transform and stops. The last pass only scores.
@@ -404,9 +407,11 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
       corr.clear();
       dists.clear();
       double score = 0;
-      for (const auto& [v, w] : window[b]) {
+      for (std::size_t j = 0; j < window[b].size(); ++j) {
+        const auto& [v, w] = window[b][j];
         const V3 x = M[b].apply(rest_d(v));
-        const SurfaceHit h = target.closest(x.cast<float>());
+        const SurfaceHit h = target.closest(x.cast<float>(), hint[b][j]);
+        hint[b][j] = h.triangle;
         const V3 n = h.normal.cast<double>();
         if ((use_normals && (M[b].R * o.rest_normals[v].cast<double>()).dot(n) < cos_ok * rn2(v)) ||
             !(h.distance <= o.max_distance)) {
@@ -477,6 +482,16 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
   }
   std::vector<V3> xs(all_samples.size()), qs(all_samples.size()), ns(all_samples.size());
   std::vector<char> ok(all_samples.size());
+  // Hints for the joint passes: each sample's last triangle in its own bone's window (a
+  // bone's own samples open its window).
+  std::vector<TriangleIndex> joint_hint(all_samples.size());
+  {
+    std::vector<TriangleIndex> by_vertex(N);
+    for (std::size_t b = 0; b < B; ++b) {
+      for (std::size_t j = 0; j < samples[b].size(); ++j) by_vertex[samples[b][j]] = hint[b][j];
+    }
+    for (std::size_t i = 0; i < all_samples.size(); ++i) joint_hint[i] = by_vertex[all_samples[i]];
+  }
   double joint_score = INFINITY;
   std::vector<Motion> joint_motion = M;
   for (int it = 0; it <= o.joint_iterations && o.joint_iterations > 0 && !all_samples.empty();
@@ -496,7 +511,8 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
         }
       }
       xs[i] = p;
-      const SurfaceHit h = target.closest(p.cast<float>());
+      const SurfaceHit h = target.closest(p.cast<float>(), joint_hint[i]);
+      joint_hint[i] = h.triangle;
       qs[i] = h.point.cast<double>();
       ns[i] = h.normal.cast<double>();
       dd[i] = double(h.distance);

@@ -3,7 +3,6 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -16,6 +15,7 @@ namespace t3dv {
 
 using fitting_detail::closest_on_triangle;
 using fitting_detail::finite;
+using fitting_detail::line_triangle;
 
 namespace {
 
@@ -54,9 +54,12 @@ struct SceneDeleter {
 struct SurfaceTarget::Impl {
   std::vector<Vec3f> positions;
   std::vector<Triangle> triangles;
-  std::vector<Vec3f> triangle_normals;  // unit, zero for degenerate triangles
-  /// Per triangle its three corners (contiguous: one cache line per test).
-  std::vector<std::array<Vec3f, 3>> corners;
+  /// Per triangle what a closest-point test reads, in one cache line: the three corners and
+  /// the unit normal (zero for a degenerate triangle).
+  struct alignas(64) Facet {
+    Vec3f a, b, c, normal;
+  };
+  std::vector<Facet> facets;
   std::vector<Vec3f> vertex_normals;
   std::unique_ptr<RTCSceneTy, SceneDeleter> scene;
   std::size_t bvh_bytes = 0;
@@ -74,21 +77,32 @@ struct ClosestSearch {
   Vec3f point = Vec3f::Zero();
 };
 
+/// Beyond the rounding of a float distance to a triangle at capture scale (metres): 10 µm.
+constexpr float kDistanceMargin = 1e-5f;
+
+/// The search radius once a triangle at squared distance d2 is known: every triangle whose
+/// computed distance could tie or beat it stays within.
+float search_radius(float d2) {
+  return std::sqrt(d2) * (1 + 1e-6f) + kDistanceMargin;
+}
+
 bool closest_callback(RTCPointQueryFunctionArguments* args) {
   auto& s = *static_cast<ClosestSearch*>(args->userPtr);
   const std::uint32_t t = args->primID;
-  const auto& c = s.target->corners[t];
+  const SurfaceTarget::Impl::Facet& f = s.target->facets[t];
   // The triangle's plane is no nearer than the triangle: a cheap rejection of most candidates.
-  const float h = s.target->triangle_normals[t].dot(s.p - c[0]);
-  if (h * h > s.best_d2) return false;
-  const Vec3f q = closest_on_triangle(s.p, c[0], c[1], c[2]);
+  // The margin exceeds the rounding of both distances, so that a triangle is rejected only
+  // when it is truly farther: the answer must not depend on the order triangles come in.
+  const float h = std::fabs(f.normal.dot(s.p - f.a));
+  if (h > std::sqrt(s.best_d2) + kDistanceMargin) return false;
+  const Vec3f q = closest_on_triangle(s.p, f.a, f.b, f.c);
   const float d2 = (q - s.p).squaredNorm();
   if (d2 < s.best_d2 || (d2 == s.best_d2 && t < s.best)) {
     s.best_d2 = d2;
     s.best = t;
     s.point = q;
     // Shrink the search to the best distance, with a margin that keeps ties in reach.
-    const float r = std::sqrt(d2) * (1 + 1e-6f) + 1e-12f;
+    const float r = search_radius(d2);
     if (r < args->query->radius) {
       args->query->radius = r;
       return true;
@@ -142,15 +156,14 @@ Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh) {
   impl->triangles = mesh.triangles;
   impl->vertex_normals = t3dv::vertex_normals(mesh);
   const std::size_t nt = mesh.triangles.size();
-  impl->triangle_normals.resize(nt);
-  impl->corners.resize(nt);
+  impl->facets.resize(nt);
   for (std::size_t i = 0; i < nt; ++i) {
     const Triangle& t = mesh.triangles[i];
     const Vec3f& a = mesh.positions[t[0]];
     const Vec3f c = (mesh.positions[t[1]] - a).cross(mesh.positions[t[2]] - a);
     const float len = c.norm();
-    impl->triangle_normals[i] = len > 0 ? Vec3f(c / len) : Vec3f::Zero();
-    impl->corners[i] = {a, mesh.positions[t[1]], mesh.positions[t[2]]};
+    impl->facets[i] = {a, mesh.positions[t[1]], mesh.positions[t[2]],
+                       len > 0 ? Vec3f(c / len) : Vec3f::Zero()};
   }
 
   impl->scene.reset(rtcNewScene(device));
@@ -193,7 +206,7 @@ Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh) {
   return s;
 }
 
-SurfaceHit SurfaceTarget::closest(const Vec3f& p) const {
+SurfaceHit SurfaceTarget::closest(const Vec3f& p, TriangleIndex hint) const {
   const Impl& m = *impl_;
   ClosestSearch s{&m, p};
   RTCPointQuery q;
@@ -202,6 +215,15 @@ SurfaceHit SurfaceTarget::closest(const Vec3f& p) const {
   q.z = p.z();
   q.time = 0;
   q.radius = std::numeric_limits<float>::infinity();
+  if (hint.valid() && hint.value() < m.facets.size()) {
+    // The hint's distance bounds the answer: the search starts from a small sphere. The answer
+    // is the same as without it (the minimum over every triangle within the final radius).
+    const Impl::Facet& f = m.facets[hint.value()];
+    s.point = closest_on_triangle(p, f.a, f.b, f.c);
+    s.best_d2 = (s.point - p).squaredNorm();
+    s.best = hint.value();
+    q.radius = search_radius(s.best_d2);
+  }
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(m.scene.get(), &q, &ctx, closest_callback, &s);
@@ -217,7 +239,7 @@ SurfaceHit SurfaceTarget::closest(const Vec3f& p) const {
   best.point = s.point;
   best.triangle = TriangleIndex(s.best);
   best.distance = std::sqrt(s.best_d2);
-  best.normal = m.triangle_normals[s.best];
+  best.normal = m.facets[s.best].normal;
   if (best.normal.squaredNorm() == 0) {
     // A degenerate triangle: the normal of its first vertex stands in.
     best.normal = m.vertex_normals[m.triangles[s.best][0]];
@@ -248,7 +270,12 @@ std::optional<float> SurfaceTarget::along(const Vec3f& p, const Vec3f& dir, floa
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(m.scene.get(), &ctx, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-    const float s = sign * rh.ray.tfar;
+    // Embree's ray kernels differ by instruction set; the offset is recomputed here from the
+    // triangle it found, so that the encoder's output does not depend on the CPU.
+    float s = sign * rh.ray.tfar;
+    const Impl::Facet& f = m.facets[rh.hit.primID];
+    if (float own = 0; line_triangle(p, dir, f.a, f.b, f.c, 1e-4f, own) && std::fabs(own) <= max_s)
+      s = own;
     if (!best || std::fabs(s) < std::fabs(*best)) best = s;
   }
   return best;
@@ -261,9 +288,8 @@ std::size_t SurfaceTarget::vertex_count() const {
 std::size_t SurfaceTarget::memory_bytes() const {
   const Impl& m = *impl_;
   return m.positions.capacity() * sizeof(Vec3f) + m.triangles.capacity() * sizeof(Triangle) +
-         m.triangle_normals.capacity() * sizeof(Vec3f) +
-         m.corners.capacity() * sizeof(std::array<Vec3f, 3>) +
-         m.vertex_normals.capacity() * sizeof(Vec3f) + m.bvh_bytes;
+         m.facets.capacity() * sizeof(Impl::Facet) + m.vertex_normals.capacity() * sizeof(Vec3f) +
+         m.bvh_bytes;
 }
 
 std::span<const Vec3f> SurfaceTarget::vertex_normals() const {
