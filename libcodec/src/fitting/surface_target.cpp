@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <mutex>
 #include <string>
 
 #include "geometry.h"
@@ -52,14 +51,14 @@ struct SceneDeleter {
 }  // namespace
 
 struct SurfaceTarget::Impl {
-  std::vector<Vec3f> positions;
-  std::vector<Triangle> triangles;
-  /// Per triangle what a closest-point test reads, in one cache line: the three corners and
-  /// the unit normal (zero for a degenerate triangle).
+  /// Per triangle what a closest-point query reads, in one cache line: the three corners, the
+  /// unit normal (zero for a degenerate triangle: no plane to reject by) and the normal a hit
+  /// reports (the unit normal, or the first corner's vertex normal for a degenerate triangle).
   struct alignas(64) Facet {
-    Vec3f a, b, c, normal;
+    Vec3f a, b, c, normal, hit_normal;
   };
   std::vector<Facet> facets;
+  std::size_t vertex_count = 0;
   std::vector<Vec3f> vertex_normals;
   std::unique_ptr<RTCSceneTy, SceneDeleter> scene;
   std::size_t bvh_bytes = 0;
@@ -75,6 +74,10 @@ struct ClosestSearch {
   float best_d2 = std::numeric_limits<float>::infinity();
   std::uint32_t best = std::numeric_limits<std::uint32_t>::max();
   Vec3f point = Vec3f::Zero();
+  /// A triangle whose plane lies farther than this cannot tie or beat the best.
+  float reject_beyond = std::numeric_limits<float>::infinity();
+
+  void take(std::uint32_t t, const Vec3f& q, float d2);
 };
 
 /// Beyond the rounding of a float distance to a triangle at capture scale (metres): 10 µm.
@@ -86,6 +89,13 @@ float search_radius(float d2) {
   return std::sqrt(d2) * (1 + 1e-6f) + kDistanceMargin;
 }
 
+void ClosestSearch::take(std::uint32_t t, const Vec3f& q, float d2) {
+  best_d2 = d2;
+  best = t;
+  point = q;
+  reject_beyond = std::sqrt(d2) + kDistanceMargin;
+}
+
 bool closest_callback(RTCPointQueryFunctionArguments* args) {
   auto& s = *static_cast<ClosestSearch*>(args->userPtr);
   const std::uint32_t t = args->primID;
@@ -94,13 +104,11 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
   // The margin exceeds the rounding of both distances, so that a triangle is rejected only
   // when it is truly farther: the answer must not depend on the order triangles come in.
   const float h = std::fabs(f.normal.dot(s.p - f.a));
-  if (h > std::sqrt(s.best_d2) + kDistanceMargin) return false;
+  if (h > s.reject_beyond) return false;
   const Vec3f q = closest_on_triangle(s.p, f.a, f.b, f.c);
   const float d2 = (q - s.p).squaredNorm();
   if (d2 < s.best_d2 || (d2 == s.best_d2 && t < s.best)) {
-    s.best_d2 = d2;
-    s.best = t;
-    s.point = q;
+    s.take(t, q, d2);
     // Shrink the search to the best distance, with a margin that keeps ties in reach.
     const float r = search_radius(d2);
     if (r < args->query->radius) {
@@ -152,8 +160,7 @@ Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh) {
   }
   T3DV_ASSIGN_OR_RETURN(RTCDevice device, EmbreeDevice::get());
   auto impl = std::make_shared<Impl>();
-  impl->positions = mesh.positions;
-  impl->triangles = mesh.triangles;
+  impl->vertex_count = mesh.positions.size();
   impl->vertex_normals = t3dv::vertex_normals(mesh);
   const std::size_t nt = mesh.triangles.size();
   impl->facets.resize(nt);
@@ -162,8 +169,9 @@ Result<SurfaceTarget> SurfaceTarget::build(const Mesh& mesh) {
     const Vec3f& a = mesh.positions[t[0]];
     const Vec3f c = (mesh.positions[t[1]] - a).cross(mesh.positions[t[2]] - a);
     const float len = c.norm();
-    impl->facets[i] = {a, mesh.positions[t[1]], mesh.positions[t[2]],
-                       len > 0 ? Vec3f(c / len) : Vec3f::Zero()};
+    const Vec3f n = len > 0 ? Vec3f(c / len) : Vec3f::Zero();
+    impl->facets[i] = {a, mesh.positions[t[1]], mesh.positions[t[2]], n,
+                       len > 0 ? n : impl->vertex_normals[t[0]]};
   }
 
   impl->scene.reset(rtcNewScene(device));
@@ -219,31 +227,24 @@ SurfaceHit SurfaceTarget::closest(const Vec3f& p, TriangleIndex hint) const {
     // The hint's distance bounds the answer: the search starts from a small sphere. The answer
     // is the same as without it (the minimum over every triangle within the final radius).
     const Impl::Facet& f = m.facets[hint.value()];
-    s.point = closest_on_triangle(p, f.a, f.b, f.c);
-    s.best_d2 = (s.point - p).squaredNorm();
-    s.best = hint.value();
+    const Vec3f point = closest_on_triangle(p, f.a, f.b, f.c);
+    s.take(hint.value(), point, (point - p).squaredNorm());
     q.radius = search_radius(s.best_d2);
   }
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(m.scene.get(), &q, &ctx, closest_callback, &s);
-  SurfaceHit best;
   if (s.best == std::numeric_limits<std::uint32_t>::max()) {
-    // Embree keeps no triangle it cannot bound (none here: positions are finite); a guard.
-    best.point = m.positions[m.triangles[0][0]];
-    best.normal = m.vertex_normals[m.triangles[0][0]];
-    best.distance = (best.point - p).norm();
-    best.triangle = TriangleIndex(0);
-    return best;
+    // Embree keeps every triangle with finite corners (all of them here); a guard all the same.
+    const Impl::Facet& f = m.facets[0];
+    const Vec3f point = closest_on_triangle(p, f.a, f.b, f.c);
+    s.take(0, point, (point - p).squaredNorm());
   }
+  SurfaceHit best;
   best.point = s.point;
   best.triangle = TriangleIndex(s.best);
   best.distance = std::sqrt(s.best_d2);
-  best.normal = m.facets[s.best].normal;
-  if (best.normal.squaredNorm() == 0) {
-    // A degenerate triangle: the normal of its first vertex stands in.
-    best.normal = m.vertex_normals[m.triangles[s.best][0]];
-  }
+  best.normal = m.facets[s.best].hit_normal;
   return best;
 }
 
@@ -282,13 +283,12 @@ std::optional<float> SurfaceTarget::along(const Vec3f& p, const Vec3f& dir, floa
 }
 
 std::size_t SurfaceTarget::vertex_count() const {
-  return impl_->positions.size();
+  return impl_->vertex_count;
 }
 
 std::size_t SurfaceTarget::memory_bytes() const {
   const Impl& m = *impl_;
-  return m.positions.capacity() * sizeof(Vec3f) + m.triangles.capacity() * sizeof(Triangle) +
-         m.facets.capacity() * sizeof(Impl::Facet) + m.vertex_normals.capacity() * sizeof(Vec3f) +
+  return m.facets.capacity() * sizeof(Impl::Facet) + m.vertex_normals.capacity() * sizeof(Vec3f) +
          m.bvh_bytes;
 }
 

@@ -127,8 +127,7 @@ class FarSearch {
 
  private:
   void build() {
-    blocks_ = &to_.blocks();
-    for (const VoxelSet::Block& b : *blocks_) {
+    for (const VoxelSet::Block& b : to_.blocks()) {
       cloud_.pts.push_back({double(block_origin(block_x(b.key))) + 1.5,
                             double(block_origin(block_y(b.key))) + 1.5,
                             double(block_origin(block_z(b.key))) + 1.5});
@@ -138,7 +137,7 @@ class FarSearch {
   /// min(best, the squared distance of (x, y, z) to the nearest voxel of target block i).
   std::int64_t block_distance(std::size_t i, std::int64_t x, std::int64_t y, std::int64_t z,
                               std::int64_t best) const {
-    const VoxelSet::Block& b = (*blocks_)[i];
+    const VoxelSet::Block& b = to_.blocks()[i];
     const std::int64_t ox = block_origin(block_x(b.key)), oy = block_origin(block_y(b.key)),
                        oz = block_origin(block_z(b.key));
     for (std::uint64_t m = b.mask; m; m &= m - 1) {
@@ -150,7 +149,6 @@ class FarSearch {
   }
 
   const VoxelSet& to_;
-  const std::vector<VoxelSet::Block>* blocks_ = nullptr;
   BlockCloud cloud_;
   std::unique_ptr<BlockKdTree> tree_;
   std::vector<std::pair<std::uint32_t, double>> matches_;
