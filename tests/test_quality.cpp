@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "shapes.h"
+#include "simd.h"
 #include "t3dv/quality.h"
 
 namespace t3dv {
@@ -228,10 +229,11 @@ TEST(QualityLattice, VoxelOfFloorsWithoutClamping) {
   EXPECT_FALSE(voxel_of(Vec3d(1e6, 0, 0), grid).ok());
 }
 
-TEST(QualityVoxelize, FastPathsMatchThePlainDefinition) {
-  // voxelize() has several internal paths (small triangles in one pass, long rows, triangles
-  // spanning many blocks, triangles near the coordinate limit). Each must give exactly the
-  // voxels of lattice_samples() + voxel_of() plus the vertices.
+// voxelize() has several internal paths (small triangles in one pass, long rows, triangles
+// spanning many blocks, triangles near the coordinate limit, meshes too spread out for the dense
+// block window), each in AVX2 and SSE2. Each must give exactly the voxels of lattice_samples() +
+// voxel_of() plus the vertices.
+void check_fast_paths() {
   MetricGrid grid;
   grid.origin = Vec3d(-1.0, -0.37, 0.2);
   auto check = [&](const Mesh& m, const std::string& what) {
@@ -273,6 +275,19 @@ TEST(QualityVoxelize, FastPathsMatchThePlainDefinition) {
   sliver.triangles = {{0, 1, 2}};
   check(sliver, "sliver");
   check(make_torus(40, 20, 0.3f, 0.1f), "torus");
+  // A vertex 40 m away (unreferenced) makes the mesh's box too large for the dense window.
+  Mesh spread = make_torus(40, 20, 0.3f, 0.1f);
+  spread.positions.push_back({40.0f, 0.5f, -0.2f});
+  check(spread, "torus with a far vertex");
+  // Triangles 40 m apart: both in the map, with samples in many blocks.
+  Mesh apart = make_torus(24, 12, 0.2f, 0.05f);
+  const std::size_t half = apart.positions.size();
+  Mesh far = make_torus(24, 12, 0.2f, 0.05f);
+  for (const Vec3f& p : far.positions) apart.positions.push_back(p + Vec3f(0.0f, 40.0f, 0.0f));
+  for (const Triangle& t : far.triangles)
+    apart.triangles.push_back(
+        {std::uint32_t(t[0] + half), std::uint32_t(t[1] + half), std::uint32_t(t[2] + half)});
+  check(apart, "two tori 40 m apart");
   // Near the +2^22 limit (the checked per-sample path): still exact, and past it an error.
   MetricGrid edge;
   edge.origin = Vec3d::Constant(-double(kMetricMaxVoxelCoord - 3) * kMetricVoxelSize);
@@ -285,6 +300,20 @@ TEST(QualityVoxelize, FastPathsMatchThePlainDefinition) {
       {kMetricMaxVoxelCoord - 3, kMetricMaxVoxelCoord - 3, kMetricMaxVoxelCoord - 3}));
   small.positions[1].x() = 0.05f;  // 10 voxels: past the limit
   EXPECT_EQ(voxelize(small, edge).status().code(), StatusCode::kLimitExceeded);
+}
+
+TEST(QualityVoxelize, FastPathsMatchThePlainDefinition) {
+  check_fast_paths();
+}
+
+TEST(QualityVoxelize, BaselineSimdPathsMatchThePlainDefinition) {
+  // The SSE2 paths, which a CPU without AVX2 takes (this one may have it).
+  struct Baseline {
+    Baseline() { quality_detail::set_baseline_simd(true); }
+    ~Baseline() { quality_detail::set_baseline_simd(false); }
+  } baseline;
+  EXPECT_FALSE(quality_detail::uses_avx2());
+  check_fast_paths();
 }
 
 TEST(QualityVoxelize, IndependentOfTriangleOrder) {

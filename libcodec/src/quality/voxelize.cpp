@@ -1,12 +1,15 @@
 // Mesh → occupied voxels: the reference grid, the exact lattice sampling and the block set.
 #include <emmintrin.h>  // SSE2, part of the x86-64 baseline
+#include <immintrin.h>  // AVX2, used only where the CPU has it (uses_avx2)
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <string>
 
 #include "block_key.h"
 #include "lattice.h"
+#include "simd.h"
 #include "t3dv/quality.h"
 
 namespace t3dv {
@@ -19,11 +22,35 @@ Vec3d to_double(const Vec3f& p) {
   return Vec3d(double(p.x()), double(p.y()), double(p.z()));
 }
 
-/// Growable open-addressing map block key → occupancy mask, with a one-entry cache because
-/// consecutive lattice samples almost always fall in the same block.
+/// Block key → occupancy mask. Blocks inside a window (the mesh's box, set before any add) live
+/// in a dense array indexed by position, the rest in a growable open-addressing map with a
+/// one-entry cache (consecutive lattice samples almost always fall in the same block). The
+/// window holds every block of an ordinary mesh, so hashing is only the general fallback.
 class BlockAccumulator {
  public:
+  /// At most this many blocks (8 bytes each) in the dense window: a 2 m × 1 m × 1 m box needs
+  /// 125,000; a mesh spread wider uses the map.
+  static constexpr std::uint64_t kMaxWindowBlocks = std::uint64_t(1) << 21;
+
   BlockAccumulator() { rehash(10); }
+
+  /// Makes the blocks holding voxels [lo, hi] (inclusive, per axis) dense, when they are few
+  /// enough. Precondition: nothing added yet; lo <= hi within ±kMetricMaxVoxelCoord.
+  void set_window(const std::int64_t lo[3], const std::int64_t hi[3]) {
+    std::uint64_t size[3], total = 1;
+    for (int k = 0; k < 3; ++k) {
+      size[k] = std::uint64_t((hi[k] >> 2) - (lo[k] >> 2) + 1);
+      total *= size[k];
+      if (total > kMaxWindowBlocks) return;
+    }
+    wx_ = lo[0] >> 2;
+    wy_ = lo[1] >> 2;
+    wz_ = lo[2] >> 2;
+    wnx_ = size[0];
+    wny_ = size[1];
+    wnz_ = size[2];
+    window_.assign(total, 0);
+  }
 
   void add(std::int64_t x, std::int64_t y, std::int64_t z) {
     add_mask(x, y, z, std::uint64_t(1) << block_bit_of(x, y, z));
@@ -31,6 +58,39 @@ class BlockAccumulator {
 
   /// ORs `bit` (one or more voxels of the block holding voxel x, y, z) into the block.
   void add_mask(std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t bit) {
+    // Unsigned differences: a block before the window wraps to a huge index.
+    const std::uint64_t bx = std::uint64_t((x >> 2) - wx_), by = std::uint64_t((y >> 2) - wy_),
+                        bz = std::uint64_t((z >> 2) - wz_);
+    if (bx < wnx_ && by < wny_ && bz < wnz_) {
+      window_[(bz * wny_ + by) * wnx_ + bx] |= bit;
+      return;
+    }
+    add_hashed(x, y, z, bit);
+  }
+
+  std::vector<VoxelSet::Block> take() const {
+    std::vector<VoxelSet::Block> out;
+    out.reserve(used_);
+    for (std::size_t i = 0; i < keys_.size(); ++i) {
+      if (keys_[i] != kEmptyKey) out.push_back({keys_[i], masks_[i]});
+    }
+    std::size_t i = 0;
+    for (std::uint64_t bz = 0; bz < wnz_; ++bz) {
+      for (std::uint64_t by = 0; by < wny_; ++by) {
+        for (std::uint64_t bx = 0; bx < wnx_; ++bx, ++i) {
+          if (window_[i] == 0) continue;
+          out.push_back({pack_block(std::uint64_t(wx_ + std::int64_t(bx) + kBlockOffset),
+                                    std::uint64_t(wy_ + std::int64_t(by) + kBlockOffset),
+                                    std::uint64_t(wz_ + std::int64_t(bz) + kBlockOffset)),
+                         window_[i]});
+        }
+      }
+    }
+    return out;
+  }
+
+ private:
+  void add_hashed(std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t bit) {
     const std::uint64_t key = block_key_of(x, y, z);
     if (key == last_key_) {
       *last_mask_ |= bit;
@@ -49,17 +109,6 @@ class BlockAccumulator {
     last_key_ = key;
     last_mask_ = &masks_[i];
   }
-
-  std::vector<VoxelSet::Block> take() const {
-    std::vector<VoxelSet::Block> out;
-    out.reserve(used_);
-    for (std::size_t i = 0; i < keys_.size(); ++i) {
-      if (keys_[i] != kEmptyKey) out.push_back({keys_[i], masks_[i]});
-    }
-    return out;
-  }
-
- private:
   std::size_t slot(std::uint64_t key) const {
     const std::size_t m = keys_.size() - 1;
     std::size_t i = hash_slot(key, 64 - bits_);
@@ -86,7 +135,82 @@ class BlockAccumulator {
   std::vector<std::uint64_t> keys_, masks_;
   std::uint64_t last_key_ = kEmptyKey;
   std::uint64_t* last_mask_ = nullptr;
+  // The dense window: first block (wx_, wy_, wz_) in block coordinates, wnx_ × wny_ × wnz_
+  // blocks (all 0 when there is none).
+  std::int64_t wx_ = 0, wy_ = 0, wz_ = 0;
+  std::uint64_t wnx_ = 0, wny_ = 0, wnz_ = 0;
+  std::vector<std::uint64_t> window_;
 };
+
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+std::atomic<bool> g_baseline_only{false};
+
+/// out[k] = floor((((a + u[k]·e1) + v[k]·e2) − origin) / voxel) for k < len, four at a time:
+/// the same IEEE operations in the same order as the SSE2 path (no fused multiply-add: the
+/// target enables AVX2 only), so the same voxels. Precondition: len a multiple of 4, every
+/// result within ±2^31.
+__attribute__((target("avx2"))) void lattice_flat_avx2(const double* u, const double* v,
+                                                       std::size_t len, double a, double e1,
+                                                       double e2, double origin, double voxel,
+                                                       std::int32_t* out) {
+  const __m256d va = _mm256_set1_pd(a), v1 = _mm256_set1_pd(e1), v2 = _mm256_set1_pd(e2),
+                vo = _mm256_set1_pd(origin), vh = _mm256_set1_pd(voxel);
+  for (std::size_t k = 0; k < len; k += 4) {
+    const __m256d p = _mm256_add_pd(_mm256_add_pd(va, _mm256_mul_pd(_mm256_loadu_pd(u + k), v1)),
+                                    _mm256_mul_pd(_mm256_loadu_pd(v + k), v2));
+    const __m256d t = _mm256_floor_pd(_mm256_div_pd(_mm256_sub_pd(p, vo), vh));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + k), _mm256_cvtpd_epi32(t));
+  }
+}
+
+/// The scatter's first pass, eight samples at a time (see TriangleRasterizer::scatter): each
+/// sample's local block and bit, and whether any lies outside the box. Precondition: the rows
+/// and outputs have room for len rounded up to a multiple of 8.
+__attribute__((target("avx2"))) bool block_slots_avx2(const std::int32_t* xs,
+                                                      const std::int32_t* ys,
+                                                      const std::int32_t* zs, std::size_t len,
+                                                      const std::int32_t origin[3],
+                                                      const std::int32_t last[3], int sx, int sy,
+                                                      std::int32_t* slots, std::int32_t* bits) {
+  const __m256i vx0 = _mm256_set1_epi32(origin[0]), vy0 = _mm256_set1_epi32(origin[1]),
+                vz0 = _mm256_set1_epi32(origin[2]);
+  const __m256i wx = _mm256_set1_epi32(last[0]), wy = _mm256_set1_epi32(last[1]),
+                wz = _mm256_set1_epi32(last[2]);
+  const __m256i three = _mm256_set1_epi32(3);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m128i shift_y = _mm_cvtsi32_si128(sx), shift_z = _mm_cvtsi32_si128(sx + sy);
+  __m256i outside = _mm256_setzero_si256();
+  for (std::size_t i = 0; i < len; i += 8) {
+    const __m256i lx =
+        _mm256_sub_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(xs + i)), vx0);
+    const __m256i ly =
+        _mm256_sub_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(ys + i)), vy0);
+    const __m256i lz =
+        _mm256_sub_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(zs + i)), vz0);
+    __m256i bad = _mm256_or_si256(_mm256_or_si256(lx, _mm256_sub_epi32(wx, lx)),
+                                  _mm256_or_si256(ly, _mm256_sub_epi32(wy, ly)));
+    bad = _mm256_or_si256(bad, _mm256_or_si256(lz, _mm256_sub_epi32(wz, lz)));
+    if (i + 8 > len) {  // lanes past len hold stale values: ignore them
+      bad = _mm256_and_si256(bad, _mm256_cmpgt_epi32(_mm256_set1_epi32(int(len - i)), lane));
+    }
+    outside = _mm256_or_si256(outside, bad);
+    const __m256i bit =
+        _mm256_or_si256(_mm256_or_si256(_mm256_and_si256(lx, three),
+                                        _mm256_slli_epi32(_mm256_and_si256(ly, three), 2)),
+                        _mm256_slli_epi32(_mm256_and_si256(lz, three), 4));
+    const __m256i slot =
+        _mm256_or_si256(_mm256_or_si256(_mm256_srli_epi32(lx, 2),
+                                        _mm256_sll_epi32(_mm256_srli_epi32(ly, 2), shift_y)),
+                        _mm256_sll_epi32(_mm256_srli_epi32(lz, 2), shift_z));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(slots + i), slot);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(bits + i), bit);
+  }
+  return _mm256_movemask_ps(_mm256_castsi256_ps(outside)) != 0;
+}
 
 /// Marks the voxels of triangles' lattice samples. The samples of one triangle fall in a few
 /// blocks, so they set bits in a small local array of block masks that is merged into the
@@ -96,7 +220,7 @@ class BlockAccumulator {
 class TriangleRasterizer {
  public:
   TriangleRasterizer(const MetricGrid& grid, BlockAccumulator& acc)
-      : origin_(grid.origin), voxel_(grid.voxel), acc_(acc) {}
+      : origin_(grid.origin), voxel_(grid.voxel), acc_(acc), avx2_(quality_detail::uses_avx2()) {}
 
   /// False when a sample lies outside ±kMetricMaxVoxelCoord.
   bool add(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
@@ -130,9 +254,20 @@ class TriangleRasterizer {
       const FlatLattice& lattice = flat_lattice(n);
       const std::size_t len = lattice.u.size();
       reserve_rows(len);
-      lattice_flat(lattice, a.x(), b.x() - a.x(), c.x() - a.x(), origin_.x(), row_x_.data());
-      lattice_flat(lattice, a.y(), b.y() - a.y(), c.y() - a.y(), origin_.y(), row_y_.data());
-      lattice_flat(lattice, a.z(), b.z() - a.z(), c.z() - a.z(), origin_.z(), row_z_.data());
+      if (avx2_) {
+        const double* u = lattice.u.data();
+        const double* v = lattice.v.data();
+        lattice_flat_avx2(u, v, len, a.x(), b.x() - a.x(), c.x() - a.x(), origin_.x(), voxel_,
+                          row_x_.data());
+        lattice_flat_avx2(u, v, len, a.y(), b.y() - a.y(), c.y() - a.y(), origin_.y(), voxel_,
+                          row_y_.data());
+        lattice_flat_avx2(u, v, len, a.z(), b.z() - a.z(), c.z() - a.z(), origin_.z(), voxel_,
+                          row_z_.data());
+      } else {
+        lattice_flat(lattice, a.x(), b.x() - a.x(), c.x() - a.x(), origin_.x(), row_x_.data());
+        lattice_flat(lattice, a.y(), b.y() - a.y(), c.y() - a.y(), origin_.y(), row_y_.data());
+        lattice_flat(lattice, a.z(), b.z() - a.z(), c.z() - a.z(), origin_.z(), row_z_.data());
+      }
       scatter(len, box);
     } else {
       // The lattice of for_each_lattice_point, one row (fixed j) at a time, two samples per SSE2
@@ -167,8 +302,8 @@ class TriangleRasterizer {
   static constexpr std::int64_t kLocalBlocks = 512;
   static constexpr std::uint64_t kFlatMaxDivisions = 64;
 
-  /// The (u, v) = (i/n, j/n) of a whole lattice in for_each_lattice_point's order, padded to an
-  /// even length by repeating the last sample (a repeated sample marks no new voxel).
+  /// The (u, v) = (i/n, j/n) of a whole lattice in for_each_lattice_point's order, padded to a
+  /// multiple of 4 by repeating the last sample (a repeated sample marks no new voxel).
   struct FlatLattice {
     std::vector<double> u, v;
   };
@@ -182,7 +317,7 @@ class TriangleRasterizer {
           f.v.push_back(double(j) / double(n));
         }
       }
-      if (f.u.size() % 2) {
+      while (f.u.size() % 4) {
         f.u.push_back(f.u.back());
         f.v.push_back(f.v.back());
       }
@@ -216,22 +351,46 @@ class TriangleRasterizer {
     std::int64_t blocks;
   };
 
-  /// Room for `len` samples in the rows (scatter reads them in groups of four).
+  /// Room for `len` samples in the rows (scatter reads them in groups of up to eight).
   void reserve_rows(std::size_t len) {
-    if (row_x_.size() < len + 3) {
-      row_x_.resize(len + 3);
-      row_y_.resize(len + 3);
-      row_z_.resize(len + 3);
-      slot_.resize(len + 3);
-      bit_.resize(len + 3);
+    if (row_x_.size() < len + 7) {
+      row_x_.resize(len + 7);
+      row_y_.resize(len + 7);
+      row_z_.resize(len + 7);
+      slot_.resize(len + 7);
+      bit_.resize(len + 7);
     }
   }
 
   /// Sets the bits of the voxels row_x_/row_y_/row_z_[0, len) in the local block masks, after
-  /// one SSE2 pass that computes every sample's block and bit and checks it lies in the box; a
-  /// run with a sample outside (not reached with a one-voxel margin) goes to the accumulator
-  /// sample by sample instead. Precondition: reserve_rows(len).
+  /// one SIMD pass (AVX2 or SSE2) that computes every sample's block and bit and checks it lies in
+  /// the box; a run with a sample outside (not reached with a one-voxel margin) goes to the
+  /// accumulator sample by sample instead. Precondition: reserve_rows(len).
   void scatter(std::size_t len, const Box& box) {
+    const bool outside = avx2_ ? avx2_slots(len, box) : sse2_slots(len, box);
+    if (outside) {
+      for (std::size_t i = 0; i < len; ++i) acc_.add(row_x_[i], row_y_[i], row_z_[i]);
+      return;
+    }
+    for (std::size_t i = 0; i < len; ++i) {
+      // Consecutive samples mostly hit the same block: alternating between two copies of the
+      // masks halves the read-modify-write dependency chain through memory.
+      local_[std::size_t(slot_[i]) + (i & 1) * std::size_t(box.blocks)] |= std::uint64_t(1)
+                                                                           << bit_[i];
+    }
+  }
+
+  bool avx2_slots(std::size_t len, const Box& box) {
+    const std::int32_t origin[3] = {std::int32_t(box.x0), std::int32_t(box.y0),
+                                    std::int32_t(box.z0)};
+    const std::int32_t last[3] = {std::int32_t(box.nx * 4 - 1), std::int32_t(box.ny * 4 - 1),
+                                  std::int32_t(box.nz * 4 - 1)};
+    return block_slots_avx2(row_x_.data(), row_y_.data(), row_z_.data(), len, origin, last, box.sx,
+                            box.sy, slot_.data(), bit_.data());
+  }
+
+  /// scatter's first pass with SSE2, four samples at a time: true when a sample lies outside.
+  bool sse2_slots(std::size_t len, const Box& box) {
     const __m128i vx0 = _mm_set1_epi32(std::int32_t(box.x0)),
                   vy0 = _mm_set1_epi32(std::int32_t(box.y0)),
                   vz0 = _mm_set1_epi32(std::int32_t(box.z0));
@@ -270,16 +429,7 @@ class TriangleRasterizer {
       _mm_storeu_si128(reinterpret_cast<__m128i*>(slot_.data() + i), slot);
       _mm_storeu_si128(reinterpret_cast<__m128i*>(bit_.data() + i), bit);
     }
-    if (_mm_movemask_ps(_mm_castsi128_ps(outside)) != 0) {
-      for (std::size_t i = 0; i < len; ++i) acc_.add(row_x_[i], row_y_[i], row_z_[i]);
-      return;
-    }
-    for (std::size_t i = 0; i < len; ++i) {
-      // Consecutive samples mostly hit the same block: alternating between two copies of the
-      // masks halves the read-modify-write dependency chain through memory.
-      local_[std::size_t(slot_[i]) + (i & 1) * std::size_t(box.blocks)] |= std::uint64_t(1)
-                                                                           << bit_[i];
-    }
+    return _mm_movemask_ps(_mm_castsi128_ps(outside)) != 0;
   }
 
   /// out[i] = floor((((a + u[i]·e) + r) − origin) / voxel) for i < len: one coordinate of a
@@ -331,6 +481,7 @@ class TriangleRasterizer {
   Vec3d origin_;
   double voxel_;
   BlockAccumulator& acc_;
+  bool avx2_;
   std::vector<double> table_;
   std::uint64_t table_n_ = 0;
   std::vector<std::int32_t> row_x_, row_y_, row_z_;
@@ -345,6 +496,18 @@ Status out_of_range(const char* what, std::size_t index) {
 }
 
 }  // namespace
+
+namespace quality_detail {
+
+bool uses_avx2() {
+  return cpu_has_avx2() && !g_baseline_only.load(std::memory_order_relaxed);
+}
+
+void set_baseline_simd(bool baseline_only) {
+  g_baseline_only.store(baseline_only, std::memory_order_relaxed);
+}
+
+}  // namespace quality_detail
 
 Result<MetricGrid> grid_for_reference(const Mesh& ref) {
   if (ref.positions.empty()) return invalid_argument("reference mesh is empty");
@@ -423,17 +586,27 @@ Result<VoxelSet> voxelize(const Mesh& mesh, const MetricGrid& grid, const Metric
     samples += lattice;
   }
 
-  BlockAccumulator acc;
+  // The vertices' voxels first: their box (and a voxel more, for rounding) is the dense window.
+  std::vector<Voxel> corners(nv);
+  std::int64_t lo[3] = {kMetricMaxVoxelCoord, kMetricMaxVoxelCoord, kMetricMaxVoxelCoord};
+  std::int64_t hi[3] = {-kMetricMaxVoxelCoord, -kMetricMaxVoxelCoord, -kMetricMaxVoxelCoord};
   for (std::size_t v = 0; v < nv; ++v) {
     const Vec3d p = to_double(mesh.positions[v]);
-    std::int64_t x, y, z;
-    if (!voxel_coord(p.x(), grid.origin.x(), grid.voxel, x) ||
-        !voxel_coord(p.y(), grid.origin.y(), grid.voxel, y) ||
-        !voxel_coord(p.z(), grid.origin.z(), grid.voxel, z)) {
+    Voxel& q = corners[v];
+    if (!voxel_coord(p.x(), grid.origin.x(), grid.voxel, q.x) ||
+        !voxel_coord(p.y(), grid.origin.y(), grid.voxel, q.y) ||
+        !voxel_coord(p.z(), grid.origin.z(), grid.voxel, q.z)) {
       return out_of_range("vertex", v);
     }
-    acc.add(x, y, z);
+    const std::int64_t c[3] = {q.x, q.y, q.z};
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], c[k] - 1);
+      hi[k] = std::max(hi[k], c[k] + 1);
+    }
   }
+  BlockAccumulator acc;
+  if (nv > 0) acc.set_window(lo, hi);
+  for (const Voxel& q : corners) acc.add(q.x, q.y, q.z);
   TriangleRasterizer raster(grid, acc);
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const Triangle& tri = mesh.triangles[t];
