@@ -30,13 +30,23 @@ struct Rigid {
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 };
 
-/// Rigid point-to-plane ICP of the sampled keyframe vertices onto the target; returns the
-/// refined motion and its mean distance.
-double rigid_icp(const EncodedKeyframe& kf, const SurfaceTarget& target, Rigid& m) {
+/// A rigid alignment of the keyframe in progress: its motion, each sample's last closest
+/// triangle (the next query starts from it), and the mean distance of the last iteration.
+struct RigidSearch {
+  Rigid m;
+  std::vector<TriangleIndex> hint;
   double mean = 0;
+  int iterations = 0;
+  bool converged = false;
+};
+
+/// Rigid point-to-plane ICP of the sampled keyframe vertices onto the target, continued up to
+/// `until` iterations in all (a search stopped and resumed takes exactly the same steps).
+void rigid_icp(const EncodedKeyframe& kf, const SurfaceTarget& target, RigidSearch& s, int until) {
+  Rigid& m = s.m;
+  s.hint.resize(kf.sample.size());
   std::vector<double> d;
-  std::vector<TriangleIndex> hint(kf.sample.size());  // each sample's last closest triangle
-  for (int it = 0; it < 10; ++it) {
+  for (; s.iterations < until && !s.converged; ++s.iterations) {
     Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
     d.clear();
@@ -44,18 +54,22 @@ double rigid_icp(const EncodedKeyframe& kf, const SurfaceTarget& target, Rigid& 
     for (std::size_t i = 0; i < kf.sample.size(); ++i) {
       const std::uint32_t v = kf.sample[i];
       const Eigen::Vector3d p = m.r * kf.rest[v].cast<double>() + m.t;
-      const SurfaceHit h = target.closest(p.cast<float>(), hint[i]);
-      hint[i] = h.triangle;
+      const SurfaceHit h = target.closest(p.cast<float>(), s.hint[i]);
+      s.hint[i] = h.triangle;
       pairs.push_back({p, h});
       d.push_back(h.distance);
     }
-    if (d.empty()) return 0;
+    if (d.empty()) {
+      s.mean = 0;
+      s.converged = true;
+      return;
+    }
     std::vector<double> sorted = d;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double cut = std::max(3.0 * sorted[sorted.size() / 2], 0.004);
-    mean = 0;
-    for (double x : d) mean += x;
-    mean /= double(d.size());
+    s.mean = 0;
+    for (double x : d) s.mean += x;
+    s.mean /= double(d.size());
     for (const auto& [p, h] : pairs) {
       if (h.distance > cut) continue;
       const Eigen::Vector3d n = h.normal.cast<double>();
@@ -73,10 +87,18 @@ double rigid_icp(const EncodedKeyframe& kf, const SurfaceTarget& target, Rigid& 
                                          : Eigen::Matrix3d::Identity();
     m.r = dr * m.r;
     m.t = dr * m.t + x.tail<3>();
-    if (angle < 1e-5 && x.tail<3>().norm() < 1e-6) break;
+    if (angle < 1e-5 && x.tail<3>().norm() < 1e-6) s.converged = true;
   }
-  return mean;
 }
+
+/// Iterations of the rigid alignment: all of them for the candidates that stay in the running
+/// after the screening iterations, those within kRigidKeepFactor of the best mean distance.
+/// A wrong half turn is typically 4-40 times worse after two iterations; the winner after all
+/// ten was within 1.5 times of the best after two in every start of the sample capture (and it
+/// takes the same steps either way, so the start is the same as without screening).
+constexpr int kRigidIterations = 10;
+constexpr int kRigidScreenIterations = 2;
+constexpr double kRigidKeepFactor = 2.0;
 
 /// Starting transforms of a run's first frame: the whole keyframe aligned rigidly to the frame
 /// (the body may have walked or turned), trying the principal-axis flips so that a turned body
@@ -97,16 +119,22 @@ std::vector<RigidTransform> starting_transforms(const EncodedKeyframe& kf,
   std::vector<Eigen::Matrix3d> rotations = {Eigen::Matrix3d::Identity()};
   for (int axis = 0; axis < 3; ++axis)
     rotations.push_back(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::Unit(axis)).toRotationMatrix());
+  std::vector<RigidSearch> searches(rotations.size());
+  double screened = std::numeric_limits<double>::infinity();
+  for (std::size_t c = 0; c < rotations.size(); ++c) {
+    searches[c].m.r = rotations[c];
+    searches[c].m.t = cf - rotations[c] * ck;
+    rigid_icp(kf, target, searches[c], kRigidScreenIterations);
+    screened = std::min(screened, searches[c].mean);
+  }
   Rigid best;
   double best_cost = std::numeric_limits<double>::infinity();
-  for (const Eigen::Matrix3d& r : rotations) {
-    Rigid m;
-    m.r = r;
-    m.t = cf - r * ck;
-    const double cost = rigid_icp(kf, target, m);
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = m;
+  for (RigidSearch& s : searches) {
+    if (!(s.mean <= kRigidKeepFactor * screened)) continue;
+    rigid_icp(kf, target, s, kRigidIterations);
+    if (s.mean < best_cost) {
+      best_cost = s.mean;
+      best = s.m;
     }
   }
   RigidTransform body;
