@@ -90,34 +90,33 @@ std::uint64_t Dijkstra::key_pop() {
 
 void Dijkstra::run(const CsrGraph& g, std::uint32_t source, std::vector<float>& dist) {
   // Distances do not depend on the queue discipline; an indexed heap with decrease-key keeps
-  // one entry per vertex instead of one per relaxation.
+  // one entry per vertex instead of one per relaxation. It holds (distance, vertex) keys, so
+  // that sifting compares integers in the heap instead of loading two distances per compare.
   const std::uint32_t n = g.vertex_count();
   dist.assign(n, kInfinity);
   where_.assign(n, kNotQueued);
   iheap_.clear();
-  const float* const d = dist.data();
-  auto less = [d](std::uint32_t a, std::uint32_t b) {
-    return d[a] < d[b] || (d[a] == d[b] && a < b);
+  auto place = [&](std::size_t i, std::uint64_t k) {
+    iheap_[i] = k;
+    where_[std::uint32_t(k)] = std::uint32_t(i);
   };
-  auto sift_up = [&](std::size_t i, std::uint32_t v) {
+  auto sift_up = [&](std::size_t i, std::uint64_t k) {
     while (i > 0) {
       const std::size_t parent = (i - 1) / 4;
-      const std::uint32_t p = iheap_[parent];
-      if (!less(v, p)) break;
-      iheap_[i] = p;
-      where_[p] = std::uint32_t(i);
+      const std::uint64_t p = iheap_[parent];
+      if (!(k < p)) break;
+      place(i, p);
       i = parent;
     }
-    iheap_[i] = v;
-    where_[v] = std::uint32_t(i);
+    place(i, k);
   };
   dist[source] = 0;
-  iheap_.push_back(source);
+  iheap_.push_back(dist_key(0, source));
   where_[source] = 0;
   while (!iheap_.empty()) {
-    const std::uint32_t v = iheap_[0];
+    const std::uint32_t v = std::uint32_t(iheap_[0]);
     where_[v] = kNotQueued;
-    const std::uint32_t last = iheap_.back();
+    const std::uint64_t last = iheap_.back();
     iheap_.pop_back();
     if (!iheap_.empty()) {  // sift `last` down from the root
       const std::size_t size = iheap_.size();
@@ -128,28 +127,25 @@ void Dijkstra::run(const CsrGraph& g, std::uint32_t source, std::vector<float>& 
         std::size_t best = first;
         const std::size_t end = std::min(first + 4, size);
         for (std::size_t c = first + 1; c < end; ++c) {
-          if (less(iheap_[c], iheap_[best])) best = c;
+          if (iheap_[c] < iheap_[best]) best = c;
         }
-        if (!less(iheap_[best], last)) break;
-        iheap_[i] = iheap_[best];
-        where_[iheap_[i]] = std::uint32_t(i);
+        if (!(iheap_[best] < last)) break;
+        place(i, iheap_[best]);
         i = best;
       }
-      iheap_[i] = last;
-      where_[last] = std::uint32_t(i);
+      place(i, last);
     }
     const float dv = dist[v];
     for (std::uint32_t e = g.offset[v]; e < g.offset[v + 1]; ++e) {
       const float nd = dv + g.weight[e];
       const std::uint32_t t = g.target[e];
       if (nd < dist[t]) {
-        const bool queued = where_[t] != kNotQueued;
         dist[t] = nd;
-        if (queued) {
-          sift_up(where_[t], t);
+        if (where_[t] != kNotQueued) {
+          sift_up(where_[t], dist_key(nd, t));
         } else {
-          iheap_.push_back(t);
-          sift_up(iheap_.size() - 1, t);
+          iheap_.push_back(0);
+          sift_up(iheap_.size() - 1, dist_key(nd, t));
         }
       }
     }

@@ -48,7 +48,7 @@ class Dijkstra {
   std::uint64_t key_pop();
   static Item item_of(std::uint64_t k);
   // run()'s indexed 4-ary heap (decrease-key: one entry per vertex, so it stays small).
-  std::vector<std::uint32_t> iheap_;  // vertices, heap-ordered by (dist, vertex)
+  std::vector<std::uint64_t> iheap_;  // (dist, vertex) keys as in keys_, heap-ordered
   std::vector<std::uint32_t> where_;  // position of a vertex in iheap_, or kNotQueued
   static constexpr std::uint32_t kNotQueued = 0xffffffffu;
 };
