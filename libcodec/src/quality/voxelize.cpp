@@ -247,10 +247,9 @@ class TriangleRasterizer {
               sz = std::bit_width(std::uint64_t(nz - 1));
     const std::int64_t blocks = std::int64_t(1) << (sx + sy + sz);
     if (blocks > kLocalBlocks) return add_checked(a, b, c, n);
-    std::fill_n(local_, 2 * blocks, 0);
     const Box box{x0, y0, z0, nx, ny, nz, sx, sy, blocks};
     if (n <= kFlatMaxDivisions) {
-      // Small triangles (all of a capture mesh's): one SSE2 loop over the whole lattice.
+      // Small triangles (all of a capture mesh's): one SIMD loop over the whole lattice.
       const FlatLattice& lattice = flat_lattice(n);
       const std::size_t len = lattice.u.size();
       reserve_rows(len);
@@ -291,6 +290,7 @@ class TriangleRasterizer {
         for (std::int64_t bx = 0; bx < nx; ++bx) {
           const std::int64_t k = (bz << (sx + sy)) | (by << sx) | bx;
           const std::uint64_t m = local_[k] | local_[k + blocks];
+          local_[k] = local_[k + blocks] = 0;  // zero again for the next triangle
           if (m) acc_.add_mask((bx0 + bx) * 4, (by0 + by) * 4, (bz0 + bz) * 4, m);
         }
       }
@@ -487,7 +487,9 @@ class TriangleRasterizer {
   std::vector<std::int32_t> row_x_, row_y_, row_z_;
   std::vector<std::int32_t> slot_, bit_;  // scatter: per sample, its local block and bit
   std::vector<FlatLattice> flat_;
-  std::uint64_t local_[2 * kLocalBlocks];
+  // The local block masks, all zero between triangles (the box loop in add clears what the
+  // samples set: no sample outside the box is written here).
+  std::uint64_t local_[2 * kLocalBlocks] = {};
 };
 
 Status out_of_range(const char* what, std::size_t index) {
