@@ -3,7 +3,8 @@
 // Prints the median over 21 runs of the whole comparison and of its two halves: voxelizing
 // both meshes, and the nearest-voxel searches in both directions. Also a pair 2 voxels apart
 // (the sphere scaled by 1.02) where few voxels coincide, and the sample capture's performer
-// (t3dv/synth.h, ~30k triangles): against itself with 1 mm noise, and two consecutive frames.
+// (t3dv/synth.h, ~30k triangles): against itself with 1 mm noise, two consecutive frames, and
+// with its upper half moved 4 cm (far voxels, as in a badly fitted trial coding).
 #include <time.h>
 #include <algorithm>
 #include <chrono>
@@ -116,5 +117,12 @@ int main(int argc, char** argv) {
   }
   rc |= run("performer vs 1 mm noise", f0->mesh, performer_noisy);
   rc |= run("performer frame 0 vs 1", f0->mesh, f1->mesh);
+  // A badly fitted frame: the upper half (y > 0.9 m) moved 4 cm, so most of its voxels have
+  // nothing within the 27-block neighbourhood (the metric's far search).
+  Mesh half_moved = f0->mesh;
+  for (t3dv::Vec3f& p : half_moved.positions) {
+    if (p.y() > 0.9f) p += t3dv::Vec3f(0.04f, 0.0f, 0.0f);
+  }
+  rc |= run("performer half moved 4 cm", f0->mesh, half_moved);
   return rc;
 }

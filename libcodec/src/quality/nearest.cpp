@@ -58,6 +58,33 @@ const std::vector<Offset>& sorted_offsets() {
   return offsets;
 }
 
+/// Where offset k of sorted_offsets() lands from voxel `bit` of a block: which of the 27
+/// neighbourhood blocks (z, y, x in -1..1 → 9·(z+1) + 3·(y+1) + (x+1)) and which voxel in it.
+/// Looked up instead of computed because the scan below tests hundreds of offsets per voxel.
+struct Probe {
+  std::uint8_t block, bit;
+};
+
+/// probes()[64 · k + bit]: offset k from voxel `bit` (offset-major, so that a scan's first
+/// offsets, for every voxel, share a few cache lines).
+const std::vector<Probe>& probes() {
+  static const std::vector<Probe> table = [] {
+    const std::vector<Offset>& offsets = sorted_offsets();
+    std::vector<Probe> t(offsets.size() * 64);
+    for (std::size_t k = 0; k < offsets.size(); ++k) {
+      for (int bit = 0; bit < 64; ++bit) {
+        const int x = (bit & 3) + offsets[k].dx, y = ((bit >> 2) & 3) + offsets[k].dy,
+                  z = (bit >> 4) + offsets[k].dz;  // each in [-4, 7]
+        const int block = ((z >> 2) + 1) * 9 + ((y >> 2) + 1) * 3 + ((x >> 2) + 1);
+        t[64 * k + std::size_t(bit)] = {std::uint8_t(block),
+                                        std::uint8_t((x & 3) | (y & 3) << 2 | (z & 3) << 4)};
+      }
+    }
+    return t;
+  }();
+  return table;
+}
+
 /// nanoflann adaptor over the centres of the target's blocks (voxel units, held as doubles:
 /// integers plus 1.5, exact).
 struct BlockCloud {
@@ -97,9 +124,17 @@ class FarSearch {
     double d2 = 0;
     tree_->knnSearch(centre, 1, &first, &d2);
     std::int64_t bound = 0;
+    // skip[i]: a block whose centre lies farther than this (squared) from voxel i holds no
+    // voxel nearer than out[i]: (sqrt(out) + block radius)², the bound test without a root.
+    std::array<double, 64> skip;
+    auto set_skip = [&](int i) {
+      const double r = std::sqrt(double(out[i])) + kBlockRadius;
+      skip[std::size_t(i)] = r * r;
+    };
     for (int i = 0; i < n; ++i) {
       out[i] = block_distance(first, xs[i], ys[i], zs[i], std::numeric_limits<std::int64_t>::max());
       bound = std::max(bound, out[i]);
+      set_skip(i);
     }
     const double radius = std::sqrt(double(bound)) + 2 * kBlockRadius;
     matches_.clear();
@@ -118,9 +153,12 @@ class FarSearch {
       for (int i = 0; i < n; ++i) {
         const double dx = double(xs[i]) - c[0], dy = double(ys[i]) - c[1],
                      dz = double(zs[i]) - c[2];
-        const double lower = std::sqrt(dx * dx + dy * dy + dz * dz) - kBlockRadius;
-        if (lower > 0 && lower * lower > double(out[i])) continue;
-        out[i] = block_distance(block, xs[i], ys[i], zs[i], out[i]);
+        if (dx * dx + dy * dy + dz * dz > skip[std::size_t(i)]) continue;
+        const std::int64_t d = block_distance(block, xs[i], ys[i], zs[i], out[i]);
+        if (d < out[i]) {
+          out[i] = d;
+          set_skip(i);
+        }
       }
     }
   }
@@ -161,6 +199,7 @@ std::vector<std::int64_t> nearest_squared_distances(const VoxelSet& from, const 
   out.reserve(from.size());
   if (to.empty()) return out;  // precondition violated; nothing sensible to return
   const std::vector<Offset>& offsets = sorted_offsets();
+  const std::vector<Probe>& probe_table = probes();
   FarSearch far(to);
   std::array<std::uint64_t, 27> masks;
   for (const VoxelSet::Block& qb : from.blocks()) {
@@ -194,11 +233,10 @@ std::vector<std::int64_t> nearest_squared_distances(const VoxelSet& from, const 
       // Offsets in increasing squared length: the first occupied one is the nearest voxel.
       std::int64_t best = std::numeric_limits<std::int64_t>::max();
       if (near_any) {
-        for (const Offset& o : offsets) {
-          const int x = lx + o.dx, y = ly + o.dy, z = lz + o.dz;  // in [-4, 7]
-          const int block = ((z >> 2) + 1) * 9 + ((y >> 2) + 1) * 3 + ((x >> 2) + 1);
-          if ((masks[std::size_t(block)] >> ((x & 3) | (y & 3) << 2 | (z & 3) << 4)) & 1) {
-            best = o.d2;
+        const Probe* probe = probe_table.data() + bit;
+        for (std::size_t k = 0; k < offsets.size(); ++k, probe += 64) {
+          if ((masks[probe->block] >> probe->bit) & 1) {
+            best = offsets[k].d2;
             break;
           }
         }
