@@ -148,6 +148,42 @@ TEST(FitNodeTransforms, NeverWorseThanItsStartAndStableAtTheSolution) {
   EXPECT_LE(still.mean_error, still.initial_mean_error);
 }
 
+TEST(FitNodeTransforms, StartErrorBoundGivesTheSameFit) {
+  // exact_start_error = false stops measuring the start once it is known to be worse: the
+  // transforms and errors are the same, initial_mean_error a lower bound of the exact one.
+  const BentLimb& s = setup();
+  const Mesh bent = test::bend(s.rest, kJoint, kDegrees);
+  const SurfaceTarget target = SurfaceTarget::build(bent).value();
+  const std::vector<RigidTransform> identity(s.binding.bone_count());
+  FitOptions exact = options(s), bound = options(s);
+  bound.exact_start_error = false;
+  const FrameFit a =
+      fit_node_transforms(s.decoded.positions, s.binding, target, identity, exact).value();
+  const FrameFit b =
+      fit_node_transforms(s.decoded.positions, s.binding, target, identity, bound).value();
+  ASSERT_EQ(a.transforms.size(), b.transforms.size());
+  for (std::size_t i = 0; i < a.transforms.size(); ++i) {
+    EXPECT_EQ(a.transforms[i].rotation.w, b.transforms[i].rotation.w);
+    EXPECT_EQ(a.transforms[i].rotation.x, b.transforms[i].rotation.x);
+    EXPECT_EQ(a.transforms[i].translation, b.transforms[i].translation);
+  }
+  EXPECT_EQ(a.mean_error, b.mean_error);
+  EXPECT_EQ(a.max_error, b.max_error);
+  EXPECT_GT(a.initial_mean_error, 2 * a.mean_error);  // the start is clearly worse here
+  EXPECT_LE(b.initial_mean_error, a.initial_mean_error);
+  EXPECT_GE(b.initial_mean_error, b.mean_error);
+  // Restarted from its own answer (start and fit nearly equal: the close decision).
+  const FrameFit c =
+      fit_node_transforms(s.decoded.positions, s.binding, target, a.transforms, bound).value();
+  const FrameFit d =
+      fit_node_transforms(s.decoded.positions, s.binding, target, a.transforms, exact).value();
+  EXPECT_EQ(c.mean_error, d.mean_error);
+  for (std::size_t i = 0; i < c.transforms.size(); ++i)
+    EXPECT_EQ(c.transforms[i].translation, d.transforms[i].translation);
+  EXPECT_LE(c.initial_mean_error, d.initial_mean_error);
+  EXPECT_LE(d.mean_error, d.initial_mean_error);
+}
+
 TEST(FitNodeTransforms, TranslatedTargetFromInitialTransforms) {
   const BentLimb& s = setup();
   Mesh moved = s.rest;

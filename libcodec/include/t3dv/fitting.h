@@ -195,6 +195,11 @@ struct FitOptions {
   /// measured: 0 = all, else an even stride subset of this many (a closest-point query costs
   /// ~1 µs; 4000 keeps the two evaluations under 10 ms on a 15k-vertex keyframe).
   std::uint32_t error_vertices = 4000;
+  /// Measure the start's error over all error_vertices (FrameFit::initial_mean_error exact).
+  /// When false, its measurement stops once the start is known to be worse than the fit: the
+  /// result is the same, initial_mean_error is then only a lower bound, and the queries saved
+  /// are most of that measurement's (a fitted frame is usually several times nearer).
+  bool exact_start_error = true;
 };
 
 /// One frame's fitted transforms and how well the skinned keyframe matches the frame.
@@ -204,7 +209,8 @@ struct FrameFit {
   /// surface (SurfaceTarget::closest): mean, root mean square, maximum.
   double mean_error = 0, rms_error = 0, max_error = 0;
   /// The same mean for `initial` (the fit never returns worse than its start: if the refined
-  /// transforms measure worse, `initial` is returned).
+  /// transforms measure worse, `initial` is returned); a lower bound of it when
+  /// FitOptions::exact_start_error is false and the start measured worse.
   double initial_mean_error = 0;
   int iterations = 0;  ///< outer iterations run (closest-point passes)
 };

@@ -212,7 +212,8 @@ Result<FrameResult> fit_frame(const SurfaceTarget& target, const ReebGraph& fram
   fo.rest_normals = kf.rest_normals;
   fo.adjacency = kf.adjacency;
   fo.translation_step = options.translation_step;
-  fo.error_vertices = 2000;  // the reported error: an even subset is enough
+  fo.error_vertices = 2000;      // the reported error: an even subset is enough
+  fo.exact_start_error = false;  // only the never-worse decision needs the start's error
   T3DV_ASSIGN_OR_RETURN(FrameFit fit, fit_node_transforms(kf.rest, kf.skin, target, initial, fo));
   r.fitted = fit.transforms;
   r.fit_error_mm = fit.mean_error * 1000.0;

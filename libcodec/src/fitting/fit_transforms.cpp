@@ -2,6 +2,7 @@
 // joint refinement under the blended skinning; errors measured on the decoder's exact path.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -43,22 +44,26 @@ std::vector<Vec3f> skin_as_decoded(std::span<const Vec3f> rest, const SkinBindin
 namespace {
 
 struct Errors {
-  double mean = 0, rms = 0, max = 0;
+  double sum = 0, mean = 0, rms = 0, max = 0;
 };
 
+/// The errors of `transforms` over the vertices `eval`. With a finite `stop_above`, the
+/// measurement stops once the sum of distances exceeds it (the mean is then a lower bound).
 Errors measure(std::span<const Vec3f> rest, const SkinBinding& binding, const SurfaceTarget& target,
                std::span<const RigidTransform> transforms, const FitOptions& o,
-               const std::vector<std::uint32_t>& eval) {
+               const std::vector<std::uint32_t>& eval,
+               double stop_above = std::numeric_limits<double>::infinity()) {
   const std::vector<Vec3f> skinned = skin_as_decoded(rest, binding, transforms, o.translation_step);
   Errors e;
   for (std::uint32_t v : eval) {
     const double d = target.closest(skinned[v]).distance;
-    e.mean += d;
+    e.sum += d;
     e.rms += d * d;
     e.max = std::max(e.max, d);
+    if (e.sum > stop_above) break;
   }
   const double n = double(std::max<std::size_t>(eval.size(), 1));
-  e.mean /= n;
+  e.mean = e.sum / n;
   e.rms = std::sqrt(e.rms / n);
   return e;
 }
@@ -568,8 +573,11 @@ Result<FrameFit> fit_node_transforms(std::span<const Vec3f> rest, const SkinBind
   }
   std::vector<RigidTransform> start(initial.begin(), initial.end());
   for (RigidTransform& t : start) t.rotation = normalized(t.rotation);
-  const Errors e0 = measure(rest, binding, target, start, o, eval);
   Errors e = measure(rest, binding, target, fit.transforms, o, eval);
+  // Partial sums of distances only grow, so once the start's sum passes the fit's the start is
+  // known to be worse (the same decision as the full sum gives).
+  const Errors e0 = measure(rest, binding, target, start, o, eval,
+                            o.exact_start_error ? std::numeric_limits<double>::infinity() : e.sum);
   if (!(e.mean <= e0.mean)) {
     fit.transforms = start;
     e = e0;
