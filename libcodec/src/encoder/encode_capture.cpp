@@ -326,16 +326,33 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
 
   // 3. Keyframes: each class's most central frame (sequential: texture ordinals follow
   // keyframe order).
+  // Keyframes are prepared in parallel; their textures join the table in keyframe order.
   e.keyframe_frame = central_frames(e.dict, graphs);
   progress.stage("keyframes", e.keyframe_frame.size());
-  for (FrameIndex kf : e.keyframe_frame) {
-    const std::string& path = capture.frame_paths[kf.value()];
-    T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
-    auto k = encode_keyframe(mesh, path, *graphs[kf.value()], o, e.textures);
-    if (!k.ok()) return k.status();
-    k->frame = kf;
-    e.keyframes.push_back(std::move(k).value());
-    progress.step();
+  {
+    const std::size_t count = e.keyframe_frame.size();
+    std::vector<std::optional<Result<PreparedKeyframe>>> prepared(count);
+    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t(0), count, [&](std::size_t i) {
+        const FrameIndex kf = e.keyframe_frame[i];
+        const std::string& path = capture.frame_paths[kf.value()];
+        Result<Mesh> mesh = read_mesh(path);
+        if (!mesh.ok()) {
+          prepared[i] = mesh.status();
+        } else {
+          prepared[i] = prepare_keyframe(*mesh, path, *graphs[kf.value()], o);
+        }
+        progress.step();
+      });
+    });
+    for (std::size_t i = 0; i < count; ++i) {  // the first error in keyframe order
+      if (!prepared[i]->ok()) return prepared[i]->status();
+      T3DV_ASSIGN_OR_RETURN(EncodedKeyframe k,
+                            finish_keyframe(std::move(*prepared[i]).value(), e.textures));
+      k.frame = e.keyframe_frame[i];
+      e.keyframes.push_back(std::move(k));
+    }
   }
 
   // 4. Frames. Segments (consecutive frames with one keyframe) are independent: each frame
@@ -637,17 +654,33 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
       summary.texture_bytes += c.payload_bytes - format::kTexturePrefixBytes;
   for (const ChunkInfo& c : dec.container().chunks())
     summary.chunk_bytes[format::type_name(c.type)] += c.payload_bytes;
+  // The sampled check decodes the written file as a player would: one decoder per sample, in
+  // parallel; results by index.
   const std::uint32_t samples = std::min(o.psnr_samples, n);
-  DecodedFrame out;
+  std::vector<std::optional<Result<FrameMetric>>> measured(samples);
+  auto sample_frame = [&](std::uint32_t s) {
+    return samples == 1 ? 0 : std::uint32_t(std::uint64_t(s) * (n - 1) / (samples - 1));
+  };
+  auto measure_sample = [&](std::uint32_t s) -> Result<FrameMetric> {
+    const std::uint32_t f = sample_frame(s);
+    T3DV_ASSIGN_OR_RETURN(Decoder d, Decoder::open(out_path));
+    DecodedFrame out;
+    T3DV_RETURN_IF_ERROR(d.decode(FrameIndex(f), out, false));
+    T3DV_ASSIGN_OR_RETURN(Mesh src, read_mesh(capture.frame_paths[f]));
+    return compare_meshes(src, out.to_mesh());
+  };
+  {
+    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+      tbb::parallel_for(std::uint32_t(0), samples,
+                        [&](std::uint32_t s) { measured[s] = measure_sample(s); });
+    });
+  }
   double sum = 0;
   for (std::uint32_t s = 0; s < samples; ++s) {
-    const std::uint32_t f =
-        samples == 1 ? 0 : std::uint32_t(std::uint64_t(s) * (n - 1) / (samples - 1));
-    T3DV_RETURN_IF_ERROR(dec.decode(FrameIndex(f), out, false));
-    T3DV_ASSIGN_OR_RETURN(Mesh src, read_mesh(capture.frame_paths[f]));
-    T3DV_ASSIGN_OR_RETURN(FrameMetric m, compare_meshes(src, out.to_mesh()));
-    summary.sampled_psnr.push_back({f, m.psnr_db});
-    sum += m.psnr_db;
+    if (!measured[s]->ok()) return measured[s]->status();
+    summary.sampled_psnr.push_back({sample_frame(s), (*measured[s])->psnr_db});
+    sum += (*measured[s])->psnr_db;
   }
   summary.sampled_psnr_db = samples ? sum / samples : 0;
   return summary;

@@ -147,12 +147,13 @@ std::vector<FrameIndex> central_frames(const Dictionary& dict,
   return out;
 }
 
-Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mesh_path,
-                                        const ReebGraph& graph, const EncoderOptions& options,
-                                        TextureTable& textures) {
-  EncodedKeyframe kf;
-  KeyframeChunk chunk;
-  std::vector<std::vector<std::uint8_t>> streams;
+Result<PreparedKeyframe> prepare_keyframe(const Mesh& mesh, const std::string& mesh_path,
+                                          const ReebGraph& graph, const EncoderOptions& options) {
+  PreparedKeyframe prepared;
+  prepared.mesh_path = mesh_path;
+  EncodedKeyframe& kf = prepared.keyframe;
+  KeyframeChunk& chunk = prepared.chunk;
+  std::vector<std::vector<std::uint8_t>>& streams = prepared.draco_streams;
   std::vector<Submesh> subs = mesh.submeshes;
   if (subs.empty()) subs.push_back({0, std::uint32_t(mesh.triangle_count()), MaterialIndex()});
   KeyframeLimits limits;
@@ -168,15 +169,15 @@ Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mes
     SubmeshEntry e;
     e.vertex_count = std::uint32_t(decoded->vertex_count());
     e.triangle_count = std::uint32_t(decoded->triangle_count());
+    std::string texture, material;
     if (sm.material.valid() && sm.material.value() < mesh.materials.size()) {
       const Material& mat = mesh.materials[sm.material.value()];
       for (int c = 0; c < 3; ++c) e.diffuse[c] = std::clamp(mat.diffuse[c], 0.0f, 1.0f);
-      if (!mat.texture.empty()) {
-        auto t = textures.add(resolve_texture_path(mesh_path, mat.texture));
-        if (!t.ok()) return t.status().with_context(mesh_path + ": material " + mat.name);
-        e.texture = *t;
-      }
+      if (!mat.texture.empty()) texture = resolve_texture_path(mesh_path, mat.texture);
+      material = mat.name;
     }
+    prepared.texture_paths.push_back(std::move(texture));
+    prepared.material_names.push_back(std::move(material));
     const std::uint32_t base = std::uint32_t(kf.rest.size());
     kf.rest.insert(kf.rest.end(), decoded->positions.begin(), decoded->positions.end());
     for (const Triangle& t : decoded->triangles)
@@ -192,7 +193,6 @@ Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mes
   for (std::size_t j = 0; j < streams.size(); ++j) chunk.submeshes[j].draco = streams[j];
   chunk.vertex_count = std::uint32_t(kf.rest.size());
   chunk.triangle_count = std::uint32_t(kf.triangles.size());
-  kf.kfrm = encode_keyframe_chunk(chunk);
   kf.weld = weld_classes(kf.rest);
   if (uses_subdivision(options))
     kf.subdivision =
@@ -223,7 +223,28 @@ Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mes
   // Every 16th weld root: enough to bound interpolation errors, cheap to skin.
   for (std::uint32_t v = 0; v < kf.rest.size(); ++v)
     if (kf.weld[v] == v && v % 16 == 0) kf.sample.push_back(v);
-  return kf;
+  return prepared;
+}
+
+Result<EncodedKeyframe> finish_keyframe(PreparedKeyframe prepared, TextureTable& textures) {
+  for (std::size_t j = 0; j < prepared.chunk.submeshes.size(); ++j) {
+    if (prepared.texture_paths[j].empty()) continue;
+    auto t = textures.add(prepared.texture_paths[j]);
+    if (!t.ok())
+      return t.status().with_context(prepared.mesh_path + ": material " +
+                                     prepared.material_names[j]);
+    prepared.chunk.submeshes[j].texture = *t;
+  }
+  prepared.keyframe.kfrm = encode_keyframe_chunk(prepared.chunk);
+  return std::move(prepared.keyframe);
+}
+
+Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mesh_path,
+                                        const ReebGraph& graph, const EncoderOptions& options,
+                                        TextureTable& textures) {
+  T3DV_ASSIGN_OR_RETURN(PreparedKeyframe prepared,
+                        prepare_keyframe(mesh, mesh_path, graph, options));
+  return finish_keyframe(std::move(prepared), textures);
 }
 
 }  // namespace t3dv::encoder_detail

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "t3dv/container.h"
 #include "t3dv/dictionary.h"
 #include "t3dv/encoder.h"
 #include "t3dv/mesh.h"
@@ -56,7 +57,29 @@ struct EncodedKeyframe {
 std::vector<FrameIndex> central_frames(const Dictionary& dict,
                                        const std::vector<const ReebGraph*>& graphs);
 
-/// Encodes frame `mesh` (read from `mesh_path`, with aMRG `graph`) as a keyframe.
+/// A keyframe encoded but for its textures, whose ordinals depend on the order keyframes
+/// join the file: prepare_keyframe may run for several frames at once, finish_keyframe then
+/// runs in keyframe order.
+struct PreparedKeyframe {
+  EncodedKeyframe keyframe;  ///< all but kfrm
+  KeyframeChunk chunk;       ///< texture ordinals not yet set; its Draco views point into:
+  std::vector<std::vector<std::uint8_t>> draco_streams;  ///< (moving keeps their buffers)
+  std::string mesh_path;
+  /// Per submesh of `chunk`: the texture image to embed (resolved path), or empty.
+  std::vector<std::string> texture_paths;
+  std::vector<std::string> material_names;  ///< per submesh, for error messages
+};
+
+/// Encodes frame `mesh` (read from `mesh_path`, with aMRG `graph`) as a keyframe, except its
+/// textures. Thread-safe (touches nothing shared).
+Result<PreparedKeyframe> prepare_keyframe(const Mesh& mesh, const std::string& mesh_path,
+                                          const ReebGraph& graph, const EncoderOptions& options);
+
+/// Adds the prepared keyframe's textures to `textures` and completes its KFRM payload.
+/// Errors: the texture read errors, naming the mesh and material.
+Result<EncodedKeyframe> finish_keyframe(PreparedKeyframe prepared, TextureTable& textures);
+
+/// prepare_keyframe then finish_keyframe.
 Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mesh_path,
                                         const ReebGraph& graph, const EncoderOptions& options,
                                         TextureTable& textures);
