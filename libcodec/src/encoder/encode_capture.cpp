@@ -553,14 +553,71 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   T3DV_ASSIGN_OR_RETURN(StreamHandle resd, w.begin_stream(format::kChunkResiduals));
   EncodeSummary summary;
   summary.psnr_db.assign(n, std::numeric_limits<double>::quiet_NaN());
+  auto run_start = [&](std::uint32_t f) {
+    return f == 0 || e.dict.frame_class[f] != e.dict.frame_class[f - 1] ||
+           e.key_of[f] != e.key_of[f - 1];
+  };
+  // Both codings of every residual, in parallel: intra, and predicted from the previous stored
+  // residual of the run (the base the chain below would use) when its step is the same and
+  // every difference fits.
+  std::vector<FrameIndex> residual_base(n);
+  {
+    FrameIndex prev;
+    for (std::uint32_t f = 0; f < n; ++f) {
+      if (run_start(f)) prev = FrameIndex::invalid();
+      if (!e.stored[f] || e.frames[f].residual.empty()) continue;
+      if (prev.valid() && e.frames[prev.value()].residual_step == e.frames[f].residual_step)
+        residual_base[f] = prev;
+      prev = FrameIndex(f);
+    }
+  }
+  std::vector<std::vector<std::uint8_t>> intra_bytes(n), predicted_bytes(n);
+  std::vector<FirstError> coding_status(n);
+  {
+    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+      tbb::parallel_for(std::uint32_t(0), n, [&](std::uint32_t f) {
+        const FrameResult& fr = e.frames[f];
+        if (!e.stored[f] || fr.residual.empty()) return;
+        ResidualRecord intra;
+        intra.kind = format::kResidualIntra;
+        intra.step = fr.residual_step;
+        intra.values = fr.residual;
+        if (!fr.midpoints.empty()) {
+          intra.subdivision = 1;
+          intra.midpoint_step = fr.midpoint_step;
+          intra.midpoints = fr.midpoints;
+        }
+        auto bytes = encode_residual_record(intra);
+        if (!bytes.ok()) return coding_status[f].set(f, bytes.status());
+        intra_bytes[f] = std::move(bytes).value();
+        if (!residual_base[f].valid()) return;
+        ResidualRecord pr;
+        pr.kind = format::kResidualPredicted;
+        pr.step = fr.residual_step;
+        pr.base = residual_base[f];
+        pr.subdivision = intra.subdivision;
+        pr.midpoint_step = intra.midpoint_step;
+        pr.midpoints = std::move(intra.midpoints);
+        pr.values.resize(fr.residual.size());
+        const auto& base = e.frames[residual_base[f].value()].residual;
+        for (std::size_t v = 0; v < pr.values.size(); ++v) {
+          pr.values[v] = fr.residual[v] - base[v];
+          if (std::abs(pr.values[v]) > format::kResidualMaxUnits) return;  // intra only
+        }
+        auto pbytes = encode_residual_record(pr);
+        if (!pbytes.ok()) return coding_status[f].set(f, pbytes.status());
+        predicted_bytes[f] = std::move(pbytes).value();
+      });
+    });
+  }
+  for (const FirstError& st : coding_status) T3DV_RETURN_IF_ERROR(st.status());
   // Residual chains: within a run, a stored frame's residual predicts from the previous stored
   // frame's (same step) unless the chain is intra_period long or intra codes smaller.
   FrameIndex chain_prev, chain_intra;
   std::uint32_t chain_length = 0;
   for (std::uint32_t f = 0; f < n; ++f) {
-    const bool run_start = f == 0 || e.dict.frame_class[f] != e.dict.frame_class[f - 1] ||
-                           e.key_of[f] != e.key_of[f - 1];
-    if (run_start) {
+    if (run_start(f)) {
       chain_prev = chain_intra = FrameIndex::invalid();
       chain_length = 0;
     }
@@ -575,40 +632,13 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
       summary.fit_error_mm.push_back(fr.fit_error_mm);
       summary.psnr_db[f] = fr.psnr_db;
       if (!fr.residual.empty()) {
-        ResidualRecord intra;
-        intra.kind = format::kResidualIntra;
-        intra.step = fr.residual_step;
-        intra.values = fr.residual;
-        if (!fr.midpoints.empty()) {
-          intra.subdivision = 1;
-          intra.midpoint_step = fr.midpoint_step;
-          intra.midpoints = fr.midpoints;
-        }
-        T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, encode_residual_record(intra));
+        std::vector<std::uint8_t>& bytes = intra_bytes[f];
         bool predicted = false;
         if (chain_prev.valid() && chain_length < o.intra_period &&
-            e.frames[chain_prev.value()].residual_step == fr.residual_step) {
-          ResidualRecord pr;
-          pr.kind = format::kResidualPredicted;
-          pr.step = fr.residual_step;
-          pr.base = chain_prev;
-          pr.subdivision = intra.subdivision;
-          pr.midpoint_step = intra.midpoint_step;
-          pr.midpoints = std::move(intra.midpoints);  // intra's bytes are already encoded
-          pr.values.resize(fr.residual.size());
-          const auto& base = e.frames[chain_prev.value()].residual;
-          bool ok = true;
-          for (std::size_t v = 0; v < pr.values.size(); ++v) {
-            pr.values[v] = fr.residual[v] - base[v];
-            if (std::abs(pr.values[v]) > format::kResidualMaxUnits) ok = false;
-          }
-          if (ok) {
-            T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> pbytes, encode_residual_record(pr));
-            if (pbytes.size() < bytes.size()) {
-              bytes = std::move(pbytes);
-              predicted = true;
-            }
-          }
+            e.frames[chain_prev.value()].residual_step == fr.residual_step &&
+            !predicted_bytes[f].empty() && predicted_bytes[f].size() < bytes.size()) {
+          bytes = std::move(predicted_bytes[f]);
+          predicted = true;
         }
         if (!predicted) {
           chain_intra = FrameIndex(f);
