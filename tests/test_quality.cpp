@@ -303,6 +303,8 @@ void check_fast_paths() {
 }
 
 TEST(QualityVoxelize, FastPathsMatchThePlainDefinition) {
+  // By default the widest paths the CPU has.
+  EXPECT_EQ(quality_detail::uses_avx2(), bool(__builtin_cpu_supports("avx2")));
   check_fast_paths();
 }
 

@@ -324,9 +324,8 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   }
   progress.step();
 
-  // 3. Keyframes: each class's most central frame (sequential: texture ordinals follow
-  // keyframe order).
-  // Keyframes are prepared in parallel; their textures join the table in keyframe order.
+  // 3. Keyframes: each class's most central frame, prepared in parallel; their textures join
+  // the table in keyframe order (texture ordinals follow it).
   e.keyframe_frame = central_frames(e.dict, graphs);
   progress.stage("keyframes", e.keyframe_frame.size());
   {
@@ -613,12 +612,13 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   }
   for (const FirstError& st : coding_status) T3DV_RETURN_IF_ERROR(st.status());
   // Residual chains: within a run, a stored frame's residual predicts from the previous stored
-  // frame's (same step) unless the chain is intra_period long or intra codes smaller.
-  FrameIndex chain_prev, chain_intra;
+  // frame's (same step: residual_base) unless the chain is intra_period long or intra codes
+  // smaller.
+  FrameIndex chain_intra;
   std::uint32_t chain_length = 0;
   for (std::uint32_t f = 0; f < n; ++f) {
     if (run_start(f)) {
-      chain_prev = chain_intra = FrameIndex::invalid();
+      chain_intra = FrameIndex::invalid();
       chain_length = 0;
     }
     FrameRecordSpec spec;
@@ -632,20 +632,15 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
       summary.fit_error_mm.push_back(fr.fit_error_mm);
       summary.psnr_db[f] = fr.psnr_db;
       if (!fr.residual.empty()) {
-        std::vector<std::uint8_t>& bytes = intra_bytes[f];
-        bool predicted = false;
-        if (chain_prev.valid() && chain_length < o.intra_period &&
-            e.frames[chain_prev.value()].residual_step == fr.residual_step &&
-            !predicted_bytes[f].empty() && predicted_bytes[f].size() < bytes.size()) {
-          bytes = std::move(predicted_bytes[f]);
-          predicted = true;
-        }
+        // predicted_bytes is empty unless residual_base (the chain's base) is valid.
+        const bool predicted = chain_length < o.intra_period && !predicted_bytes[f].empty() &&
+                               predicted_bytes[f].size() < intra_bytes[f].size();
+        const std::vector<std::uint8_t>& bytes = predicted ? predicted_bytes[f] : intra_bytes[f];
         if (!predicted) {
           chain_intra = FrameIndex(f);
           chain_length = 0;
         }
         ++chain_length;
-        chain_prev = FrameIndex(f);
         T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotResiduals], w.append_record(resd, bytes));
         spec.residual_intra = chain_intra;
         ++summary.residual_frames;

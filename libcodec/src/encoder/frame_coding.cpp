@@ -94,8 +94,9 @@ void rigid_icp(const EncodedKeyframe& kf, const SurfaceTarget& target, RigidSear
 /// Iterations of the rigid alignment: all of them for the candidates that stay in the running
 /// after the screening iterations, those within kRigidKeepFactor of the best mean distance.
 /// A wrong half turn is typically 4-40 times worse after two iterations; the winner after all
-/// ten was within 1.5 times of the best after two in every start of the sample capture (and it
-/// takes the same steps either way, so the start is the same as without screening).
+/// ten was within 1.5 times of the best after two in all 170 run starts of a 300-frame sample
+/// encode (and it takes the same steps either way, so the start is the same as without
+/// screening).
 constexpr int kRigidIterations = 10;
 constexpr int kRigidScreenIterations = 2;
 constexpr double kRigidKeepFactor = 2.0;

@@ -70,7 +70,6 @@ class BlockAccumulator {
 
   std::vector<VoxelSet::Block> take() const {
     std::vector<VoxelSet::Block> out;
-    out.reserve(used_);
     for (std::size_t i = 0; i < keys_.size(); ++i) {
       if (keys_[i] != kEmptyKey) out.push_back({keys_[i], masks_[i]});
     }
@@ -253,20 +252,9 @@ class TriangleRasterizer {
       const FlatLattice& lattice = flat_lattice(n);
       const std::size_t len = lattice.u.size();
       reserve_rows(len);
-      if (avx2_) {
-        const double* u = lattice.u.data();
-        const double* v = lattice.v.data();
-        lattice_flat_avx2(u, v, len, a.x(), b.x() - a.x(), c.x() - a.x(), origin_.x(), voxel_,
-                          row_x_.data());
-        lattice_flat_avx2(u, v, len, a.y(), b.y() - a.y(), c.y() - a.y(), origin_.y(), voxel_,
-                          row_y_.data());
-        lattice_flat_avx2(u, v, len, a.z(), b.z() - a.z(), c.z() - a.z(), origin_.z(), voxel_,
-                          row_z_.data());
-      } else {
-        lattice_flat(lattice, a.x(), b.x() - a.x(), c.x() - a.x(), origin_.x(), row_x_.data());
-        lattice_flat(lattice, a.y(), b.y() - a.y(), c.y() - a.y(), origin_.y(), row_y_.data());
-        lattice_flat(lattice, a.z(), b.z() - a.z(), c.z() - a.z(), origin_.z(), row_z_.data());
-      }
+      lattice_flat(lattice, a.x(), b.x() - a.x(), c.x() - a.x(), origin_.x(), row_x_.data());
+      lattice_flat(lattice, a.y(), b.y() - a.y(), c.y() - a.y(), origin_.y(), row_y_.data());
+      lattice_flat(lattice, a.z(), b.z() - a.z(), c.z() - a.z(), origin_.z(), row_z_.data());
       scatter(len, box);
     } else {
       // The lattice of for_each_lattice_point, one row (fixed j) at a time, two samples per SSE2
@@ -326,10 +314,14 @@ class TriangleRasterizer {
   }
 
   /// out[k] = floor((((a + u_k·e1) + v_k·e2) − origin) / voxel): one coordinate of every sample,
-  /// in the operation order of for_each_lattice_point and voxel_coord, two per instruction.
-  /// Precondition: every result lies within ±2^31.
+  /// in the operation order of for_each_lattice_point and voxel_coord, four per instruction
+  /// with AVX2, else two. Precondition: every result lies within ±2^31.
   void lattice_flat(const FlatLattice& f, double a, double e1, double e2, double origin,
                     std::int32_t* out) const {
+    if (avx2_) {
+      lattice_flat_avx2(f.u.data(), f.v.data(), f.u.size(), a, e1, e2, origin, voxel_, out);
+      return;
+    }
     const __m128d va = _mm_set1_pd(a), v1 = _mm_set1_pd(e1), v2 = _mm_set1_pd(e2),
                   vo = _mm_set1_pd(origin), vh = _mm_set1_pd(voxel_);
     for (std::size_t k = 0; k < f.u.size(); k += 2) {
