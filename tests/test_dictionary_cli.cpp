@@ -1,5 +1,6 @@
-// t3dv describe on a small .t3da built from procedural shapes: text, JSON keys of DESIGN.md,
-// Graphviz, and bad input (labels with the wrong frame count, missing files, bad usage).
+// t3dv describe on a small .t3da built from procedural shapes: text, the JSON keys of README's
+// `t3dv describe`, Graphviz, and bad input (labels with the wrong frame count, missing files,
+// bad usage).
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -1,4 +1,4 @@
-// The conformance metric's self-tests (issue 7, DESIGN.md "Quality metric").
+// The conformance metric's self-tests (issue 7; spec/conformance.md Part 1, the voxel-grid metric).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,7 +1,7 @@
-// The content-based encoder (paper §5.1, DESIGN.md): capture → per-frame aMRGs → topology
-// dictionary → one keyframe per class (its most central frame) as Draco bitstreams with their
-// textures and skin bindings → per-frame node transforms fitted to each frame's surface → an
-// optional residual layer → a .t3dv file written atomically.
+// The content-based encoder (paper §5.1; docs/architecture.md "Data flow"): capture → per-frame
+// aMRGs → topology dictionary → one keyframe per class (its most central frame) as Draco
+// bitstreams with their textures and skin bindings → per-frame node transforms fitted to each
+// frame's surface → an optional residual layer → a .t3dv file written atomically.
 //
 // Deterministic: the same capture and options give a byte-identical file for any thread count.
 // labels.json is read only for labels (options.labels_path); nothing else depends on it.

@@ -134,8 +134,9 @@ Status write_file_atomic(const std::string& path, const void* data, std::size_t 
 
 namespace t3dv {
 
-/// The labels of a capture's labels.json (DESIGN.md: {"fps": F, "frames": [{"label": ...},
-/// ...]}): one label per frame in frame order (other keys ignored) and the fps when present.
+/// The labels of a capture's labels.json ({"fps": F, "frames": [{"label": ...}, ...]}, see
+/// docs/architecture.md "Captures and labels.json"): one label per frame in frame order (other
+/// keys ignored) and the fps when present.
 struct CaptureLabels {
   std::vector<std::string> labels;
   std::optional<double> fps;

@@ -132,7 +132,7 @@ struct RecognizedFrame {
   /// The label was given by a learned label switch (RecognitionOptions::label_switches;
   /// label_class is then the class of the stable run that follows).
   bool label_switched = false;
-  /// "3" for class 3, "new-2" for the second provisional class (the DESIGN.md JSON form).
+  /// "3" for class 3, "new-2" for the second provisional class (README, `t3dv recognize`).
   std::string name() const;
 };
 

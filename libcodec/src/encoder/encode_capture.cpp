@@ -1,6 +1,6 @@
-// encode_capture: the encoder's stages in order (DESIGN.md "Data flow"). Parallel stages work
-// on independent units whose results are stored by index and written in a fixed order, so the
-// file does not depend on the thread count.
+// encode_capture: the encoder's stages in order (docs/architecture.md "Data flow"). Parallel
+// stages work on independent units whose results are stored by index and written in a fixed
+// order, so the file does not depend on the thread count.
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
