@@ -1,8 +1,9 @@
 """Canonical bytes of a decoded frame (spec/reconstruction.md section 5) from a decoder's PLY.
 
 The PLY is parsed from its header (any property order, comments, binary little-endian or ASCII),
-so decoders may write extra vertex properties (normals, ...) or comments: only x y z, the UVs
-(s t, or u v / texture_u texture_v) and the triangles enter the hash."""
+so decoders may write extra vertex properties or comments: only x y z, the UVs (s t, or u v /
+texture_u texture_v) and the triangles enter the hash; vertex normals (nx ny nz), when present,
+have a digest of their own (normals_bytes)."""
 
 import hashlib
 import struct
@@ -90,6 +91,11 @@ def _faces_fast(data, pos, count, props):
 
 def parse_ply(data):
     """(positions float32[V,3], uvs float32[V,2] or None, triangles int64[T,3])."""
+    return parse_ply_normals(data)[:3]
+
+
+def parse_ply_normals(data):
+    """parse_ply's three arrays and the vertex normals float32[V,3] (nx ny nz) or None."""
     fmt, elements, pos = _header(data)
     names = [e[0] for e in elements]
     if "vertex" not in names or "face" not in names:
@@ -120,6 +126,9 @@ def parse_ply(data):
         if a in vprops and b in vprops:
             uvs = np.stack([np.asarray(v[a], np.float32), np.asarray(v[b], np.float32)], axis=1)
             break
+    normals = None
+    if all(c in vprops for c in ("nx", "ny", "nz")):
+        normals = np.stack([np.asarray(v[c], np.float32) for c in ("nx", "ny", "nz")], axis=1)
     f = parsed["face"]
     if isinstance(f, np.ndarray):
         tris = f
@@ -128,7 +137,7 @@ def parse_ply(data):
         if any(len(r[key]) != 3 for r in f):
             raise PlyError("a face that is not a triangle")
         tris = np.array([r[key] for r in f], dtype=np.int64).reshape(-1, 3)
-    return pos_arr, uvs, tris
+    return pos_arr, uvs, tris, normals
 
 
 def _read_ascii(body, elements):
@@ -168,6 +177,21 @@ def canonical_bytes(positions, uvs, tris):
         raise PlyError("face index out of range")
     parts.append(np.ascontiguousarray(tris, dtype="<u4").tobytes())
     return b"".join(parts)
+
+
+def normals_bytes(normals):
+    """Canonical bytes of a frame's normals (spec/conformance.md 2.1): V u32, then V x
+    (nx, ny, nz) f32, little-endian."""
+    return struct.pack("<I", len(normals)) + np.ascontiguousarray(normals, dtype="<f4").tobytes()
+
+
+def ply_digests(path):
+    """(SHA-256 of the canonical bytes, SHA-256 of the canonical normals bytes or None)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    P, uvs, tris, normals = parse_ply_normals(data)
+    nd = None if normals is None else hashlib.sha256(normals_bytes(normals)).hexdigest()
+    return hashlib.sha256(canonical_bytes(P, uvs, tris)).hexdigest(), nd
 
 
 def ply_sha256(path):

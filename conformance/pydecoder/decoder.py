@@ -99,14 +99,18 @@ class Decoder:
         return r, step, own
 
     def frame(self, i):
+        """(positions, UVs or None, triangles, weld classes of the output) of frame i; the
+        output's normals are recon.normals over them (reconstruction.md section 5 item 5)."""
         f = self.f
         kf = self.keyframe(self._entry_keyframe(i))
         q, t = self.transforms(i, kf)
         M = recon.bone_matrices(q, t, kf.pivots)
         P = recon.skin(M, kf.positions, kf.ids, kf.weights)
+        if not hasattr(kf, "weld"):
+            kf.weld = recon.weld_classes(kf.positions)
+        weld = kf.weld
         res = self.residual(i, kf)
         if res is not None:
-            weld = recon.weld_classes(kf.positions)
             n = recon.normals(P, kf.triangles, weld)
             P = recon.displace(P, res[0], res[1], n)
             w, sub = res[2]
@@ -119,5 +123,5 @@ class Decoder:
                                   f"{len(st.weld_edges)} weld edges")
                 P = subdivision.positions(st, P, n, sub[1], sub[0])
                 uvs = None if kf.uvs is None else subdivision.uvs(st, kf.uvs)
-                return P, uvs, st.triangles
-        return P, kf.uvs, kf.triangles
+                return P, uvs, st.triangles, subdivision.output_weld(st, weld)
+        return P, kf.uvs, kf.triangles, weld

@@ -67,3 +67,13 @@ def uvs(st, uv):
     a, b = st.edges[:, 0], st.edges[:, 1]
     mid = np.stack([(uv[a, j] + uv[b, j]) * HALF for j in range(2)], axis=1).astype(np.float32)
     return np.concatenate([uv.astype(np.float32), mid]).astype(np.float32)
+
+
+def output_weld(st, weld):
+    """weld' of the output: weld[v] for v < V; for new vertex V + j the smallest new vertex with
+    the same weld edge (the first edge of that weld edge in visiting order)."""
+    first = np.full(len(st.weld_edges), -1, dtype=np.int64)
+    for j, e in enumerate(st.midpoint_of.tolist()):
+        if first[e] < 0:
+            first[e] = j
+    return np.concatenate([np.asarray(weld, dtype=np.int64), st.V + first[st.midpoint_of]])

@@ -4,7 +4,8 @@
 usage: t3dv_decode.py IN FRAME OUT.ply [--skim L]
 
 Writes frame FRAME of the output timeline (the full timeline, or skim level L's) as a binary
-little-endian PLY (vertex x y z [s t], faces as uchar/uint lists). On any defect it prints the
+little-endian PLY (vertex x y z [s t] nx ny nz, faces as uchar/uint lists); the normals are
+those of reconstruction.md section 4 over the output (section 5 item 5). On any defect it prints the
 error, writes nothing and exits 1 (2 for a usage error, 3 for an internal error: a defect that
 no check of this decoder caught before Python did)."""
 
@@ -18,20 +19,24 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np  # noqa: E402
 
 import chunks  # noqa: E402
+import recon  # noqa: E402
 from container import File  # noqa: E402
 from decoder import Decoder  # noqa: E402
 from errors import DecodeError  # noqa: E402
 
 
-def write_ply(path, P, uvs, tris):
+def write_ply(path, P, uvs, tris, normals=None):
     v = len(P)
     header = ["ply", "format binary_little_endian 1.0", "comment written by t3dv_decode.py",
               f"element vertex {v}", "property float x", "property float y", "property float z"]
     if uvs is not None:
         header += ["property float s", "property float t"]
+    if normals is not None:
+        header += ["property float nx", "property float ny", "property float nz"]
     header += [f"element face {len(tris)}", "property list uchar uint vertex_indices",
                "end_header"]
-    cols = [P.astype("<f4")] + ([uvs.astype("<f4")] if uvs is not None else [])
+    cols = [P.astype("<f4")] + ([uvs.astype("<f4")] if uvs is not None else []) + \
+        ([normals.astype("<f4")] if normals is not None else [])
     verts = np.ascontiguousarray(np.concatenate(cols, axis=1))
     faces = np.zeros(len(tris), dtype=np.dtype([("n", "u1"), ("i", "<u4", (3,))]))
     faces["n"] = 3
@@ -70,8 +75,8 @@ def main():
                   "frames", file=sys.stderr)
             return 2
         with tempfile.TemporaryDirectory(prefix="t3dvpy") as tmp:
-            P, uvs, tris = Decoder(f, tmp).frame(source)
-        write_ply(args.output, P, uvs, tris)
+            P, uvs, tris, weld = Decoder(f, tmp).frame(source)
+        write_ply(args.output, P, uvs, tris, recon.normals(P, tris, weld))
     except DecodeError as e:
         print(f"t3dv_decode: {e.kind}: {e}", file=sys.stderr)
         return 1
