@@ -13,3 +13,8 @@ add_test(NAME conformance_pydecoder
 add_test(NAME conformance_selftest COMMAND /usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/selftest)
 set_tests_properties(conformance_t3dv conformance_pydecoder conformance_selftest PROPERTIES
                      LABELS conformance TIMEOUT 900)
+# The mutation harness (conformance/mutants/): every mutant of the Python decoder, each breaking
+# one rule of spec/, must fail the suite on its default check frames (score 100 %).
+add_test(NAME conformance_mutants
+         COMMAND /usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/mutants/run --jobs 2)
+set_tests_properties(conformance_mutants PROPERTIES LABELS "conformance;mutants" TIMEOUT 900)

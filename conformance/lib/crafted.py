@@ -9,7 +9,6 @@ import struct
 import numpy as np
 import zstandard
 
-import t3dvfile
 from t3dvfile import NONE, Chunk, Frame, Model
 
 H64 = float(np.array([0x3F3504F3], dtype=np.uint32).view(np.float32)[0])
