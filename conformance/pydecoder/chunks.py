@@ -315,7 +315,7 @@ def parse_xfrm(f, frame, record, bones):
             raise parse(w, "non-zero reserved field")
         return ("interp", a, z)
     if kind != 0:
-        raise corrupt(w, f"unknown record kind {kind}")
+        raise parse(w, f"unknown record kind {kind}")
     n, packed = struct.unpack_from("<I", b, 4)[0], struct.unpack_from("<I", b, 12)[0]
     step = np.frombuffer(b, dtype="<f4", count=1, offset=8)[0]
     if n != bones:
@@ -362,7 +362,7 @@ def parse_resd(f, frame, record, vertex_count, max_midpoints=0):
     v, base, packed = struct.unpack_from("<I", b, 4)[0], *struct.unpack_from("<II", b, 12)
     step = np.frombuffer(b, dtype="<f4", count=1, offset=8)[0]
     if kind not in (0, 1):
-        raise corrupt(w, f"unknown record kind {kind}")
+        raise parse(w, f"unknown record kind {kind}")
     if v != vertex_count:
         raise corrupt(w, f"{v} vertices, the keyframe has {vertex_count}")
     if not (np.isfinite(step) and step > 0):
