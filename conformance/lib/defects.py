@@ -786,6 +786,18 @@ def residual_without_intra(m, data):
     return m.write()
 
 
+@_defect("a TRLR chunk before INDX (TRLR is only the last chunk)", "parse")
+def trlr_inside(m, data):
+    m.chunks.insert(len(m.chunks) - 2, t3dvfile.Chunk(b"TRLR", 0, bytes(40)))
+    return m.write()
+
+
+@_defect("a second INDX chunk (a copy of the INDX payload) before the real one", "parse")
+def second_indx(m, data):
+    m.chunks.insert(len(m.chunks) - 2, t3dvfile.Chunk(b"INDX", 0, bytes(m.index_chunk().payload)))
+    return m.write()
+
+
 @_defect("TRLR: end marker 'T3DVEND1'", "parse")
 def trailer_marker(m, data):
     out = bytearray(m.write())
@@ -865,4 +877,6 @@ REJECTS_2 += [
     ("r78_trailer_file_bytes", trailer_file_bytes, "single_mesh"),
     ("r79_trailer_index_offset", trailer_index_offset, "single_mesh"),
     ("r80_residual_without_intra", residual_without_intra, "single_mesh"),
+    ("r81_trlr_inside", trlr_inside, "single_mesh"),
+    ("r82_second_indx", second_indx, "single_mesh"),
 ]

@@ -138,7 +138,7 @@ class Model:
         if preamble_hook:
             preamble_hook(pre)
         out = bytearray(pre + struct.pack("<I", xxh3(pre[:12]) & 0xFFFFFFFF))
-        trlr = self.of_type(b"TRLR")[0]
+        trlr = self.chunks[-1]  # the last chunk: the trailer (a must-reject file may hold another)
         for c in self.chunks:
             if c is trlr:
                 break
