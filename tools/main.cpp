@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "cli.h"
+#include "t3dv/io.h"
 
 int main(int argc, char** argv) {
   using namespace t3dv::cli;
@@ -15,6 +16,8 @@ int main(int argc, char** argv) {
   // back to the kernel and page-fault it in again on the next keyframe (16 ms instead of 7).
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  // An interrupted write (Ctrl-C, kill, a closed terminal) removes its temporary files.
+  t3dv::remove_temporaries_on_signals();
   CLI::App app{"t3dv — content-based compression, skimming and description of 3D video"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "t3dv 0.1.0");

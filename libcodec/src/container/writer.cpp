@@ -8,9 +8,8 @@
 
 #include <cerrno>
 #include <cstring>
-#include <filesystem>
-#include <random>
 
+#include "../core/temp_files.h"
 #include "bytes.h"
 #include "t3dv/container.h"
 
@@ -20,47 +19,6 @@ using namespace container_detail;
 namespace f = format;
 
 namespace {
-
-/// A temporary file that is removed unless released.
-struct TempFile {
-  std::string path;
-  int fd = -1;
-  ~TempFile() { discard(); }
-  void discard() {
-    if (fd >= 0) ::close(fd);
-    fd = -1;
-    if (!path.empty()) ::unlink(path.c_str());
-    path.clear();
-  }
-};
-
-Status create_temp(const std::filesystem::path& target, const char* tag, TempFile& out) {
-  namespace fs = std::filesystem;
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) {
-    return not_found(target.string() + ": directory " + dir.string() + " does not exist");
-  }
-  std::random_device rd;
-  for (int attempt = 0; attempt < 16; ++attempt) {
-    // Built piecewise: g++ 12 warns falsely (-Wrestrict) on "." + std::string temporaries.
-    std::string name(1, '.');
-    name.append(target.filename().string()).append(1, '.').append(tag);
-    name.append(std::to_string(rd() % 1000000000u)).append(".tmp");
-    const std::string p = (dir / name).string();
-    const int fd = ::open(p.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fd >= 0) {
-      out.path = p;
-      out.fd = fd;
-      return {};
-    }
-    if (errno != EEXIST) {
-      return io_error(target.string() +
-                      ": cannot create a temporary file: " + std::strerror(errno));
-    }
-  }
-  return io_error(target.string() + ": cannot create a unique temporary file");
-}
 
 Status write_all(int fd, const std::uint8_t* p, std::size_t n, const std::string& path) {
   while (n > 0) {
@@ -94,8 +52,8 @@ bool reserved_type(std::uint32_t t) {
 struct ContainerWriter::Impl {
   std::string path;
   WriterOptions opt;
-  TempFile out;   // the file that becomes `path`
-  TempFile data;  // faststart only: the data chunks, copied after the index at finish
+  temp_files::TempEntry out;      // the file that becomes `path`
+  temp_files::TempEntry data;     // faststart only: the data chunks, copied after the index
   XXH3_state_t* hash = nullptr;   // file checksum of `out`, bytes [0, trailer)
   std::uint64_t out_pos = 0;      // bytes written to `out`
   std::uint64_t data_pos = 0;     // bytes written to the data file (faststart)
@@ -141,7 +99,7 @@ struct ContainerWriter::Impl {
   /// Writes one chunk (header, payload, padding) to `out`, or to `data` when faststart.
   Status write_chunk(std::uint32_t type, std::span<const std::uint8_t> payload) {
     const bool to_data = opt.faststart && !reserved_type(type);
-    const int fd = to_data ? data.fd : out.fd;
+    const int fd = to_data ? data.fd() : out.fd();
     std::uint64_t& pos = to_data ? data_pos : out_pos;
     const auto h = chunk_header(type, 0, payload);
     ChunkInfo c;
@@ -340,10 +298,10 @@ Status ContainerWriter::Impl::finish() {
     std::vector<std::uint8_t> buf(1u << 20);
     for (std::uint64_t done = 0; done < data_pos;) {
       const std::size_t n = std::size_t(std::min<std::uint64_t>(buf.size(), data_pos - done));
-      const ssize_t got = ::pread(data.fd, buf.data(), n, off_t(done));
+      const ssize_t got = ::pread(data.fd(), buf.data(), n, off_t(done));
       if (got < 0 && errno == EINTR) continue;
       if (got <= 0) return io_error(path + ": reading back the temporary data file failed");
-      T3DV_RETURN_IF_ERROR(emit(out.fd, {buf.data(), std::size_t(got)}, true));
+      T3DV_RETURN_IF_ERROR(emit(out.fd(), {buf.data(), std::size_t(got)}, true));
       done += std::uint64_t(got);
     }
     out_pos += data_pos;
@@ -360,16 +318,8 @@ Status ContainerWriter::Impl::finish() {
   if (out_pos != trailer_offset + f::kTrailerChunkBytes) {
     return internal_error(path + ": writer layout mismatch");
   }
-  if (::fsync(out.fd) != 0) return io_error(path + ": fsync failed: " + std::strerror(errno));
-  if (::close(out.fd) != 0) {
-    out.fd = -1;
-    return io_error(path + ": close failed: " + std::strerror(errno));
-  }
-  out.fd = -1;
-  if (::rename(out.path.c_str(), path.c_str()) != 0) {
-    return io_error(path + ": rename failed: " + std::strerror(errno));
-  }
-  out.path.clear();  // now the final file: do not remove it
+  if (::fsync(out.fd()) != 0) return io_error(path + ": fsync failed: " + std::strerror(errno));
+  T3DV_RETURN_IF_ERROR(out.close_and_rename(path));
   finished = true;
   return {};
 }
@@ -402,8 +352,10 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   impl->hash = XXH3_createState();
   if (!impl->hash) return internal_error("XXH3_createState failed");
   XXH3_64bits_reset(impl->hash);
-  T3DV_RETURN_IF_ERROR(create_temp(path, "t3dv", impl->out));
-  if (options.faststart) T3DV_RETURN_IF_ERROR(create_temp(path, "data", impl->data));
+  T3DV_ASSIGN_OR_RETURN(impl->out, temp_files::create_temp_file(path, "part"));
+  if (options.faststart) {
+    T3DV_ASSIGN_OR_RETURN(impl->data, temp_files::create_temp_file(path, "data"));
+  }
   // Preamble and HEAD are known now (the frame count is announced up front).
   std::vector<std::uint8_t> pre;
   pre.reserve(f::kPreambleBytes);
@@ -412,7 +364,7 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   w.u16(f::kVersionMajor);
   w.u16(f::kVersionMinor);
   w.u32(std::uint32_t(XXH3_64bits(pre.data(), pre.size())));
-  T3DV_RETURN_IF_ERROR(impl->emit(impl->out.fd, pre, true));
+  T3DV_RETURN_IF_ERROR(impl->emit(impl->out.fd(), pre, true));
   impl->out_pos = pre.size();
   const auto head = impl->head_payload();
   T3DV_RETURN_IF_ERROR(impl->write_chunk(f::kChunkHeader, head));

@@ -1,1 +1,1 @@
-t3dv_module(core SOURCES status.cpp)
+t3dv_module(core SOURCES status.cpp temp_files.cpp)

@@ -7,8 +7,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <random>
 
+#include "../core/temp_files.h"
 #include "t3dv/io.h"
 
 namespace t3dv {
@@ -47,44 +47,16 @@ Result<std::vector<std::uint8_t>> read_file_bytes(const std::string& path,
 }
 
 Status write_file_atomic(const std::string& path, const void* data, std::size_t size) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    return not_found(path + ": directory " + dir.string() + " does not exist");
-  std::random_device rd;
-  // Built by appends: GCC 12 flags `"." + string` with a false -Wrestrict positive.
-  std::string tmp_name = ".";
-  tmp_name += target.filename().string();
-  tmp_name += ".tmp";
-  tmp_name += std::to_string(rd() % 1000000);
-  const std::string tmp = (dir / tmp_name).string();
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) return io_error(path + ": cannot create temporary file: " + std::strerror(errno));
+  T3DV_ASSIGN_OR_RETURN(temp_files::TempEntry tmp, temp_files::create_temp_file(path, "part"));
   const auto* p = static_cast<const std::uint8_t*>(data);
   std::size_t done = 0;
   while (done < size) {
-    const ssize_t n = ::write(fd, p + done, size - done);
+    const ssize_t n = ::write(tmp.fd(), p + done, size - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return io_error(path + ": write failed: " + std::strerror(e));
-    }
+    if (n <= 0) return io_error(path + ": write failed: " + std::strerror(errno));
     done += std::size_t(n);
   }
-  if (::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    return io_error(path + ": close failed: " + std::strerror(errno));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    return io_error(path + ": rename failed: " + std::strerror(e));
-  }
-  return {};
+  return tmp.close_and_rename(path);
 }
 
 }  // namespace t3dv

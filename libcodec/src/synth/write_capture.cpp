@@ -1,5 +1,5 @@
-// write_synth_capture: frames in parallel (TBB), each written atomically by the io writers;
-// labels.json last, so a directory with labels.json is complete.
+// write_synth_capture: frames in parallel (TBB) into a staging directory, moved into place
+// whole when every file is written (t3dv/io.h StagedDirectory).
 #include <tbb/parallel_for.h>
 
 #include <atomic>
@@ -56,21 +56,25 @@ Status write_synth_capture(const SynthOptions& options, const std::string& dir,
                            const std::function<void(std::size_t, std::size_t)>& progress,
                            SynthWriteSummary* summary) {
   T3DV_ASSIGN_OR_RETURN(SynthCapture cap, SynthCapture::create(options));
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) {
-    return io_error(dir + ": cannot create directory" + (ec ? ": " + ec.message() : ""));
-  }
-  const fs::path root(dir);
+  // Every file goes to a staging directory first: a failed or interrupted synth leaves neither
+  // a half capture nor a changed one (StagedDirectory).
+  T3DV_ASSIGN_OR_RETURN(StagedDirectory out, StagedDirectory::begin(dir));
   const std::size_t n = cap.frame_count();
-  std::vector<std::string> written;
-  const std::string shared_mtl = (root / "capture.mtl").string();
+  // Paths are made before the parallel loop: StagedDirectory is not thread-safe.
+  std::vector<std::string> obj_paths(n), texture_paths(n), mtl_paths(n);
+  for (std::size_t f = 0; f < n; ++f) {
+    const FrameIndex fi{static_cast<std::uint32_t>(f)};
+    obj_paths[f] = out.path_for(cap.frame_file_name(fi));
+    if (options.per_frame_atlas) {
+      texture_paths[f] = out.path_for(cap.texture_file_name(fi));
+      mtl_paths[f] =
+          out.path_for(fs::path(cap.frame_file_name(fi)).replace_extension(".mtl").string());
+    }
+  }
+  const std::string shared_mtl = options.per_frame_atlas ? "" : out.path_for("capture.mtl");
   if (!options.per_frame_atlas) {
     T3DV_ASSIGN_OR_RETURN(Image atlas, cap.atlas(FrameIndex(0)));
-    const std::string tex = (root / cap.texture_file_name(FrameIndex(0))).string();
-    T3DV_RETURN_IF_ERROR(write_image(atlas, tex));
-    written.push_back(tex);
-    written.push_back(shared_mtl);
+    T3DV_RETURN_IF_ERROR(write_image(atlas, out.path_for(cap.texture_file_name(FrameIndex(0)))));
   }
 
   std::vector<std::vector<Vec3f>> joints(n);
@@ -84,11 +88,11 @@ Status write_synth_capture(const SynthOptions& options, const std::string& dir,
     const FrameIndex fi{static_cast<std::uint32_t>(f)};
     Status st = [&]() -> Status {
       T3DV_ASSIGN_OR_RETURN(SynthFrame frame, cap.frame(fi));
-      const std::string obj = (root / cap.frame_file_name(fi)).string();
+      const std::string& obj = obj_paths[f];
       if (options.per_frame_atlas) {
         T3DV_ASSIGN_OR_RETURN(Image atlas, cap.atlas(fi));
-        T3DV_RETURN_IF_ERROR(write_image(atlas, (root / cap.texture_file_name(fi)).string()));
-        T3DV_RETURN_IF_ERROR(write_obj(frame.mesh, obj));
+        T3DV_RETURN_IF_ERROR(write_image(atlas, texture_paths[f]));
+        T3DV_RETURN_IF_ERROR(write_obj(frame.mesh, obj, mtl_paths[f]));
       } else {
         // write_obj (re)writes the shared MTL atomically; its content is the same every frame.
         T3DV_RETURN_IF_ERROR(write_obj(frame.mesh, obj, shared_mtl));
@@ -113,25 +117,18 @@ Status write_synth_capture(const SynthOptions& options, const std::string& dir,
   for (const Status& s : errors) {
     if (!s.ok()) return s;
   }
-  for (std::size_t f = 0; f < n; ++f) {
-    const FrameIndex fi{static_cast<std::uint32_t>(f)};
-    written.push_back((root / cap.frame_file_name(fi)).string());
-    if (options.per_frame_atlas) {
-      written.push_back((root / cap.texture_file_name(fi)).string());
-      written.push_back(
-          (root / fs::path(cap.frame_file_name(fi)).replace_extension(".mtl")).string());
-    }
-  }
   const std::string labels = labels_json(cap, joints);
-  const std::string labels_path = (root / "labels.json").string();
-  T3DV_RETURN_IF_ERROR(write_file_atomic(labels_path, labels.data(), labels.size()));
-  written.push_back(labels_path);
+  T3DV_RETURN_IF_ERROR(
+      write_file_atomic(out.path_for("labels.json"), labels.data(), labels.size()));
+  T3DV_RETURN_IF_ERROR(out.commit());
   if (summary) {
     summary->frames = std::move(stats);
     summary->segments = cap.segments();
+    const std::vector<std::string> written = out.final_paths();
     summary->files_written = written.size();
     summary->bytes_written = 0;
     for (const std::string& p : written) {
+      std::error_code ec;
       const auto size = fs::file_size(p, ec);
       if (!ec) summary->bytes_written += size;
     }
