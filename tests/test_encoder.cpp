@@ -346,7 +346,7 @@ TEST(Encoder, BadCapturesFailBeforeAnyFileAppears) {
   // Options out of range.
   EncoderOptions q;
   q.quality = 10;
-  expect_fails(good, q, "--quality");
+  expect_fails(good, q, "quality must be in 0..9");
 }
 #endif
 

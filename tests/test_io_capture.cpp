@@ -17,7 +17,7 @@ std::string name_of(const std::string& p) {
 TEST(Capture, DirectorySortsNumericallyWithMixedPadding) {
   TempDir dir;
   for (const char* n :
-       {"frame_10.obj", "frame_2.obj", "frame_00001.ply", "frame_0003.OBJ", "frame_100.obj",
+       {"frame_12.obj", "frame_9.obj", "frame_00011.ply", "frame_0010.OBJ", "frame_8.obj",
         "texture.png", "frame_x.obj", "frame_5.txt", "labels.json.bak"}) {
     touch(dir.file(n));
   }
@@ -25,8 +25,8 @@ TEST(Capture, DirectorySortsNumericallyWithMixedPadding) {
   ASSERT_TRUE(c.ok()) << c.status().to_string();
   std::vector<std::string> names;
   for (const auto& p : c->frame_paths) names.push_back(name_of(p));
-  EXPECT_EQ(names, (std::vector<std::string>{"frame_00001.ply", "frame_2.obj", "frame_0003.OBJ",
-                                             "frame_10.obj", "frame_100.obj"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"frame_8.obj", "frame_9.obj", "frame_0010.OBJ",
+                                             "frame_00011.ply", "frame_12.obj"}));
   EXPECT_EQ(c->fps, 25.0);
   EXPECT_TRUE(c->labels_path.empty());
 }
@@ -66,6 +66,51 @@ TEST(Capture, DirectoryErrors) {
   EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(c.status().message().find("frame 7"), std::string::npos) << c.status().message();
   EXPECT_EQ(open_capture(dir.file("nothing")).status().code(), StatusCode::kNotFound);
+}
+
+TEST(Capture, AGapInTheNumberingIsAnErrorNamingTheMissingFrames) {
+  TempDir dir;
+  for (const char* n : {"frame_000.obj", "frame_001.obj", "frame_003.obj"}) touch(dir.file(n));
+  auto c = open_capture(dir.path().string());
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(c.status().message().find("frame 2 missing between frame_001.obj and frame_003.obj"),
+            std::string::npos)
+      << c.status().message();
+  touch(dir.file("frame_009.obj"));
+  std::filesystem::remove(dir.file("frame_003.obj"));
+  c = open_capture(dir.path().string());
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("frame 2 (and 6 more) missing"), std::string::npos)
+      << c.status().message();
+  // A capture may start at any number; a list file gives an explicit order with gaps.
+  std::filesystem::remove(dir.file("frame_000.obj"));
+  std::filesystem::remove(dir.file("frame_009.obj"));
+  touch(dir.file("frame_002.obj"));
+  EXPECT_TRUE(open_capture(dir.path().string()).ok());
+  write_text(dir.file("list.txt"), "frame_001.obj\nframe_009.obj\n");
+  touch(dir.file("frame_009.obj"));
+  EXPECT_TRUE(open_capture(dir.file("list.txt")).ok());
+}
+
+TEST(Capture, LabelsFpsErrorsNameTheFileKeyAndPosition) {
+  TempDir dir;
+  touch(dir.file("frame_0.obj"));
+  write_text(dir.file("labels.json"), R"({"fps": 1e-300})");
+  auto c = open_capture(dir.path().string());
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("labels.json: \"fps\": fps 1e-300 outside [0.001, 1000]"),
+            std::string::npos)
+      << c.status().message();
+  write_text(dir.file("labels.json"), "{\"fps\": 30,\n \"frames\": [}\n");
+  c = open_capture(dir.path().string());
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("labels.json:2:13: malformed JSON"), std::string::npos)
+      << c.status().message();
+  auto l = read_capture_labels(dir.file("labels.json"));
+  EXPECT_EQ(l.status().code(), StatusCode::kParseError);
+  EXPECT_NE(l.status().message().find("labels.json:2:13:"), std::string::npos)
+      << l.status().message();
 }
 
 TEST(Capture, ListFileAndSingleMesh) {

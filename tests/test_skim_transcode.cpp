@@ -473,7 +473,7 @@ TEST(SkimCli, BadInputFailsClearlyWithNoOutput) {
       {"skim " + src + " --target-ratio 0.5 -o " + out, 2, "target-ratio"},
       {"skim " + src + " --level 1 --target-ratio 2 -o " + out, 2, "excludes"},
       {"skim " + src + " -o " + out, 2, "--level"},
-      {"skim " + src + " --level 1 -o " + src, 1, "must not be the input"},
+      {"skim " + src + " --level 1 -o " + src, 2, "is the input"},
   };
   const auto before = read_file_bytes(src);
   for (const Case& c : cases) {

@@ -42,7 +42,8 @@ ToolRun run_tool_stdout(const std::string& args) {
   return r;
 }
 
-/// frame_1.obj: a textured box; frame_02.ply: a torus; frame_010.obj: box + torus.
+/// frame_1.obj: a textured box; frame_02.ply: a torus; frame_003.obj: box + torus (the
+/// numbering is consecutive with mixed padding).
 void make_capture(const TempDir& dir) {
   write_tiny_png(dir.file("skin.png"), 8, 5);
   Mesh box = make_box(Vec3f(-1, 0, -0.5f), Vec3f(1, 2, 0.5f));
@@ -53,7 +54,7 @@ void make_capture(const TempDir& dir) {
   ASSERT_TRUE(write_ply(torus, dir.file("frame_02.ply"), PlyEncoding::kBinaryBigEndian).ok());
   Mesh both = make_box(Vec3f(3, 3, 3), Vec3f(4, 4, 4));
   append_mesh(both, torus);
-  ASSERT_TRUE(write_obj(both, dir.file("frame_010.obj")).ok());
+  ASSERT_TRUE(write_obj(both, dir.file("frame_003.obj")).ok());
   write_text(dir.file("labels.json"), R"({"fps": 10})");
 }
 
@@ -68,7 +69,7 @@ TEST(StatCli, JsonOnTinyCapture) {
   ASSERT_EQ(f.size(), 3u);
   EXPECT_NE(f[0]["path"].get<std::string>().find("frame_1.obj"), std::string::npos);
   EXPECT_NE(f[1]["path"].get<std::string>().find("frame_02.ply"), std::string::npos);
-  EXPECT_NE(f[2]["path"].get<std::string>().find("frame_010.obj"), std::string::npos);
+  EXPECT_NE(f[2]["path"].get<std::string>().find("frame_003.obj"), std::string::npos);
   EXPECT_EQ(f[0]["vertices"], 8);
   EXPECT_EQ(f[0]["triangles"], 12);
   EXPECT_EQ(f[0]["components"], 1);
@@ -110,10 +111,10 @@ TEST(StatCli, JsonOnTinyCapture) {
 TEST(StatCli, BadInputExitsOneWithReaderMessage) {
   TempDir dir;
   make_capture(dir);
-  write_text(dir.file("frame_5.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n");
+  write_text(dir.file("frame_4.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n");
   const ToolRun r = run_tool("stat " + dir.path().string() + " -q");
   EXPECT_EQ(r.exit_code, 1) << r.out;
-  EXPECT_NE(r.out.find("frame_5.obj:4:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("frame_4.obj:4:"), std::string::npos) << r.out;
   const ToolRun missing = run_tool("stat " + dir.file("nothing") + " -q");
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_NE(missing.out.find("nothing"), std::string::npos);

@@ -3,12 +3,16 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "t3dv/io.h"
@@ -24,17 +28,126 @@ CommandRegistration::CommandRegistration(const char* name, CommandSetup setup) {
   command_registry().push_back({name, std::move(setup)});
 }
 
+namespace check {
+
+namespace {
+std::string interval_text(double lo, double hi, bool lo_open) {
+  return std::string(lo_open ? "(" : "[") + number_text(lo) + ", " + number_text(hi) + "]";
+}
+}  // namespace
+
+CLI::Validator real(double lo, double hi, bool lo_open) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const char* b = text.c_str();
+        char* end = nullptr;
+        const double v = text.empty() || std::isspace(static_cast<unsigned char>(text[0]))
+                             ? std::nan("")
+                             : std::strtod(b, &end);
+        if (!std::isfinite(v) || end != b + text.size() ||
+            text.find_first_of("xXnNiI") != std::string::npos)
+          return "'" + text + "' is not a finite decimal number";
+        if (v < lo || v > hi || (lo_open && v == lo))
+          return text + " is outside " + interval_text(lo, hi, lo_open);
+        return {};
+      },
+      "REAL in " + interval_text(lo, hi, lo_open));
+}
+
+CLI::Validator integer(long long lo, long long hi) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const std::size_t digits = text.size() - (!text.empty() && text[0] == '-' ? 1 : 0);
+        if (digits == 0 || digits > 18 ||
+            text.find_first_not_of("0123456789", text.size() - digits) != std::string::npos)
+          return "'" + text + "' is not a decimal integer";
+        const long long v = std::stoll(text);
+        if (v < lo || v > hi)
+          return text + " is outside " + std::to_string(lo) + ".." + std::to_string(hi);
+        return {};
+      },
+      "INT in " + std::to_string(lo) + ".." + std::to_string(hi));
+}
+
+CLI::Validator non_empty() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string { return text.empty() ? "must not be empty" : ""; },
+      "TEXT");
+}
+
+}  // namespace check
+
 void add_common_options(CLI::App* sub, CommonOptions& common) {
   sub->add_option("-j,--threads", common.threads, "Worker threads (default: all cores)")
-      ->check(CLI::Range(0, 1024));
+      ->check(check::integer(0, 1024));
   sub->add_flag("--quiet,-q", common.quiet, "No progress output");
   sub->add_option("--fps", common.fps, "Capture frame rate (else labels.json, else 25)")
-      ->check(CLI::Range(0.001, 1000.0));
+      ->check(check::real(kMinFps, kMaxFps));
 }
 
 int fail(const std::string& command, const Status& status) {
   std::cerr << "t3dv " << command << ": error: " << status.to_string() << "\n";
   return kExitFailure;
+}
+
+int usage_error(const std::string& command, const Status& status) {
+  std::cerr << "t3dv " << command << ": error: " << status.to_string() << "\n";
+  return kExitUsage;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+bool is_sidecar(const fs::path& p) {
+  std::string ext = p.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* e :
+       {".mtl", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".tga", ".exr", ".json"})
+    if (ext == e) return true;
+  return false;
+}
+
+}  // namespace
+
+Status check_output_not_input(const std::string& output, const std::vector<std::string>& inputs) {
+  std::error_code ec;
+  if (!fs::exists(output, ec)) return {};  // a new file cannot be an input
+  for (const std::string& in : inputs) {
+    std::error_code eq;
+    if (fs::equivalent(output, in, eq))
+      return invalid_argument("the output " + output + " is the input " + in +
+                              "; writing it would destroy the input");
+  }
+  return {};
+}
+
+Status check_output_writable(const std::string& output) {
+  if (output.empty()) return invalid_argument("the output path is empty");
+  const fs::path target(output);
+  std::error_code ec;
+  if (fs::is_directory(target, ec))
+    return invalid_argument(output + ": is a directory; give a file name");
+  return check_directory_writable(
+             (target.has_parent_path() ? target.parent_path() : fs::path(".")).string())
+      .with_context("cannot write " + output);
+}
+
+Result<std::vector<std::string>> capture_input_files(const std::string& capture_path) {
+  T3DV_ASSIGN_OR_RETURN(const Capture capture, open_capture(capture_path, 25.0));
+  std::vector<std::string> files = capture.frame_paths;
+  std::error_code ec;
+  if (fs::is_regular_file(capture_path, ec)) files.push_back(capture_path);  // a list or a mesh
+  if (!capture.labels_path.empty()) files.push_back(capture.labels_path);
+  std::set<fs::path> dirs;
+  for (const std::string& f : capture.frame_paths) dirs.insert(fs::path(f).parent_path());
+  for (const fs::path& d : dirs) {
+    std::error_code list_ec;
+    for (fs::directory_iterator it(d.empty() ? fs::path(".") : d, list_ec), end;
+         !list_ec && it != end; it.increment(list_ec))
+      if (is_sidecar(it->path())) files.push_back(it->path().string());
+  }
+  return files;
 }
 
 Status write_text_output(const std::string& path, const std::string& text) {
@@ -114,6 +227,51 @@ void Progress::finish() {
     s_->draw(true);
     std::fputc('\n', stderr);
   }
+}
+
+Result<ImageInfo> TextureChecks::check(const std::string& resolved_path) {
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = done_.find(resolved_path); it != done_.end()) return it->second;
+  }
+  Result<ImageInfo> r = check_texture_file(resolved_path);  // outside the lock: slow
+  std::lock_guard lock(mutex_);
+  return done_.emplace(resolved_path, std::move(r)).first->second;
+}
+
+Status TextureChecks::check_mesh(const Mesh& mesh, const std::string& mesh_path) {
+  for (const Material& m : mesh.materials) {
+    if (m.texture.empty()) continue;
+    const Result<ImageInfo> r = check(resolve_texture_path(mesh_path, m.texture));
+    if (!r.ok()) return r.status().with_context(mesh_path + ": texture " + m.texture);
+  }
+  return {};
+}
+
+Result<std::vector<std::string>> input_files(const std::string& path) {
+  std::error_code ec;
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (fs::is_directory(path, ec) || ext == ".obj" || ext == ".ply" || ext == ".txt" ||
+      ext == ".lst" || ext == ".list")
+    return capture_input_files(path);
+  return std::vector<std::string>{path};
+}
+
+int check_output_paths(const std::string& command, const std::string& output,
+                       const std::vector<std::string>& inputs) {
+  if (output == "-") return kExitOk;
+  std::vector<std::string> files;
+  for (const std::string& in : inputs) {
+    if (in.empty()) continue;
+    auto expanded = input_files(in);
+    if (!expanded.ok()) return fail(command, expanded.status());
+    files.insert(files.end(), expanded->begin(), expanded->end());
+  }
+  if (const Status s = check_output_not_input(output, files); !s.ok())
+    return usage_error(command, s);
+  if (const Status s = check_output_writable(output); !s.ok()) return fail(command, s);
+  return kExitOk;
 }
 
 }  // namespace t3dv::cli

@@ -21,6 +21,8 @@ struct AnalyzeOptions {
 int run_analyze(const AnalyzeOptions& o, const CommonOptions& common) {
   auto capture = open_capture(o.input, common.fps);
   if (!capture.ok()) return fail("analyze", capture.status());
+  if (const int code = check_output_paths("analyze", o.output, {o.input}); code != kExitOk)
+    return code;
   CaptureAnalysisOptions opts;
   opts.topology.levels = o.levels;
   opts.threads = common.threads;
@@ -64,7 +66,7 @@ CommandRegistration reg("analyze", [](CLI::App& root, const CommonOptions& commo
   sub->add_option("capture", opts->input, "capture directory, frame list or mesh file")->required();
   sub->add_option("-o,--output", opts->output, "the .t3da file to write")->required();
   sub->add_option("--levels", opts->levels, "finest Reeb graph level R (2^R intervals)")
-      ->check(CLI::Range(kMinReebLevels, kMaxReebLevels));
+      ->check(check::integer(kMinReebLevels, kMaxReebLevels));
   sub->add_flag("--json", opts->json, "print a JSON summary");
   return [opts, &common]() -> int { return run_analyze(*opts, common); };
 });

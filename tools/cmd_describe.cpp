@@ -1,7 +1,7 @@
 // t3dv describe IN.t3dv|FILE.t3da [--tau T] [--labels L] [--json|--dot]: the topology dictionary
 // of a capture — classes (sizes, labels), transitions, cycles, the action timeline and the skim
 // levels — read from a .t3dv's dict and skim chunks, or learned on the fly from a .t3da
-// (tools/model.h). Text, JSON with the DESIGN.md keys, or a Graphviz graph.
+// (tools/model.h). Text, JSON with the keys README's `t3dv describe` lists, or a Graphviz graph.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -199,7 +199,7 @@ CommandRegistration reg("describe", [](CLI::App& root, const CommonOptions& comm
                   "fly)")
       ->required();
   sub->add_option("--tau", opts->tau, "class threshold on SIM, in (0, 1] (default 0.1; .t3da only)")
-      ->check(CLI::Range(1e-9, 1.0));
+      ->check(check::real(0.0, 1.0, true));
   sub->add_option("--labels", opts->labels, "labels.json of the capture (class annotations)");
   auto* json = sub->add_flag("--json", opts->json,
                              "print JSON (classes, transitions, cycles, frames, actions, skim)");

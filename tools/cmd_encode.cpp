@@ -24,9 +24,23 @@ nlohmann::json finite_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
+/// Before any work: the output replaces no input (a frame, its material or texture, the
+/// labels, the analysis) and its directory takes a new file.
+int check_encode_paths(const EncodeCli& o) {
+  auto inputs = capture_input_files(o.input);
+  if (!inputs.ok()) return fail("encode", inputs.status());
+  for (const std::string& extra : {o.encoder.analysis_path, o.encoder.labels_path})
+    if (!extra.empty()) inputs->push_back(extra);
+  if (const Status s = check_output_not_input(o.output, *inputs); !s.ok())
+    return usage_error("encode", s);
+  if (const Status s = check_output_writable(o.output); !s.ok()) return fail("encode", s);
+  return kExitOk;
+}
+
 int run_encode(EncodeCli& o, const CommonOptions& common) {
   auto capture = open_capture(o.input, common.fps);
   if (!capture.ok()) return fail("encode", capture.status());
+  if (const int code = check_encode_paths(o); code != kExitOk) return code;
   o.encoder.threads = common.threads;
   std::unique_ptr<Progress> bar;
   std::string stage;
@@ -106,35 +120,37 @@ CommandRegistration reg("encode", [](CLI::App& root, const CommonOptions& common
   sub->add_option("capture", o->input, "capture directory, frame list or mesh file")->required();
   sub->add_option("-o,--output", o->output, "the .t3dv file to write")->required();
   sub->add_option("--analysis", o->encoder.analysis_path,
-                  "reuse a .t3da of this capture (its frame hashes must match)");
+                  "reuse a .t3da of this capture (its frame hashes must match)")
+      ->check(check::non_empty());
   sub->add_option("--tau", o->encoder.tau, "topology-class threshold")
-      ->check(CLI::Range(1e-9, 1.0));
+      ->check(check::real(0.0, 1.0, true));
   sub->add_option("--levels", o->encoder.levels, "finest Reeb graph level R")
-      ->check(CLI::Range(kMinReebLevels, kMaxReebLevels));
+      ->check(check::integer(kMinReebLevels, kMaxReebLevels));
   sub->add_option("--quality", o->encoder.quality,
                   "0 = keyframes + node transforms (the paper), 1..9 = residual layer, finer")
-      ->check(CLI::Range(kMinQuality, kMaxQuality));
+      ->check(check::integer(kMinQuality, kMaxQuality));
   sub->add_option("--store-level", o->encoder.store_level,
                   "0 = every frame stores transforms, 1 = only the skim level-1 frames")
-      ->check(CLI::Range(0, 1));
-  sub->add_option("--labels", o->encoder.labels_path, "labels.json to annotate classes with");
+      ->check(check::integer(0, 1));
+  sub->add_option("--labels", o->encoder.labels_path, "labels.json to annotate classes with")
+      ->check(check::non_empty());
   sub->add_option("--max-interpolation-error", o->encoder.max_interpolation_error_mm,
                   "level-1 skim: a frame is interpolated only within this RMS error, mm")
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(check::real(0.0, 1000.0));
   sub->add_option("--merge-rounds", o->encoder.merge_rounds,
                   "rate-distortion keyframe merging rounds (0: off)")
-      ->check(CLI::Range(0, 8));
+      ->check(check::integer(0, 8));
   sub->add_option("--tail-rounds", o->encoder.tail_rounds,
                   "rounds of keyframes for frames far under the mean PSNR (0: off; default 3 "
                   "with residuals, off at --quality 0)")
-      ->check(CLI::Range(0, 8));
+      ->check(check::integer(0, 8));
   sub->add_option("--tail-margin", o->encoder.tail_margin_db,
                   "the tail: frames more than this many dB under the mean")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(check::real(0.0, 100.0));
   sub->add_option("--subdivision-quality", o->encoder.subdivision_quality,
                   "qualities at or above this subdivide the residual layer once where it helps "
                   "(10: never)")
-      ->check(CLI::Range(1, kMaxQuality + 1));
+      ->check(check::integer(1, kMaxQuality + 1));
   sub->add_flag("--faststart", o->encoder.faststart, "put the index before the data");
   sub->add_flag("--json", o->json, "print a JSON summary");
   return [o, &common]() -> int { return run_encode(*o, common); };

@@ -153,7 +153,7 @@ CommandRegistration reg("find", [](CLI::App& root, const CommonOptions& common) 
   label->excludes(like);
   sub->add_option("--tau", opts->tau,
                   "class threshold on SIM, in (0, 1] (default: a .t3dv's own, else 0.1)")
-      ->check(CLI::Range(1e-9, 1.0))
+      ->check(check::real(0.0, 1.0, true))
       ->each([opts](const std::string&) { opts->tau_given = true; });
   sub->add_option("--labels", opts->labels,
                   "labels.json of the model's training frames (class annotations)");

@@ -23,11 +23,14 @@ struct MetricOptions {
   bool json = false;
 };
 
-Result<FrameMetric> measure_frame(const std::string& ref_path, const std::string& test_path) {
+Result<FrameMetric> measure_frame(const std::string& ref_path, const std::string& test_path,
+                                  TextureChecks& textures) {
   Result<Mesh> ref = read_mesh(ref_path);
   if (!ref.ok()) return ref.status();
+  T3DV_RETURN_IF_ERROR(textures.check_mesh(*ref, ref_path));
   Result<Mesh> test = read_mesh(test_path);
   if (!test.ok()) return test.status();
+  T3DV_RETURN_IF_ERROR(textures.check_mesh(*test, test_path));
   Result<FrameMetric> m = compare_meshes(*ref, *test);
   if (!m.ok()) return m.status().with_context(ref_path + " vs " + test_path);
   return m;
@@ -105,10 +108,11 @@ int run(const MetricOptions& o, const CommonOptions& common) {
                                            std::to_string(test->frame_paths.size())));
   }
   std::vector<std::optional<Result<FrameMetric>>> results(n);
+  TextureChecks textures;
   {
     Progress progress("metric", n, common.quiet);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) {
-      results[k] = measure_frame(ref->frame_paths[k], test->frame_paths[k]);
+      results[k] = measure_frame(ref->frame_paths[k], test->frame_paths[k], textures);
       progress.advance();
     });
   }

@@ -217,21 +217,18 @@ CommandRegistration reg("recognize", [](CLI::App& root, const CommonOptions& com
                   "\"unlimited\")");
   sub->add_option("--tau", opts->tau,
                   "match threshold on SIM, in (0, 1] (default: a .t3dv's own, else 0.1)")
-      ->check(CLI::Range(1e-9, 1.0))
+      ->check(check::real(0.0, 1.0, true))
       ->each([opts](const std::string&) { opts->tau_given = true; });
   sub->add_option("--labels", opts->labels,
                   "labels.json of the model's training frames (class annotations)");
   sub->add_option("--label-transfer", opts->label_transfer,
                   "a provisional class takes the label of the nearest dictionary class within "
                   "FACTOR * tau (default 2; 0: no label)")
+      ->check(check::real(0.0, 1000.0))
       ->check(CLI::Validator(
           [](std::string& v) -> std::string {
-            try {
-              const double f = std::stod(v);
-              if (f == 0 || (f >= 1 && f <= 1000)) return {};
-            } catch (...) {
-            }
-            return "expected 0 or a factor in [1, 1000], got " + v;
+            const double f = std::stod(v);  // a finite decimal: checked by check::real first
+            return f == 0 || f >= 1 ? "" : "expected 0 or a factor in [1, 1000], got " + v;
           },
           "0|[1,1000]"));
   sub->add_flag("--no-label-switches", opts->no_label_switches,

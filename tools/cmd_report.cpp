@@ -34,22 +34,6 @@ struct ReportOptions {
   int max_thumbnails = 64;
 };
 
-// Fails before any work when the output's directory is missing or not writable (the page is
-// still written atomically at the end, so a later failure leaves nothing either).
-Status check_output(const std::string& path) {
-  namespace fs = std::filesystem;
-  if (path.empty() || path == "-") return {};
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) return invalid_argument(path + ": is a directory");
-  fs::path dir = fs::path(path).parent_path();
-  if (dir.empty()) dir = ".";
-  if (!fs::is_directory(dir, ec))
-    return not_found("cannot write " + path + ": no directory " + dir.string());
-  if (::access(dir.c_str(), W_OK) != 0)
-    return io_error("cannot write " + path + ": directory " + dir.string() + " is not writable");
-  return {};
-}
-
 std::string summary_html(const ReportOptions& o, const ContainerReader& file, const Model& m) {
   using report::html_escape;
   const FileHeader& h = file.header();
@@ -87,7 +71,9 @@ int run(const ReportOptions& o, const CommonOptions& common) {
                  "--max-thumbnails >= 0 are required\n");
     return kExitUsage;
   }
-  if (Status s = check_output(o.output); !s.ok()) return fail("report", s);
+  if (const int code = check_output_paths("report", o.output, {o.input, o.reference});
+      code != kExitOk)
+    return code;
   auto opened = ContainerReader::open(o.input);
   if (!opened.ok()) return fail("report", opened.status());  // names the file
   const ContainerReader& file = *opened;
@@ -213,11 +199,14 @@ CommandRegistration reg("report", [](CLI::App& root, const CommonOptions& common
                   "the capture the file was encoded from: PSNR plot and a frame × frame "
                   "similarity matrix");
   sub->add_option("--max-matrix", opts->max_matrix,
-                  "similarity matrix items sampled evenly beyond this (default 500)");
+                  "similarity matrix items sampled evenly beyond this (default 500)")
+      ->check(check::integer(2, 100'000));
   sub->add_option("--max-psnr-frames", opts->max_psnr_frames,
-                  "PSNR frames sampled evenly beyond this (default 200)");
+                  "PSNR frames sampled evenly beyond this (default 200)")
+      ->check(check::integer(1, 1'000'000));
   sub->add_option("--max-thumbnails", opts->max_thumbnails,
-                  "thumbnails of the most used keyframes (default 64)");
+                  "thumbnails of the most used keyframes (default 64)")
+      ->check(check::integer(0, 4096));
   return [opts, &common]() -> int { return run(*opts, common); };
 });
 

@@ -80,6 +80,8 @@ int run_matrix(const SimOptions& o, const CommonOptions& common) {
     std::fprintf(stderr, "t3dv sim: --matrix needs -o M.png and --max-frames >= 1\n");
     return kExitUsage;
   }
+  if (const int code = check_output_paths("sim", o.output, {o.matrix}); code != kExitOk)
+    return code;
   AnalysisFile file;
   if (is_analysis_path(o.matrix)) {
     auto f = read_analysis(o.matrix);
@@ -138,9 +140,10 @@ CommandRegistration reg("sim", [](CLI::App& root, const CommonOptions& common) {
   sub->add_option("--matrix", opts->matrix, "capture or .t3da whose similarity matrix to draw");
   sub->add_option("-o,--output", opts->output, "the heat map image (.png) for --matrix");
   sub->add_option("--max-frames", opts->max_frames,
-                  "frames sampled evenly beyond this (default 500)");
+                  "frames sampled evenly beyond this (default 500)")
+      ->check(check::integer(1, 1'000'000));
   sub->add_option("--levels", opts->levels, "finest Reeb graph level R when analysing meshes")
-      ->check(CLI::Range(kMinReebLevels, kMaxReebLevels));
+      ->check(check::integer(kMinReebLevels, kMaxReebLevels));
   sub->add_flag("--json", opts->json, "print JSON (keys: dissimilarity, levels, pairs)");
   return [opts, &common, sub]() -> int {
     if (!opts->matrix.empty()) {

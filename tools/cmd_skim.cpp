@@ -26,6 +26,8 @@ int run_skim(const SkimCliOptions& o) {
     std::fprintf(stderr, "t3dv skim: error: give --level L or --target-ratio X\n");
     return kExitUsage;
   }
+  if (const int code = check_output_paths("skim", o.output, {o.input}); code != kExitOk)
+    return code;
   SkimTranscodeOptions so;
   so.level = o.level;
   so.target_ratio = o.target_ratio;
@@ -68,10 +70,10 @@ CommandRegistration reg("skim", [](CLI::App& root, const CommonOptions& /*common
   sub->add_option("input", o->input, "the .t3dv file")->required();
   sub->add_option("-o,--output", o->output, "the skimmed .t3dv to write")->required();
   auto* level = sub->add_option("--level", o->level, "skim level L (0..3) of the stored tables")
-                    ->check(CLI::Range(0, 3));
+                    ->check(check::integer(0, 3));
   auto* ratio = sub->add_option("--target-ratio", o->target_ratio,
                                 "the skim whose time compression is nearest X (>= 1)")
-                    ->check(CLI::Range(1.0, std::numeric_limits<double>::max()));
+                    ->check(check::real(1.0, 1e9));
   level->excludes(ratio);
   sub->add_flag("--json", o->json, "print the summary as JSON");
   return [o]() -> int { return run_skim(*o); };

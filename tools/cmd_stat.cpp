@@ -42,27 +42,8 @@ struct FrameStat {
   std::vector<TextureStat> textures;
 };
 
-/// Texture headers are shared by most frames of a capture: read each file once.
-class TextureCache {
- public:
-  std::optional<ImageInfo> get(const std::string& resolved) {
-    {
-      std::lock_guard lock(mutex_);
-      if (auto it = cache_.find(resolved); it != cache_.end()) return it->second;
-    }
-    std::optional<ImageInfo> info;
-    if (auto r = read_image_info(resolved); r.ok()) info = *r;
-    std::lock_guard lock(mutex_);
-    cache_.emplace(resolved, info);
-    return info;
-  }
-
- private:
-  std::mutex mutex_;
-  std::unordered_map<std::string, std::optional<ImageInfo>> cache_;
-};
-
-Result<FrameStat> stat_frame(const std::string& path, TextureCache& textures) {
+/// The frame's facts; a texture that does not decode whole fails the frame (TextureChecks).
+Result<FrameStat> stat_frame(const std::string& path, TextureChecks& textures) {
   T3DV_ASSIGN_OR_RETURN(const Mesh mesh, read_mesh(path));
   T3DV_ASSIGN_OR_RETURN(const MeshValidation v, validate_mesh(mesh, path));
   const MeshTopology topo = analyse_topology(mesh);
@@ -83,7 +64,9 @@ Result<FrameStat> stat_frame(const std::string& path, TextureCache& textures) {
     bool seen = false;
     for (const TextureStat& t : s.textures) seen = seen || t.path == m.texture;
     if (seen) continue;
-    s.textures.push_back({m.texture, textures.get(resolve_texture_path(path, m.texture))});
+    const Result<ImageInfo> info = textures.check(resolve_texture_path(path, m.texture));
+    if (!info.ok()) return info.status().with_context(path + ": texture " + m.texture);
+    s.textures.push_back({m.texture, *info});
   }
   return s;
 }
@@ -204,7 +187,7 @@ int run_stat(const StatOptions& opts, const CommonOptions& common) {
   const std::size_t n = cap->frame_paths.size();
   std::vector<std::optional<FrameStat>> stats(n);
   std::vector<Status> errors(n);
-  TextureCache textures;
+  TextureChecks textures;
   {
     Progress progress("stat", n, common.quiet);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -28,8 +29,27 @@ std::string histogram_text(const std::map<long, std::size_t>& h) {
   return s;
 }
 
+/// The script would be replaced by the capture when it lies in the output directory under a name
+/// synth writes (frame_*, texture*, capture.mtl, labels.json).
+Status check_script_not_output(const SynthCommandOptions& o) {
+  namespace fs = std::filesystem;
+  if (o.synth.script_path.empty()) return {};
+  std::error_code ec;
+  const fs::path script(o.synth.script_path);
+  fs::path dir = script.parent_path();
+  if (dir.empty()) dir = ".";
+  if (!fs::equivalent(dir, o.output, ec)) return {};
+  const std::string name = script.filename().string();
+  if (name == "labels.json" || name == "capture.mtl" || name.rfind("frame_", 0) == 0 ||
+      name.rfind("texture", 0) == 0)
+    return invalid_argument("the script " + o.synth.script_path + " is in the output directory " +
+                            o.output + " under a name synth writes; writing would destroy it");
+  return {};
+}
+
 int run_synth(SynthCommandOptions o, const CommonOptions& common) {
   if (common.fps) o.synth.fps = *common.fps;
+  if (const Status s = check_script_not_output(o); !s.ok()) return usage_error("synth", s);
   Progress progress("synth", o.synth.frames, common.quiet);
   const auto t0 = std::chrono::steady_clock::now();
   SynthWriteSummary summary;
@@ -109,12 +129,13 @@ CommandRegistration reg("synth", [](CLI::App& root, const CommonOptions& common)
   auto opts = std::make_shared<SynthCommandOptions>();
   sub->add_option("-o,--output", opts->output, "output directory (created if needed)")->required();
   sub->add_option("--frames", opts->synth.frames, "number of frames (default 750)")
-      ->check(CLI::Range(1u, 1'000'000u));
+      ->check(check::integer(1, 1'000'000));
   sub->add_option("--seed", opts->synth.seed,
-                  "noise, grid offsets, script order and timing (default 1: script as written)");
+                  "noise, grid offsets, script order and timing (default 1: script as written)")
+      ->check(check::integer(0, 999'999'999'999'999'999));
   sub->add_option("--triangles", opts->synth.triangles,
                   "approximate triangles per frame (default 30000)")
-      ->check(CLI::Range(500u, 2'000'000u));
+      ->check(check::integer(500, 2'000'000));
   sub->add_option("--script", opts->synth.script_path,
                   "motion script: lines 'action seconds [speed=X] [amplitude=X] [blend=S]'");
   sub->add_flag("--per-frame-atlas", opts->synth.per_frame_atlas,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -97,12 +98,23 @@ Result<Image> read_image(const std::string& path, const ImageReadLimits& limits 
 /// recognised by its signature.
 Result<Image> decode_image(const std::vector<std::uint8_t>& bytes,
                            const ImageReadLimits& limits = {});
+/// Decodes an image file completely (the header, then every row) so that it can be trusted as a
+/// texture: a truncated PNG or a file of random bytes fails here, not later in a player.
+/// Returns the header facts. Errors: kNotFound, kParseError naming the file, kLimitExceeded.
+Result<ImageInfo> check_texture_file(const std::string& path, const ImageReadLimits& limits = {});
 /// Writes by extension (.png, .jpg). Atomic.
 Status write_image(const Image& image, const std::string& path);
 /// Encodes to PNG or JPEG bytes (`format` "png" or "jpg"/"jpeg"; JPEG quality 95, alpha dropped).
 /// Errors: kInvalidArgument (unknown format, pixel count not width*height*channels,
 /// channels outside 1..4).
 Result<std::vector<std::uint8_t>> encode_image(const Image& image, const std::string& format);
+
+/// The frame rates a capture may have, in frames per second: one rule for options, labels.json
+/// and list files. The lower bound is the finest rate the container's fps_num/fps_den holds.
+inline constexpr double kMinFps = 0.001;
+inline constexpr double kMaxFps = 1000.0;
+/// Errors: kInvalidArgument "fps X outside [0.001, 1000]" (NaN and infinities included).
+Status validate_fps(double fps);
 
 /// The frames of a capture, in order.
 struct Capture {
@@ -117,7 +129,8 @@ struct Capture {
 /// paths are relative to the list's directory; blank lines and `#` comments skipped). A single
 /// mesh file is a one-frame capture. fps: `fps` if given, else labels.json's "fps", else 25.
 /// Errors: kNotFound, kParseError (bad list or labels.json), kInvalidArgument (no frames,
-/// fps out of (0, 1000], mixed numbering such as duplicate frame numbers).
+/// fps outside [kMinFps, kMaxFps], mixed numbering such as duplicate frame numbers, a gap in the
+/// numbering of a directory: frame 3 missing between 2 and 4).
 Result<Capture> open_capture(const std::string& path, std::optional<double> fps = std::nullopt);
 
 /// A material texture path resolved against the mesh file it came from (Material::texture
@@ -128,7 +141,47 @@ std::string resolve_texture_path(const std::string& mesh_path, const std::string
 Result<std::vector<std::uint8_t>> read_file_bytes(const std::string& path,
                                                   std::uint64_t max_bytes = 1ull << 32);
 /// Writes bytes to `path` through a temporary file in the same directory and a rename.
+/// Temporary files are named ".<name>.<tag>.<pid>.<n>.t3dv-tmp" and locked while written; each
+/// write first removes the stale ones of its target (writer gone, lock free), never a live one.
 Status write_file_atomic(const std::string& path, const void* data, std::size_t size);
+
+/// Checks that a file can be created in directory `dir` now, by making and removing a
+/// temporary file there. Errors: kNotFound (no such directory), kIoError (not writable).
+Status check_directory_writable(const std::string& dir);
+
+/// Makes SIGINT, SIGTERM and SIGHUP remove the temporary files and directories of writes in
+/// progress (write_file_atomic, ContainerWriter, StagedDirectory) before the process ends by
+/// that signal. For programs: call once at the start of main(); idempotent.
+void remove_temporaries_on_signals();
+
+/// The files a command writes into one directory, which appear there together or not at all.
+/// A directory that does not exist yet is built as a temporary directory beside it (missing
+/// parents are created) and renamed into place by commit(); in an existing directory the files
+/// are staged in a temporary directory inside it and moved in by commit(), so the files that
+/// were there before stay as they were until then. Destroying an uncommitted StagedDirectory
+/// removes everything it created, the parents included. Not thread-safe: one owner.
+class StagedDirectory {
+ public:
+  /// Errors: kInvalidArgument (`dir` exists and is not a directory), kIoError (cannot create or
+  /// write there).
+  static Result<StagedDirectory> begin(const std::string& dir);
+  StagedDirectory(StagedDirectory&&) noexcept;
+  StagedDirectory& operator=(StagedDirectory&&) noexcept;
+  ~StagedDirectory();
+
+  /// Where to write the file `name` (a plain file name, no directory part) before commit().
+  std::string path_for(const std::string& name);
+  /// The paths the files given to path_for() have once committed.
+  std::vector<std::string> final_paths() const;
+  /// Moves the files that were written into place. Errors: kIoError (then nothing created
+  /// remains).
+  Status commit();
+
+ private:
+  struct Impl;
+  explicit StagedDirectory(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace t3dv
 

@@ -40,7 +40,8 @@ class [[nodiscard]] Status {
   /// "parse error: a.obj:12: ..." — the code's name then the message.
   std::string to_string() const;
 
-  /// Returns a copy whose message is prefixed by `context` ("reading capture: ...").
+  /// Returns a copy whose message is prefixed by `context` ("reading capture: ..."), unless the
+  /// message already starts with "<context>:".
   Status with_context(const std::string& context) const;
 
  private:
@@ -104,6 +105,9 @@ inline Status internal_error(std::string m) {
 std::string at_line(const std::string& path, std::uint64_t line, const std::string& what);
 /// "path: byte N: what" — the position prefix of binary-format errors.
 std::string at_byte(const std::string& path, std::uint64_t offset, const std::string& what);
+/// A number as messages print it: at most 10 significant digits, exponent form for very large
+/// or small magnitudes ("1e+300", not 300 digits), "nan" / "inf" as such.
+std::string number_text(double v);
 
 }  // namespace t3dv
 

@@ -1,5 +1,7 @@
 #include "t3dv/status.h"
 
+#include <cstdio>
+
 namespace t3dv {
 
 const char* status_code_name(StatusCode code) {
@@ -33,6 +35,11 @@ std::string Status::to_string() const {
 
 Status Status::with_context(const std::string& context) const {
   if (ok()) return *this;
+  // A message that already starts with this context (an error raised with the file's name and
+  // passed up through a caller that adds it too) keeps it once: "x.t3dv: byte 8: ...".
+  if (message_.size() > context.size() && message_.compare(0, context.size(), context) == 0 &&
+      message_[context.size()] == ':')
+    return *this;
   return Status(code_, context + ": " + message_);
 }
 
@@ -42,6 +49,12 @@ std::string at_line(const std::string& path, std::uint64_t line, const std::stri
 
 std::string at_byte(const std::string& path, std::uint64_t offset, const std::string& what) {
   return path + ": byte " + std::to_string(offset) + ": " + what;
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
 }
 
 }  // namespace t3dv

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <mutex>
@@ -24,6 +25,7 @@
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
 #include "t3dv/encoder.h"
+#include "t3dv/io.h"
 #include "t3dv/quality.h"
 #include "t3dv/reeb_descriptor.h"
 #include "t3dv/reeb_oracle.h"
@@ -73,13 +75,13 @@ class FirstError {
 };
 
 Status check_options(const EncoderOptions& o) {
-  if (!(o.tau > 0.0 && o.tau <= 1.0)) return invalid_argument("--tau must be in (0, 1]");
+  if (!(o.tau > 0.0 && o.tau <= 1.0)) return invalid_argument("tau must be in (0, 1]");
   if (o.levels < kMinReebLevels || o.levels > kMaxReebLevels)
-    return invalid_argument("--levels must be in 1..5");
+    return invalid_argument("levels must be in 1..5");
   if (o.quality < kMinQuality || o.quality > kMaxQuality)
-    return invalid_argument("--quality must be in 0..9");
+    return invalid_argument("quality must be in 0..9");
   if (o.store_level != 0 && o.store_level != 1)
-    return invalid_argument("--store-level must be 0 or 1");
+    return invalid_argument("store level must be 0 or 1");
   if (o.intra_period == 0) return invalid_argument("intra period must be at least 1");
   if (!(o.max_interpolation_error_mm >= 0)) return invalid_argument("bad interpolation bound");
   if (!(o.translation_step > 0) || !std::isfinite(o.translation_step))
@@ -92,6 +94,17 @@ Status check_options(const EncoderOptions& o) {
   if (!(o.merge_bytes_per_db_frame >= 0) || !std::isfinite(o.merge_bytes_per_db_frame))
     return invalid_argument("merge bytes per dB must be a finite value >= 0");
   return {};
+}
+
+/// The output can be written: checked before the work, not reported after it.
+Status check_output_path(const std::string& out_path) {
+  const std::filesystem::path target(out_path);
+  std::error_code ec;
+  if (out_path.empty()) return invalid_argument("the output path is empty");
+  if (std::filesystem::is_directory(target, ec))
+    return invalid_argument(out_path + ": is a directory");
+  return check_directory_writable(target.has_parent_path() ? target.parent_path().string() : ".")
+      .with_context("cannot write " + out_path);
 }
 
 /// fps as a ratio of integers (exact for integer and 1/1000 rates).
@@ -716,6 +729,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
 Result<EncodeSummary> encode_capture(const Capture& capture, const std::string& out_path,
                                      const EncoderOptions& options) {
   T3DV_RETURN_IF_ERROR(check_options(options));
+  T3DV_RETURN_IF_ERROR(check_output_path(out_path));
   return run(capture, out_path, options);
 }
 

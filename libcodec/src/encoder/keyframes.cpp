@@ -76,20 +76,31 @@ Result<std::uint32_t> TextureTable::add(const std::string& path) {
     if (paths_[i] == path) return path_ordinal_[i];
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, read_file_bytes(path, 1ull << 30));
   TextureChunk t;
+  // Every texture is decoded whole before it is stored: a truncated PNG or a file of random
+  // bytes must fail the encode, not a player. PNG and JPEG are stored as read.
+  Result<Image> img = decode_image(bytes);
   if (starts_with(bytes, {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A})) {
     t.format = format::kTextureFormatPng;
   } else if (starts_with(bytes, {0xFF, 0xD8, 0xFF})) {
     t.format = format::kTextureFormatJpeg;
   } else {
     // Another format OpenImageIO reads: stored as PNG (lossless).
-    T3DV_ASSIGN_OR_RETURN(Image img, read_image(path));
-    T3DV_ASSIGN_OR_RETURN(bytes, encode_image(img, "png"));
+    img = read_image(path);
+    if (img.ok()) {
+      T3DV_ASSIGN_OR_RETURN(bytes, encode_image(*img, "png"));
+    }
     t.format = format::kTextureFormatPng;
   }
-  auto info = read_image_info(path);
-  if (!info.ok()) return info.status().with_context("texture");
-  t.width = std::uint32_t(info->width);
-  t.height = std::uint32_t(info->height);
+  if (!img.ok()) {
+    const std::string why = img.status().message();
+    const std::string prefix = "image in memory: ";
+    return Status(
+        img.status().code(),
+        path + ": texture cannot be decoded: " +
+            (why.compare(0, prefix.size(), prefix) == 0 ? why.substr(prefix.size()) : why));
+  }
+  t.width = std::uint32_t(img->width);
+  t.height = std::uint32_t(img->height);
   if (t.width > format::BaselineProfile::max_texture_width ||
       t.height > format::BaselineProfile::max_texture_height)
     return limit_exceeded(path + ": texture of " + std::to_string(t.width) + "x" +

@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iterator>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <string>
 
+#include "json_util.h"
 #include "t3dv/io.h"
 #include "text_util.h"
 
@@ -52,6 +53,20 @@ Status scan_directory(const std::string& dir, Capture& cap) {
   if (frames.empty()) {
     return invalid_argument(dir + ": no frame_<digits>.obj or .ply files in the directory");
   }
+  // A missing frame would shift every later frame in time without a word: refuse it, and say
+  // how to encode a capture with intended gaps (a list file gives the order explicitly).
+  for (auto it = frames.begin(), next = std::next(it); next != frames.end(); ++it, ++next) {
+    if (next->first != it->first + 1) {
+      const std::string a = fs::path(it->second).filename().string();
+      const std::string b = fs::path(next->second).filename().string();
+      const long long missing = next->first - it->first - 1;
+      return invalid_argument(
+          dir + ": frame " + std::to_string(it->first + 1) +
+          (missing > 1 ? " (and " + std::to_string(missing - 1) + " more)" : std::string()) +
+          " missing between " + a + " and " + b +
+          " (list the frames in a text file to encode a capture with gaps)");
+    }
+  }
   for (auto& [n, p] : frames) cap.frame_paths.push_back(std::move(p));
   return {};
 }
@@ -88,14 +103,14 @@ Status read_list(const std::string& list_path, Capture& cap) {
   return {};
 }
 
-Status check_fps(double fps, const std::string& where) {
-  if (!(fps > 0.0 && fps <= 1000.0)) {
-    return invalid_argument(where + "fps " + std::to_string(fps) + " outside (0, 1000]");
-  }
+}  // namespace
+
+Status validate_fps(double fps) {
+  if (!(fps >= kMinFps && fps <= kMaxFps))
+    return invalid_argument("fps " + number_text(fps) + " outside [" + number_text(kMinFps) + ", " +
+                            number_text(kMaxFps) + "]");
   return {};
 }
-
-}  // namespace
 
 Result<Capture> open_capture(const std::string& path, std::optional<double> fps) {
   Capture cap;
@@ -121,20 +136,16 @@ Result<Capture> open_capture(const std::string& path, std::optional<double> fps)
   if (regular_file_exists(labels)) cap.labels_path = labels.string();
 
   if (fps) {
-    T3DV_RETURN_IF_ERROR(check_fps(*fps, ""));
+    T3DV_RETURN_IF_ERROR(validate_fps(*fps));
     cap.fps = *fps;
   } else if (!cap.labels_path.empty()) {
     T3DV_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> bytes,
                           read_file_bytes(cap.labels_path, 1ull << 30));
-    const nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
-    if (j.is_discarded() || !j.is_object()) {
-      return parse_error(cap.labels_path + ": not a JSON object");
-    }
-    if (const auto it = j.find("fps"); it != j.end()) {
-      if (!it->is_number()) return parse_error(cap.labels_path + ": \"fps\" is not a number");
-      cap.fps = it->get<double>();
-      T3DV_RETURN_IF_ERROR(check_fps(cap.fps, cap.labels_path + ": "));
-    }
+    T3DV_ASSIGN_OR_RETURN(const nlohmann::json j,
+                          io_detail::parse_json_object(cap.labels_path, bytes));
+    T3DV_ASSIGN_OR_RETURN(const std::optional<double> labels_fps,
+                          io_detail::labels_fps(j, cap.labels_path));
+    if (labels_fps) cap.fps = *labels_fps;
   }
   return cap;
 }

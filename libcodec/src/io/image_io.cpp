@@ -115,6 +115,11 @@ Result<Image> read_image(const std::string& path, const ImageReadLimits& limits)
   return result;
 }
 
+Result<ImageInfo> check_texture_file(const std::string& path, const ImageReadLimits& limits) {
+  T3DV_ASSIGN_OR_RETURN(const Image image, read_image(path, limits));
+  return ImageInfo{image.width, image.height, image.channels};
+}
+
 Result<Image> decode_image(const std::vector<std::uint8_t>& bytes, const ImageReadLimits& limits) {
   const char* name = memory_name_for(bytes);
   if (!name) return parse_error("image in memory: unrecognised format (not PNG, JPEG, TIFF, BMP)");

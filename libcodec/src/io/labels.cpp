@@ -1,19 +1,15 @@
 #include <nlohmann/json.hpp>
 
+#include "json_util.h"
 #include "t3dv/io.h"
 
 namespace t3dv {
 
 Result<CaptureLabels> read_capture_labels(const std::string& path) {
   T3DV_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> bytes, read_file_bytes(path, 1ull << 30));
-  const nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return parse_error(path + ": not a JSON object");
+  T3DV_ASSIGN_OR_RETURN(const nlohmann::json j, io_detail::parse_json_object(path, bytes));
   CaptureLabels out;
-  if (const auto it = j.find("fps"); it != j.end()) {
-    if (!it->is_number() || !(it->get<double>() > 0))
-      return parse_error(path + ": \"fps\" is not a positive number");
-    out.fps = it->get<double>();
-  }
+  T3DV_ASSIGN_OR_RETURN(out.fps, io_detail::labels_fps(j, path));
   const auto frames = j.find("frames");
   if (frames == j.end() || !frames->is_array()) return parse_error(path + ": no \"frames\" array");
   out.labels.reserve(frames->size());
