@@ -36,6 +36,18 @@ struct DecoderLimits {
   std::uint32_t max_submeshes = format::BaselineProfile::max_submeshes;
 };
 
+/// Bytes a caller supplies at random offsets (an engine's virtual files, an Android asset, a
+/// cache): what ContainerReader::open reads instead of a path or a memory span. read() is called
+/// only from the thread using the reader, for ranges inside size(); a short or failed read
+/// returns a non-ok Status (kIoError), which the reader passes on with the offset it wanted.
+class RandomAccessInput {
+ public:
+  virtual ~RandomAccessInput() = default;
+  virtual std::uint64_t size() const = 0;
+  /// Copies [offset, offset + bytes) to out.
+  virtual Status read(std::uint64_t offset, std::uint64_t bytes, std::uint8_t* out) const = 0;
+};
+
 /// The decoded HEAD chunk and preamble.
 struct FileHeader {
   std::uint16_t version_major = format::kVersionMajor;
@@ -91,6 +103,10 @@ class ContainerReader {
   static Result<ContainerReader> open(std::span<const std::uint8_t> bytes,
                                       const DecoderLimits& limits = {},
                                       const std::string& name = "<memory>");
+  /// Same, over a caller's random-access input, which the reader owns from then on.
+  static Result<ContainerReader> open(std::unique_ptr<RandomAccessInput> input,
+                                      const DecoderLimits& limits = {},
+                                      const std::string& name = "<input>");
 
   ContainerReader(ContainerReader&&) noexcept;
   ContainerReader& operator=(ContainerReader&&) noexcept;

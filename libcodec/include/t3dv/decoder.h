@@ -96,6 +96,10 @@ class Decoder {
   static Result<Decoder> open(std::span<const std::uint8_t> bytes,
                               const DecoderOptions& options = {},
                               const std::string& name = "<memory>");
+  /// Over a caller's random-access input (owned by the decoder from then on).
+  static Result<Decoder> open(std::unique_ptr<RandomAccessInput> input,
+                              const DecoderOptions& options = {},
+                              const std::string& name = "<input>");
   Decoder(Decoder&&) noexcept;
   Decoder& operator=(Decoder&&) noexcept;
   ~Decoder();

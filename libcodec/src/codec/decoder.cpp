@@ -342,6 +342,17 @@ Result<Decoder> Decoder::open(std::span<const std::uint8_t> bytes, const Decoder
   return Decoder(std::move(impl));
 }
 
+Result<Decoder> Decoder::open(std::unique_ptr<RandomAccessInput> input,
+                              const DecoderOptions& options, const std::string& name) {
+  T3DV_ASSIGN_OR_RETURN(ContainerReader r,
+                        ContainerReader::open(std::move(input), options.limits, name));
+  T3DV_RETURN_IF_ERROR(check_opened(r, name));
+  auto impl = std::make_unique<Impl>(std::move(r));
+  impl->options = options;
+  impl->cache_budget = std::min(options.cache_bytes, options.limits.max_keyframe_cache_bytes);
+  return Decoder(std::move(impl));
+}
+
 const ContainerReader& Decoder::container() const {
   return impl_->reader;
 }

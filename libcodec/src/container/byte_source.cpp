@@ -1,12 +1,13 @@
-// Memory and pread-backed byte sources for the reader.
+// Memory, file and caller-input byte sources for the reader. Files are read with std::ifstream
+// (no POSIX calls, so the decode path builds on any C++20 platform); a mutex makes a shared
+// source's seek + read pairs atomic, as pread was.
 #include "byte_source.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
 
 namespace t3dv::container_detail {
 namespace {
@@ -29,31 +30,54 @@ class MemorySource final : public ByteSource {
 
 class FileSource final : public ByteSource {
  public:
-  FileSource(int fd, std::uint64_t size, std::string path)
-      : fd_(fd), size_(size), path_(std::move(path)) {}
-  ~FileSource() override { ::close(fd_); }
+  FileSource(std::ifstream in, std::uint64_t size, std::string path)
+      : in_(std::move(in)), size_(size), path_(std::move(path)) {}
   std::uint64_t size() const override { return size_; }
   Status read(std::uint64_t offset, std::uint64_t bytes, std::uint8_t* out) const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    in_.clear();
+    in_.seekg(std::streamoff(offset));
     std::uint64_t done = 0;
-    while (done < bytes) {
-      const ssize_t n = ::pread(fd_, out + done, std::size_t(bytes - done), off_t(offset + done));
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        return io_error(
-            path_ + ": read of " + std::to_string(bytes) + " bytes at byte " +
-            std::to_string(offset) + " failed" +
-            (n < 0 ? std::string(": ") + std::strerror(errno) : std::string(" (file shrank)")));
-      }
-      done += std::uint64_t(n);
+    while (in_ && done < bytes) {
+      // read() takes a std::streamsize; large ranges go in pieces.
+      const std::uint64_t piece = std::min<std::uint64_t>(bytes - done, 1ull << 30);
+      in_.read(reinterpret_cast<char*>(out + done), std::streamsize(piece));
+      done += std::uint64_t(in_.gcount());
+    }
+    if (done != bytes) {
+      return io_error(path_ + ": read of " + std::to_string(bytes) + " bytes at byte " +
+                      std::to_string(offset) + " failed (" + std::to_string(done) +
+                      " bytes read; the file shrank or cannot be read)");
     }
     return {};
   }
   std::span<const std::uint8_t> view(std::uint64_t, std::uint64_t) const override { return {}; }
 
  private:
-  int fd_;
+  mutable std::mutex mutex_;
+  mutable std::ifstream in_;
   std::uint64_t size_;
   std::string path_;
+};
+
+class InputSource final : public ByteSource {
+ public:
+  InputSource(std::unique_ptr<RandomAccessInput> in, std::string name)
+      : in_(std::move(in)), size_(in_->size()), name_(std::move(name)) {}
+  std::uint64_t size() const override { return size_; }
+  Status read(std::uint64_t offset, std::uint64_t bytes, std::uint8_t* out) const override {
+    if (bytes == 0) return {};
+    const Status s = in_->read(offset, bytes, out);
+    if (s.ok()) return s;
+    return Status(s.code(), name_ + ": read of " + std::to_string(bytes) + " bytes at byte " +
+                                std::to_string(offset) + " failed: " + s.message());
+  }
+  std::span<const std::uint8_t> view(std::uint64_t, std::uint64_t) const override { return {}; }
+
+ private:
+  std::unique_ptr<RandomAccessInput> in_;
+  std::uint64_t size_;
+  std::string name_;
 };
 
 }  // namespace
@@ -63,19 +87,23 @@ std::unique_ptr<ByteSource> memory_source(std::span<const std::uint8_t> bytes) {
 }
 
 Result<std::unique_ptr<ByteSource>> file_source(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    const int e = errno;
-    if (e == ENOENT) return not_found(path + ": no such file");
-    return io_error(path + ": " + std::strerror(e));
-  }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    return io_error(path + ": not a regular file");
-  }
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found) return not_found(path + ": no such file");
+  if (ec) return io_error(path + ": " + ec.message());
+  if (st.type() != fs::file_type::regular) return io_error(path + ": not a regular file");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) return io_error(path + ": " + ec.message());
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return io_error(path + ": cannot be opened for reading");
   return std::unique_ptr<ByteSource>(
-      std::make_unique<FileSource>(fd, std::uint64_t(st.st_size), path));
+      std::make_unique<FileSource>(std::move(in), std::uint64_t(size), path));
+}
+
+std::unique_ptr<ByteSource> input_source(std::unique_ptr<RandomAccessInput> input,
+                                         const std::string& name) {
+  return std::make_unique<InputSource>(std::move(input), name);
 }
 
 }  // namespace t3dv::container_detail

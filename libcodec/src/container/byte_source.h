@@ -1,5 +1,6 @@
-// Where a ContainerReader's bytes come from: a caller's memory span or a file read with pread
-// (so that reading frame i touches only the byte ranges it needs, from any thread).
+// Where a ContainerReader's bytes come from: a caller's memory span, a file (read with portable
+// C++ streams, so that reading frame i touches only the byte ranges it needs), or a caller's
+// RandomAccessInput.
 #pragma once
 
 #include <cstdint>
@@ -7,6 +8,7 @@
 #include <span>
 #include <string>
 
+#include "t3dv/container.h"
 #include "t3dv/status.h"
 
 namespace t3dv::container_detail {
@@ -24,5 +26,8 @@ class ByteSource {
 std::unique_ptr<ByteSource> memory_source(std::span<const std::uint8_t> bytes);
 /// Opens a regular file. Errors: kNotFound, kIoError.
 Result<std::unique_ptr<ByteSource>> file_source(const std::string& path);
+/// A caller's input; `name` is used in messages.
+std::unique_ptr<ByteSource> input_source(std::unique_ptr<RandomAccessInput> input,
+                                         const std::string& name);
 
 }  // namespace t3dv::container_detail

@@ -661,6 +661,18 @@ Result<ContainerReader> ContainerReader::open(std::span<const std::uint8_t> byte
   return ContainerReader(std::move(impl));
 }
 
+Result<ContainerReader> ContainerReader::open(std::unique_ptr<RandomAccessInput> input,
+                                              const DecoderLimits& limits,
+                                              const std::string& name) {
+  if (!input) return invalid_argument(name + ": no input");
+  auto impl = std::make_unique<Impl>();
+  impl->name = name;
+  impl->limits = limits;
+  impl->src = input_source(std::move(input), name);
+  T3DV_RETURN_IF_ERROR(impl->open());
+  return ContainerReader(std::move(impl));
+}
+
 const FileHeader& ContainerReader::header() const {
   return impl_->header;
 }
