@@ -3,5 +3,5 @@
 # stored dictionary. The encoder lives in src/encoder (t3dv::codec only).
 t3dv_module(codec
   SOURCES keyframe_codec.cpp rigid_transform.cpp skinning.cpp payloads.cpp residual.cpp
-          decoder.cpp stored_dictionary.cpp subdivision.cpp
+          decoder.cpp stored_dictionary.cpp subdivision.cpp codec_hooks.cpp
   DEPS t3dv_core t3dv_mesh t3dv_container t3dv_dictionary draco::draco zstd::libzstd_shared)

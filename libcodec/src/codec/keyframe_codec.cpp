@@ -1,11 +1,12 @@
 #include "t3dv/keyframe_codec.h"
 
-#include <draco/compression/decode.h>
 #include <draco/compression/expert_encode.h>
 #include <draco/mesh/mesh.h>
 
 #include <algorithm>
 #include <numeric>
+
+#include "t3dv/codec_hooks.h"
 
 namespace t3dv {
 namespace {
@@ -176,72 +177,37 @@ Result<std::vector<std::uint8_t>> encode_keyframe_mesh(const Mesh& mesh,
 Result<Mesh> decode_keyframe_mesh(std::span<const std::uint8_t> bytes,
                                   const KeyframeLimits& limits) {
   T3DV_ASSIGN_OR_RETURN(const DracoPrefix prefix, parse_draco_prefix(bytes, limits));
-  draco::DecoderBuffer buffer;
-  buffer.Init(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  draco::Decoder decoder;
-  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
-  if (!decoded.ok()) {
-    return corrupt(std::string("keyframe bitstream: Draco decode failed: ") +
-                   decoded.status().error_msg());
-  }
-  const std::unique_ptr<draco::Mesh> dm = std::move(decoded).value();
-  const std::uint32_t np = dm->num_points();
-  const std::uint32_t nf = dm->num_faces();
-  if (np == 0 || np > limits.max_vertices || nf != prefix.faces) {
+  DracoMeshData dm;
+  T3DV_RETURN_IF_ERROR(codec_hooks().draco_decode(bytes, dm));
+  const std::uint32_t np = dm.point_count;
+  const std::uint64_t nf = dm.faces.size() / 3;
+  if (np == 0 || np > limits.max_vertices || nf != prefix.faces || dm.faces.size() % 3 != 0 ||
+      dm.positions.size() != std::size_t(np) * 3 || dm.materials.size() != np ||
+      (!dm.uvs.empty() && dm.uvs.size() != std::size_t(np) * 2)) {
     return corrupt("keyframe bitstream: decoded " + std::to_string(np) + " points and " +
                    std::to_string(nf) + " faces (header: " + std::to_string(prefix.faces) +
                    " faces)");
   }
-  const draco::PointAttribute* pos = nullptr;
-  const draco::PointAttribute* uv = nullptr;
-  const draco::PointAttribute* mat = nullptr;
-  for (int i = 0; i < dm->num_attributes(); ++i) {
-    const draco::PointAttribute* a = dm->attribute(i);
-    const auto type = a->attribute_type();
-    if (type == draco::GeometryAttribute::POSITION && !pos && a->num_components() == 3) {
-      pos = a;
-    } else if (type == draco::GeometryAttribute::TEX_COORD && !uv && a->num_components() == 2) {
-      uv = a;
-    } else if (type == draco::GeometryAttribute::GENERIC && !mat && a->num_components() == 1 &&
-               a->data_type() == draco::DT_UINT16) {
-      mat = a;
-    } else {
-      return corrupt("keyframe bitstream: unexpected Draco attribute " + std::to_string(i));
-    }
-  }
-  if (!pos || !mat) return corrupt("keyframe bitstream: position or material attribute missing");
+  const bool uv = !dm.uvs.empty();
   Mesh mesh;
   mesh.positions.resize(np);
   if (uv) mesh.uvs.resize(np);
-  std::vector<std::uint16_t> point_material(np);
   for (std::uint32_t p = 0; p < np; ++p) {
-    const draco::PointIndex pi(p);
-    float xyz[3];
-    if (!pos->ConvertValue<float, 3>(pos->mapped_index(pi), xyz)) {
-      return corrupt("keyframe bitstream: unreadable position of point " + std::to_string(p));
-    }
+    const float* xyz = &dm.positions[3 * std::size_t(p)];
     mesh.positions[p] = Vec3f(xyz[0], xyz[1], xyz[2]);
-    if (uv) {
-      float st[2];
-      if (!uv->ConvertValue<float, 2>(uv->mapped_index(pi), st)) {
-        return corrupt("keyframe bitstream: unreadable uv of point " + std::to_string(p));
-      }
-      mesh.uvs[p] = Vec2f(st[0], st[1]);
-    }
-    std::uint16_t m = 0;
-    mat->GetMappedValue(pi, &m);
+    if (uv) mesh.uvs[p] = Vec2f(dm.uvs[2 * std::size_t(p)], dm.uvs[2 * std::size_t(p) + 1]);
+    const std::uint16_t m = dm.materials[p];
     if (m >= limits.material_count) {
       return corrupt("keyframe bitstream: point " + std::to_string(p) + " has material " +
                      std::to_string(m) + " of " + std::to_string(limits.material_count));
     }
-    point_material[p] = m;
   }
+  const std::vector<std::uint16_t>& point_material = dm.materials;
   std::vector<Triangle> faces(nf);
   std::vector<std::uint16_t> face_material(nf);
   for (std::uint32_t f = 0; f < nf; ++f) {
-    const auto& face = dm->face(draco::FaceIndex(f));
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t p = face[k].value();
+      const std::uint32_t p = dm.faces[3 * std::size_t(f) + k];
       if (p >= np)
         return corrupt("keyframe bitstream: face " + std::to_string(f) + " out of range");
       faces[f][k] = p;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "../container/bytes.h"
+#include "t3dv/codec_hooks.h"
 #include "t3dv/codec_payloads.h"
 
 namespace t3dv {
@@ -35,24 +36,25 @@ Result<std::vector<std::uint8_t>> zstd_pack(std::span<const std::uint8_t> raw, i
 /// size is checked before any allocation.
 Result<std::vector<std::uint8_t>> zstd_unpack(std::span<const std::uint8_t> packed,
                                               std::uint64_t expected, std::uint64_t offset) {
-  const unsigned long long declared = ZSTD_getFrameContentSize(packed.data(), packed.size());
-  if (declared == ZSTD_CONTENTSIZE_ERROR) return parse_error(at(offset, "not a zstd frame"));
-  if (declared == ZSTD_CONTENTSIZE_UNKNOWN || declared != expected) {
-    return parse_error(at(
-        offset, "zstd frame declares " +
-                    (declared == ZSTD_CONTENTSIZE_UNKNOWN ? std::string("no size")
-                                                          : std::to_string(declared) + " bytes") +
-                    ", the layout needs " + std::to_string(expected)));
+  const ZstdFrameInfo info = codec_hooks().zstd_frame_info(packed);
+  if (!info.valid) return parse_error(at(offset, "not a zstd frame"));
+  if (!info.size_declared || info.content_bytes != expected) {
+    return parse_error(
+        at(offset, "zstd frame declares " +
+                       (!info.size_declared ? std::string("no size")
+                                            : std::to_string(info.content_bytes) + " bytes") +
+                       ", the layout needs " + std::to_string(expected)));
   }
-  if (ZSTD_findFrameCompressedSize(packed.data(), packed.size()) != packed.size()) {
+  if (info.frame_bytes != packed.size()) {
     return parse_error(at(offset, "zstd frame does not fill its " + std::to_string(packed.size()) +
                                       " bytes exactly"));
   }
   std::vector<std::uint8_t> out(expected);
-  const std::size_t n = ZSTD_decompress(out.data(), out.size(), packed.data(), packed.size());
-  if (ZSTD_isError(n) || n != expected) {
+  std::size_t n = 0;
+  const Status s = codec_hooks().zstd_decompress(packed, out, n);
+  if (!s.ok() || n != expected) {
     return parse_error(at(offset, std::string("zstd frame is damaged: ") +
-                                      (ZSTD_isError(n) ? ZSTD_getErrorName(n) : "short output")));
+                                      (!s.ok() ? s.message() : std::string("short output"))));
   }
   return out;
 }
