@@ -2,6 +2,12 @@ cmake_minimum_required(VERSION 3.25)
 project(t3dv VERSION 0.1.0 LANGUAGES CXX C
         DESCRIPTION "Content-based compression of 3D video (textured mesh sequences)")
 
+# The .t3dv format version the decoder implements (spec/t3dv-format.md; format.h must agree, a
+# static_assert checks) and the shared decoder library's ABI version (its SOVERSION).
+set(T3DV_FORMAT_VERSION_MAJOR 1)
+set(T3DV_FORMAT_VERSION_MINOR 0)
+set(T3DV_ABI_VERSION 0)
+
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -46,6 +52,7 @@ if(T3DV_FUZZ)
   include(fuzz/flags.cmake)
 endif()
 add_subdirectory(libcodec)
+add_subdirectory(examples)
 add_subdirectory(tools)
 if(T3DV_BUILD_TESTS)
   enable_testing()

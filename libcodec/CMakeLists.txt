@@ -3,6 +3,10 @@
 #   t3dv::decoder  what a player needs (no OpenImageIO, no encoder)
 #   t3dv::codec    everything (decoder + analysis, encoder, I/O, synth, metric)
 set(T3DV_PUBLIC_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Generated public headers: t3dv/version.h (the SDK and format versions, from the project's).
+set(T3DV_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/generated/include)
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in ${T3DV_GENERATED_INCLUDE}/t3dv/version.h
+               @ONLY)
 
 # Module object libraries are t3dv_<module>; the aggregates are t3dv_lib_<name> (exported as
 # t3dv::decoder / t3dv::codec).
@@ -13,6 +17,7 @@ function(t3dv_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
   add_library(t3dv_${name} OBJECT ${M_SOURCES})
   target_include_directories(t3dv_${name} PUBLIC $<BUILD_INTERFACE:${T3DV_PUBLIC_INCLUDE}>
+                                          $<BUILD_INTERFACE:${T3DV_GENERATED_INCLUDE}>
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(t3dv_${name} PUBLIC ${M_DEPS})
   set_property(GLOBAL APPEND PROPERTY T3DV_MODULES ${name})
@@ -29,14 +34,14 @@ function(t3dv_link_modules target)
 endfunction()
 
 # Modules in dependency order; each src/<m>/CMakeLists.txt calls t3dv_module(<m> ...).
-foreach(m core mesh container codec io synth quality topology dictionary fitting encoder)
+foreach(m core mesh container codec capi io synth quality topology dictionary fitting encoder)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})
   endif()
 endforeach()
 get_property(T3DV_CODEC_MODULES GLOBAL PROPERTY T3DV_MODULES)
 set(T3DV_DECODER_MODULES core mesh)
-foreach(m container dictionary codec)
+foreach(m container dictionary codec capi)
   if(TARGET t3dv_${m})
     list(APPEND T3DV_DECODER_MODULES ${m})
   endif()
@@ -50,6 +55,7 @@ function(t3dv_aggregate target)
     target_sources(${target} PRIVATE $<TARGET_OBJECTS:t3dv_${m}>)
   endforeach()
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${T3DV_PUBLIC_INCLUDE}>
+                                              $<BUILD_INTERFACE:${T3DV_GENERATED_INCLUDE}>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(${target} PUBLIC cxx_std_20)
 endfunction()
@@ -71,6 +77,7 @@ add_library(t3dv::codec ALIAS t3dv_lib_codec)
 # --- installation: headers, libraries, CMake package, pkg-config -------------------------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/t3dv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${T3DV_GENERATED_INCLUDE}/t3dv/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/t3dv)
 install(TARGETS t3dv_lib_decoder t3dv_lib_codec EXPORT t3dvTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT t3dvTargets NAMESPACE t3dv:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/t3dv)

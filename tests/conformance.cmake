@@ -10,6 +10,10 @@ add_test(NAME conformance_t3dv
 add_test(NAME conformance_pydecoder
          COMMAND /usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/run --decoder
                  "/usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/pydecoder/t3dv_decode.py {in} {frame} {out} [--skim {skim}]")
+# The C interface's example (examples/decode_frame.c) as a third decoder command line.
+add_test(NAME conformance_c_api
+         COMMAND /usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/run --decoder
+                 "$<TARGET_FILE:t3dv_c_decode> {in} {frame} {out} [--skim {skim}]")
 add_test(NAME conformance_selftest COMMAND /usr/bin/python3 ${T3DV_CONFORMANCE_DIR}/selftest)
-set_tests_properties(conformance_t3dv conformance_pydecoder conformance_selftest PROPERTIES
-                     LABELS conformance TIMEOUT 900)
+set_tests_properties(conformance_t3dv conformance_pydecoder conformance_c_api conformance_selftest
+                     PROPERTIES LABELS conformance TIMEOUT 900)

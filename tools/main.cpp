@@ -8,6 +8,18 @@
 #include <memory>
 
 #include "cli.h"
+#include "t3dv/version.h"
+
+#define T3DV_STR_(x) #x
+#define T3DV_STR(x) T3DV_STR_(x)
+
+namespace {
+// `t3dv --version`: the SDK and format versions of t3dv/version.h (generated from the project's).
+const char kVersionText[] =
+    "t3dv " T3DV_VERSION_STRING "\n"
+    "SDK " T3DV_VERSION_STRING " (ABI " T3DV_STR(T3DV_ABI_VERSION) ")\n"
+    ".t3dv format " T3DV_FORMAT_VERSION_STRING " (reads " T3DV_STR(T3DV_FORMAT_VERSION_MAJOR) ".x)";
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace t3dv::cli;
@@ -17,7 +29,7 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"t3dv — content-based compression, skimming and description of 3D video"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "t3dv 0.1.0");
+  app.set_version_flag("--version", kVersionText);
   CommonOptions common;
   std::map<CLI::App*, CommandRun> runs;
   for (RegisteredCommand& cmd : command_registry()) {

@@ -1,0 +1,164 @@
+/* t3dv_c_decode: decodes one frame of a .t3dv file to a binary PLY through the C interface.
+ *
+ *   t3dv_c_decode IN.t3dv FRAME OUT.ply [--skim L]
+ *
+ * FRAME is 0-based on the output timeline: the full one, or skim level L's. The PLY has vertex
+ * x y z (and s t when the file has texture coordinates) and face vertex_indices, in the
+ * canonical order (spec/t3dv-format.md §7.1), so conformance/run can hash it. Exit status: 0
+ * written, 1 the input cannot be decoded (the message on stderr, no OUT left behind), 2 usage
+ * or output errors. Plain C99: a template for embedding the decoder.
+ */
+#include <errno.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "t3dv/t3dv.h"
+
+static int usage(void) {
+  fprintf(stderr, "usage: t3dv_c_decode IN.t3dv FRAME OUT.ply [--skim L]\n");
+  return 2;
+}
+
+/* A decimal number in [0, 2^32). */
+static int parse_u32(const char* s, uint32_t* out) {
+  char* end = NULL;
+  unsigned long long v;
+  if (!*s || strspn(s, "0123456789") != strlen(s) || strlen(s) > 10) return 0;
+  errno = 0;
+  v = strtoull(s, &end, 10);
+  if (errno || *end || v > 0xFFFFFFFFull) return 0;
+  *out = (uint32_t)v;
+  return 1;
+}
+
+/* The PLY is little-endian; on a big-endian host the 4-byte fields are swapped in place. */
+static void to_little_endian(unsigned char* b, size_t count, size_t stride, size_t offset,
+                             size_t words) {
+  const uint32_t one = 1;
+  size_t i, w;
+  if (*(const unsigned char*)&one == 1) return;
+  for (i = 0; i < count; ++i) {
+    for (w = 0; w < words; ++w) {
+      unsigned char* p = b + i * stride + offset + 4 * w;
+      unsigned char t = p[0];
+      p[0] = p[3];
+      p[3] = t;
+      t = p[1];
+      p[1] = p[2];
+      p[2] = t;
+    }
+  }
+}
+
+static int fail(t3dv_decoder* dec, const char* in) {
+  fprintf(stderr, "t3dv_c_decode: %s\n", dec ? t3dv_decoder_error(dec) : in);
+  t3dv_decoder_destroy(dec);
+  return 1;
+}
+
+int main(int argc, char** argv) {
+  const char *in, *out;
+  uint32_t frame, skim = 0, target;
+  int use_skim = 0;
+  t3dv_decoder* dec = NULL;
+  t3dv_frame_info info;
+  size_t vertex_bytes, vertex_stride;
+  unsigned char *vertices = NULL, *faces = NULL;
+  char* tmp = NULL;
+  FILE* f = NULL;
+  size_t i;
+  int ok;
+
+  if (argc != 4 && argc != 6) return usage();
+  in = argv[1];
+  out = argv[3];
+  if (!parse_u32(argv[2], &frame)) return usage();
+  if (argc == 6) {
+    if (strcmp(argv[4], "--skim") != 0 || !parse_u32(argv[5], &skim)) return usage();
+    use_skim = 1;
+  }
+
+  if (t3dv_decoder_create(NULL, &dec) != T3DV_OK) return fail(NULL, "out of memory");
+  if (t3dv_decoder_open_file(dec, in) != T3DV_OK) return fail(dec, in);
+
+  /* The output timeline: every frame, or skim level L's. */
+  target = frame;
+  if (use_skim) {
+    const uint32_t* timeline;
+    size_t count;
+    if (t3dv_get_skim_timeline(dec, skim, &timeline, &count, NULL, NULL) != T3DV_OK)
+      return fail(dec, in);
+    if (frame >= count) {
+      fprintf(stderr, "t3dv_c_decode: %s: frame %lu outside skim level %lu's %lu frames\n", in,
+              (unsigned long)frame, (unsigned long)skim, (unsigned long)count);
+      t3dv_decoder_destroy(dec);
+      return 1;
+    }
+    target = timeline[frame];
+  }
+
+  memset(&info, 0, sizeof info);
+  info.struct_size = sizeof info;
+  if (t3dv_decode_frame(dec, target, 0, &info) != T3DV_OK) return fail(dec, in);
+
+  /* Vertex records x y z [s t], interleaved by the strided copies. */
+  vertex_stride = info.has_uvs ? 20 : 12;
+  vertex_bytes = (size_t)info.vertex_count * vertex_stride;
+  vertices = (unsigned char*)malloc(vertex_bytes ? vertex_bytes : 1);
+  /* Face records: a count byte (3) then three uint32 indices. */
+  faces = (unsigned char*)malloc(info.triangle_count ? (size_t)info.triangle_count * 13 : 1);
+  tmp = (char*)malloc(strlen(out) + 5);
+  if (!vertices || !faces || !tmp) {
+    fprintf(stderr, "t3dv_c_decode: out of memory\n");
+    ok = 0;
+    goto done;
+  }
+  ok = t3dv_copy_attribute(dec, T3DV_ATTRIBUTE_POSITIONS, vertices, vertex_bytes, vertex_stride) ==
+           T3DV_OK &&
+       (!info.has_uvs || t3dv_copy_attribute(dec, T3DV_ATTRIBUTE_UVS, vertices + 12,
+                                             vertex_bytes - 12, vertex_stride) == T3DV_OK) &&
+       t3dv_copy_attribute(dec, T3DV_ATTRIBUTE_INDICES, faces + 1,
+                           info.triangle_count ? (size_t)info.triangle_count * 13 - 1 : 0,
+                           13) == T3DV_OK;
+  if (!ok) {
+    fprintf(stderr, "t3dv_c_decode: %s\n", t3dv_decoder_error(dec));
+    goto done;
+  }
+  for (i = 0; i < info.triangle_count; ++i) faces[13 * i] = 3;
+  to_little_endian(vertices, info.vertex_count, vertex_stride, 0, vertex_stride / 4);
+  to_little_endian(faces, info.triangle_count, 13, 1, 3);
+
+  /* Written under a temporary name, renamed when complete: no partial OUT on any failure. */
+  sprintf(tmp, "%s.tmp", out);
+  f = fopen(tmp, "wb");
+  ok = f != NULL;
+  if (ok) {
+    fprintf(f,
+            "ply\nformat binary_little_endian 1.0\ncomment t3dv_c_decode frame %lu\n"
+            "element vertex %lu\nproperty float x\nproperty float y\nproperty float z\n",
+            (unsigned long)target, (unsigned long)info.vertex_count);
+    if (info.has_uvs) fprintf(f, "property float s\nproperty float t\n");
+    fprintf(f, "element face %lu\nproperty list uchar uint vertex_indices\nend_header\n",
+            (unsigned long)info.triangle_count);
+    ok = fwrite(vertices, 1, vertex_bytes, f) == vertex_bytes &&
+         fwrite(faces, 13, info.triangle_count, f) == info.triangle_count;
+    ok = (fclose(f) == 0) && ok;
+  }
+  if (ok && rename(tmp, out) != 0) {
+    remove(out); /* rename() does not replace an existing file on every platform */
+    ok = rename(tmp, out) == 0;
+  }
+  if (!ok) {
+    fprintf(stderr, "t3dv_c_decode: %s: cannot write\n", out);
+    remove(tmp);
+  }
+
+done:
+  free(vertices);
+  free(faces);
+  free(tmp);
+  t3dv_decoder_destroy(dec);
+  return ok ? 0 : 2;
+}
