@@ -5,3 +5,7 @@ set_target_properties(t3dv_c_decode PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED
                                                C_EXTENSIONS OFF)
 target_link_libraries(t3dv_c_decode PRIVATE t3dv::decoder)
 install(TARGETS t3dv_c_decode RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(BUILD_SHARED_LIBS)
+  # Installed next to the shared decoder library: found relative to the executable.
+  set_target_properties(t3dv_c_decode PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()

@@ -5,3 +5,25 @@ if(NOT T3DV_SANITIZE)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(install.consumer PROPERTIES LABELS "install" TIMEOUT 300)
 endif()
+
+# The decoder library holds no encoder, recognizer or writer code (nm on this build's archive).
+add_test(NAME install.decoder_symbols
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_decoder_symbols.sh
+                 $<TARGET_FILE:t3dv_lib_decoder> static)
+# The check's control: the full library (encoder, writer, recognizer) must fail it.
+add_test(NAME install.decoder_symbols_control
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_decoder_symbols.sh
+                 $<TARGET_FILE:t3dv_lib_codec> static)
+set_tests_properties(install.decoder_symbols PROPERTIES LABELS "install" TIMEOUT 60)
+set_tests_properties(install.decoder_symbols_control PROPERTIES LABELS "install" TIMEOUT 60
+                     WILL_FAIL TRUE)
+# The decoder-only shared package (tests/consumer/run_decoder.sh): its own build of the decoder
+# (T3DV_BUILD_ENCODER=OFF, BUILD_SHARED_LIBS=ON), exports, SOVERSION, ABI baseline, install, and
+# a C99 consumer by CMake package and pkg-config decoding the conformance vectors. Release only
+# (the asan preset excludes the label), as it compiles the decoder a second time.
+if(NOT T3DV_SANITIZE)
+  add_test(NAME install.decoder_package
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_decoder.sh ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/decoder_package)
+  set_tests_properties(install.decoder_package PROPERTIES LABELS "install" TIMEOUT 600)
+endif()

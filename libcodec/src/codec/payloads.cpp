@@ -1,8 +1,7 @@
-// SKIN, XFRM and RESD layouts (spec/t3dv-format.md §7.2–7.4). Planar byte layouts inside zstd
+// SKIN, XFRM and RESD layouts (spec/t3dv-format.md §7.2–7.4): the parsers (the writers are in
+// payloads_write.cpp, t3dv::codec only). Planar byte layouts inside zstd
 // frames: bone ids, weight bytes and residual bytes of neighbouring vertices (Draco's traversal
 // order is spatially coherent) sit next to each other, which is what zstd compresses well.
-#include <zstd.h>
-
 #include <cmath>
 #include <string>
 
@@ -17,19 +16,8 @@ namespace f = format;
 
 namespace {
 
-constexpr int kSkinZstdLevel = 19;
-constexpr int kRecordZstdLevel = 12;
-
 std::string at(std::uint64_t offset, const std::string& what) {
   return "byte " + std::to_string(offset) + ": " + what;
-}
-
-Result<std::vector<std::uint8_t>> zstd_pack(std::span<const std::uint8_t> raw, int level) {
-  std::vector<std::uint8_t> out(ZSTD_compressBound(raw.size()));
-  const std::size_t n = ZSTD_compress(out.data(), out.size(), raw.data(), raw.size(), level);
-  if (ZSTD_isError(n)) return internal_error(std::string("zstd: ") + ZSTD_getErrorName(n));
-  out.resize(n);
-  return out;
 }
 
 /// Decompresses a zstd frame that must declare and hold exactly `expected` bytes. The declared
@@ -65,9 +53,6 @@ bool reserved_zero(std::span<const std::uint8_t> b, std::size_t from, std::size_
   return true;
 }
 
-std::uint16_t zigzag(std::int32_t v) {
-  return std::uint16_t((std::uint32_t(v) << 1) ^ std::uint32_t(v >> 31));
-}
 std::int32_t unzigzag(std::uint16_t u) {
   return std::int32_t(u >> 1) ^ -std::int32_t(u & 1);
 }
@@ -75,39 +60,6 @@ std::int32_t unzigzag(std::uint16_t u) {
 }  // namespace
 
 // --- SKIN -------------------------------------------------------------------------------------
-
-Result<std::vector<std::uint8_t>> encode_skin_chunk(const SkinBinding& b) {
-  if (Status s = validate_skin_binding(b, b.vertex_count()); !s.ok())
-    return invalid_argument(s.message());
-  if (b.bone_count() == 0 || b.bone_count() > 256)
-    return invalid_argument("skin binding with " + std::to_string(b.bone_count()) +
-                            " bones (1..256 allowed)");
-  const std::size_t n = b.vertex_count();
-  // Slot 0's weight is implied (2^15 minus the others): 10 planes instead of 12, 39 % fewer
-  // bytes on the sample's keyframes.
-  std::vector<std::uint8_t> raw(f::kSkinPlanes * n);
-  for (std::size_t v = 0; v < n; ++v) {
-    for (int k = 0; k < kMaxBonesPerVertex; ++k) raw[k * n + v] = std::uint8_t(b.bones[v][k]);
-    for (int k = 1; k < kMaxBonesPerVertex; ++k) {
-      raw[(3 + k) * n + v] = std::uint8_t(b.weights[v][k] & 0xFF);
-      raw[(6 + k) * n + v] = std::uint8_t(b.weights[v][k] >> 8);
-    }
-  }
-  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, zstd_pack(raw, kSkinZstdLevel));
-  std::vector<std::uint8_t> out;
-  FieldWriter w(out);
-  w.u32(std::uint32_t(b.bone_count()));
-  w.u32(std::uint32_t(n));
-  w.u32(f::kSkinWeightBits);
-  w.u32(std::uint32_t(packed.size()));
-  for (const Vec3f& p : b.bone_pivots) {
-    w.f32(p.x());
-    w.f32(p.y());
-    w.f32(p.z());
-  }
-  w.bytes(packed);
-  return out;
-}
 
 Result<SkinBinding> parse_skin_chunk(std::span<const std::uint8_t> p, std::uint32_t vertex_count,
                                      const DecoderLimits& limits) {
@@ -172,35 +124,6 @@ Result<SkinBinding> parse_skin_chunk(std::span<const std::uint8_t> p, std::uint3
 
 // --- XFRM -------------------------------------------------------------------------------------
 
-Result<TransformRecord> quantize_transforms(std::span<const RigidTransform> transforms,
-                                            float step) {
-  if (!(step > 0.0f) || !std::isfinite(step))
-    return invalid_argument("translation step must be positive and finite");
-  TransformRecord r;
-  r.kind = f::kTransformStored;
-  r.translation_step = step;
-  r.rotations.reserve(transforms.size());
-  r.translations.reserve(transforms.size());
-  for (std::size_t i = 0; i < transforms.size(); ++i) {
-    const RigidTransform& t = transforms[i];
-    const Quat& q = t.rotation;
-    if (!std::isfinite(q.w) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) ||
-        (q.w == 0 && q.x == 0 && q.y == 0 && q.z == 0) || !t.translation.allFinite())
-      return invalid_argument("transform of bone " + std::to_string(i) + " is not finite");
-    r.rotations.push_back(quantize_rotation(q));
-    std::array<std::int32_t, 3> k{};
-    for (int c = 0; c < 3; ++c) {
-      const double u = std::nearbyint(double(t.translation[c]) / double(step));
-      if (std::abs(u) > 2147483647.0)
-        return invalid_argument("translation of bone " + std::to_string(i) +
-                                " is out of range for its step");
-      k[c] = std::int32_t(u);
-    }
-    r.translations.push_back(k);
-  }
-  return r;
-}
-
 void dequantize_transforms(const TransformRecord& record, std::vector<RigidTransform>& out) {
   out.resize(record.bone_count());
   for (std::size_t i = 0; i < out.size(); ++i) {
@@ -213,41 +136,6 @@ void dequantize_transforms(const TransformRecord& record, std::vector<RigidTrans
 std::vector<RigidTransform> dequantize_transforms(const TransformRecord& record) {
   std::vector<RigidTransform> out;
   dequantize_transforms(record, out);
-  return out;
-}
-
-Result<std::vector<std::uint8_t>> encode_transform_record(const TransformRecord& r) {
-  std::vector<std::uint8_t> out;
-  FieldWriter w(out);
-  if (r.kind == f::kTransformInterpolated) {
-    if (!r.from.valid() || !r.to.valid() || !(r.from < r.to))
-      return invalid_argument("interpolated transform record needs anchors from < to");
-    w.u32(f::kTransformInterpolated);
-    w.u32(r.from.value());
-    w.u32(r.to.value());
-    w.u32(0);
-    return out;
-  }
-  if (r.kind != f::kTransformStored) return invalid_argument("unknown transform record kind");
-  if (r.rotations.size() != r.translations.size() || r.rotations.empty())
-    return invalid_argument("transform record: rotation and translation counts differ or zero");
-  if (!(r.translation_step > 0.0f) || !std::isfinite(r.translation_step))
-    return invalid_argument("transform record: step must be positive and finite");
-  std::vector<std::uint8_t> raw;
-  raw.reserve(f::kTransformBoneBytes * r.rotations.size());
-  FieldWriter rw(raw);
-  for (std::size_t i = 0; i < r.rotations.size(); ++i) {
-    if (!rotation_bits_valid(r.rotations[i]))
-      return invalid_argument("transform record: invalid rotation code");
-    for (int b = 0; b < 6; ++b) raw.push_back(std::uint8_t(r.rotations[i] >> (8 * b)));
-    for (int c = 0; c < 3; ++c) rw.u32(std::uint32_t(r.translations[i][c]));
-  }
-  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, zstd_pack(raw, kRecordZstdLevel));
-  w.u32(f::kTransformStored);
-  w.u32(std::uint32_t(r.rotations.size()));
-  w.f32(r.translation_step);
-  w.u32(std::uint32_t(packed.size()));
-  w.bytes(packed);
   return out;
 }
 
@@ -308,22 +196,6 @@ Result<TransformRecord> parse_transform_record(std::span<const std::uint8_t> b,
 // --- RESD -------------------------------------------------------------------------------------
 
 namespace {
-// The two byte planes (low, high) of zigzag-coded values, zstd packed.
-Result<std::vector<std::uint8_t>> pack_values(std::span<const std::int32_t> values,
-                                              const char* what) {
-  const std::size_t n = values.size();
-  std::vector<std::uint8_t> raw(2 * n);
-  for (std::size_t v = 0; v < n; ++v) {
-    if (std::abs(values[v]) > f::kResidualMaxUnits)
-      return invalid_argument(std::string("residual value out of range at ") + what + " " +
-                              std::to_string(v));
-    const std::uint16_t z = zigzag(values[v]);
-    raw[v] = std::uint8_t(z & 0xFF);
-    raw[n + v] = std::uint8_t(z >> 8);
-  }
-  return zstd_pack(raw, kRecordZstdLevel);
-}
-
 Status unpack_values(std::span<const std::uint8_t> packed, std::uint32_t n, std::uint64_t offset,
                      const char* what, std::vector<std::int32_t>& out) {
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> raw, zstd_unpack(packed, 2ull * n, offset));
@@ -338,38 +210,6 @@ Status unpack_values(std::span<const std::uint8_t> packed, std::uint32_t n, std:
   return {};
 }
 }  // namespace
-
-Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& r) {
-  if (r.kind != f::kResidualIntra && r.kind != f::kResidualPredicted)
-    return invalid_argument("unknown residual record kind");
-  if (r.kind == f::kResidualPredicted && !r.base.valid())
-    return invalid_argument("predicted residual record without a base frame");
-  if (!(r.step > 0.0f) || !std::isfinite(r.step))
-    return invalid_argument("residual step must be positive and finite");
-  if (r.subdivision > f::kMaxSubdivisionLevel)
-    return invalid_argument("subdivision level above " + std::to_string(f::kMaxSubdivisionLevel));
-  if (r.subdivision && (!(r.midpoint_step > 0.0f) || !std::isfinite(r.midpoint_step)))
-    return invalid_argument("midpoint step must be positive and finite");
-  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, pack_values(r.values, "vertex"));
-  std::vector<std::uint8_t> out;
-  FieldWriter w(out);
-  w.u32(std::uint32_t(r.kind) | std::uint32_t(r.subdivision) << 8);
-  w.u32(std::uint32_t(r.values.size()));
-  w.f32(r.step);
-  w.u32(r.kind == f::kResidualPredicted ? r.base.value() : f::kNone);
-  w.u32(std::uint32_t(packed.size()));
-  w.u32(0);
-  w.bytes(packed);
-  if (r.subdivision) {
-    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> mid, pack_values(r.midpoints, "midpoint"));
-    w.u32(std::uint32_t(r.midpoints.size()));
-    w.f32(r.midpoint_step);
-    w.u32(std::uint32_t(mid.size()));
-    w.u32(0);
-    w.bytes(mid);
-  }
-  return out;
-}
 
 Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
                                              std::uint32_t vertex_count,

@@ -1,4 +1,4 @@
-// Parsers and encoders of the payloads this layer defines: TEXR (normative), the KFRM submesh
+// Parsers of the payloads this layer defines (the encoders are in chunk_payloads_write.cpp): TEXR (normative), the KFRM submesh
 // table and the dict prefix. Each parser checks every field before use.
 #include <algorithm>
 
@@ -61,18 +61,6 @@ Result<TextureChunk> parse_texture_chunk(std::span<const std::uint8_t> payload,
                                     std::to_string(limits.max_texture_height)));
   }
   return t;
-}
-
-std::vector<std::uint8_t> encode_texture_chunk(const TextureChunk& texture) {
-  std::vector<std::uint8_t> out;
-  out.reserve(f::kTexturePrefixBytes + texture.image.size());
-  FieldWriter w(out);
-  w.u32(texture.format);
-  w.u32(texture.width);
-  w.u32(texture.height);
-  w.u32(0);
-  w.bytes(texture.image);
-  return out;
 }
 
 Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload,
@@ -160,30 +148,6 @@ Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload
     return parse_error(at(next_free, "trailing bytes after the last Draco bitstream"));
   }
   return k;
-}
-
-std::vector<std::uint8_t> encode_keyframe_chunk(const KeyframeChunk& keyframe) {
-  std::vector<std::uint8_t> out;
-  FieldWriter w(out);
-  const auto n = std::uint32_t(keyframe.submeshes.size());
-  w.u32(n);
-  w.u32(keyframe.vertex_count);
-  w.u32(keyframe.triangle_count);
-  w.u32(0);
-  std::uint64_t off = f::kKeyframePrefixBytes + std::uint64_t(n) * f::kSubmeshEntryBytes;
-  for (const SubmeshEntry& s : keyframe.submeshes) {
-    w.u32(s.texture);
-    w.u32(s.vertex_count);
-    w.u32(s.triangle_count);
-    w.u32(0);
-    for (float c : s.diffuse) w.f32(c);
-    w.u32(0);
-    w.u64(off);
-    w.u64(s.draco.size());
-    off += s.draco.size();
-  }
-  for (const SubmeshEntry& s : keyframe.submeshes) w.bytes(s.draco);
-  return out;
 }
 
 Result<DictionarySummary> parse_dictionary_summary(std::span<const std::uint8_t> payload) {

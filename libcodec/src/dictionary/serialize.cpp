@@ -1,4 +1,5 @@
-// The dictionary payload (spec/dictionary.md "Serialised layout"). Little-endian, no padding.
+// The dictionary payload's parser (spec/dictionary.md "Serialised layout"; the writer is in
+// serialize_write.cpp). Little-endian, no padding.
 // The parser checks every count against the remaining bytes and the limits before allocating
 // and validates every cross-reference, so damaged or hostile bytes give an error, never a
 // crash or an oversized allocation.
@@ -16,26 +17,6 @@ namespace t3dv {
 namespace {
 
 constexpr std::uint32_t kNoLabel = 0xFFFFFFFFu;
-
-class Writer {
- public:
-  void u8(std::uint8_t v) { b_.push_back(v); }
-  void u16(std::uint16_t v) { put(v, 2); }
-  void u32(std::uint32_t v) { put(v, 4); }
-  void u64(std::uint64_t v) { put(v, 8); }
-  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
-  void bytes(const void* p, std::size_t n) {
-    const auto* c = static_cast<const std::uint8_t*>(p);
-    b_.insert(b_.end(), c, c + n);
-  }
-  std::vector<std::uint8_t> take() { return std::move(b_); }
-
- private:
-  void put(std::uint64_t v, int n) {
-    for (int i = 0; i < n; ++i) b_.push_back(std::uint8_t(v >> (8 * i)));
-  }
-  std::vector<std::uint8_t> b_;
-};
 
 class Reader {
  public:
@@ -83,21 +64,6 @@ class Reader {
 };
 
 // Frame lists as (first, count) runs of consecutive frames.
-void write_frame_runs(Writer& w, const std::vector<FrameIndex>& frames) {
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;
-  for (FrameIndex f : frames) {
-    if (!runs.empty() && runs.back().first + runs.back().second == f.value())
-      ++runs.back().second;
-    else
-      runs.push_back({f.value(), 1});
-  }
-  w.u32(std::uint32_t(runs.size()));
-  for (auto [first, count] : runs) {
-    w.u32(first);
-    w.u32(count);
-  }
-}
-
 Status read_frame_runs(Reader& r, std::uint32_t frame_count, std::uint64_t& budget,
                        std::vector<FrameIndex>& out, const char* what) {
   T3DV_ASSIGN_OR_RETURN(std::uint32_t n, r.u32(what));
@@ -120,104 +86,7 @@ Status read_frame_runs(Reader& r, std::uint32_t frame_count, std::uint64_t& budg
   return {};
 }
 
-Status check_frames(const std::vector<FrameIndex>& v, std::uint32_t n, const char* what) {
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (!v[i].valid() || v[i].value() >= n)
-      return invalid_argument(std::string(what) + ": frame out of range");
-    if (i > 0 && !(v[i - 1] < v[i]))
-      return invalid_argument(std::string(what) + ": not increasing");
-  }
-  return {};
-}
-
 }  // namespace
-
-Result<std::vector<std::uint8_t>> serialize_dictionary(const Dictionary& dict,
-                                                       const std::vector<SkimLevel>* skims) {
-  const std::uint32_t n = dict.frame_count();
-  const std::uint32_t k = dict.class_count();
-  if (dict.frame_class.size() > 0xFFFFFFFFu) return invalid_argument("too many frames");
-  // Consistency: every frame's class exists; sizes and leaders agree with the timeline.
-  std::vector<std::uint32_t> sizes(k, 0);
-  for (std::uint32_t t = 0; t < n; ++t) {
-    const std::uint32_t c = dict.frame_class[t].value();
-    if (c >= k) return invalid_argument("frame " + std::to_string(t) + " names an unknown class");
-    if (sizes[c]++ == 0 && dict.classes[c].leader != FrameIndex(t))
-      return invalid_argument("the leader of class " + std::to_string(c) +
-                              " is not its first frame");
-  }
-  for (std::uint32_t c = 0; c < k; ++c)
-    if (sizes[c] == 0 || sizes[c] != dict.classes[c].size)
-      return invalid_argument("class " + std::to_string(c) + " size does not match its frames");
-  if (skims) {
-    for (const auto& s : *skims) {
-      T3DV_RETURN_IF_ERROR(check_frames(s.stored, n, "skim stored frames"));
-      T3DV_RETURN_IF_ERROR(check_frames(s.timeline, n, "skim timeline"));
-    }
-  }
-
-  Writer w;
-  w.bytes(kDictionaryPayloadMagic, 4);
-  w.u16(kDictionaryPayloadVersion);
-  w.u16(0);  // flags, none defined
-  w.u32(n);
-  w.u32(k);
-  w.f64(dict.tau);
-  w.f64(dict.fps);
-  // Class timeline as runs.
-  const auto runs = detail::class_runs(dict.frame_class);
-  w.u32(std::uint32_t(runs.size()));
-  for (const auto& r : runs) {
-    w.u32(r.cls.value());
-    w.u32(r.last - r.first + 1);
-  }
-  // Label table: distinct non-empty labels in first-use order by class id.
-  std::vector<std::string> labels;
-  std::vector<std::uint32_t> label_of(k, kNoLabel);
-  std::map<std::string, std::uint32_t> label_index;
-  for (std::uint32_t c = 0; c < k; ++c) {
-    const std::string& l = dict.classes[c].label;
-    if (l.empty()) continue;
-    if (l.size() > 0xFFFFFFFFu) return invalid_argument("label too long");
-    auto [it, inserted] = label_index.try_emplace(l, std::uint32_t(labels.size()));
-    if (inserted) labels.push_back(l);
-    label_of[c] = it->second;
-  }
-  w.u32(std::uint32_t(labels.size()));
-  for (const auto& l : labels) {
-    w.u32(std::uint32_t(l.size()));
-    w.bytes(l.data(), l.size());
-  }
-  for (std::uint32_t c = 0; c < k; ++c) {
-    const auto& cls = dict.classes[c];
-    w.u32(cls.leader.value());
-    w.u32(cls.size);
-    w.u32(label_of[c]);
-    w.f64(cls.label_confidence);
-    w.u64(cls.leader_descriptor.size());
-    w.bytes(cls.leader_descriptor.data(), cls.leader_descriptor.size());
-  }
-  const auto counts = count_transitions(dict.frame_class);
-  w.u32(std::uint32_t(counts.size()));
-  for (const auto& e : counts) {
-    w.u32(e.from.value());
-    w.u32(e.to.value());
-    w.u32(e.count);
-  }
-  w.u32(std::uint32_t(dict.cycles.occurrences.size()));
-  for (const auto& o : dict.cycles.occurrences) {
-    w.u32(o.first.value());
-    w.u32(o.last.value());
-  }
-  const std::uint32_t levels = skims ? std::uint32_t(skims->size()) : 0;
-  w.u32(levels);
-  for (std::uint32_t i = 0; i < levels; ++i) {
-    w.u32((*skims)[i].level);
-    write_frame_runs(w, (*skims)[i].stored);
-    write_frame_runs(w, (*skims)[i].timeline);
-  }
-  return w.take();
-}
 
 Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
                                           const DictionaryLimits& limits) {
