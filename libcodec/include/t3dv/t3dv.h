@@ -75,7 +75,10 @@ typedef enum t3dv_status {
   T3DV_ERROR_OUT_OF_MEMORY = 9,    /* an allocation failed */
   /* Reserved for push streams (a later version): the bytes a request needs have not arrived
    * yet. Not an error; never returned by this version. */
-  T3DV_NEED_MORE_INPUT = 10
+  T3DV_NEED_MORE_INPUT = 10,
+  /* Not a status: keeps the type 32 bits wide, and every value a C caller passes (0 .. 2^31-1)
+   * valid (so in each enum below). */
+  T3DV_STATUS_FORCE_32BIT = 0x7FFFFFFF
 } t3dv_status;
 
 /* A static English name of `status` ("corrupt", ...); "unknown status" for other values. */
@@ -124,7 +127,8 @@ typedef struct t3dv_allocator {
 typedef enum t3dv_log_level {
   T3DV_LOG_ERROR = 0, /* the message of every failing call */
   T3DV_LOG_INFO = 1,  /* a file opened: its frames, keyframes, version */
-  T3DV_LOG_DEBUG = 2  /* a keyframe decoded from its Draco bitstream */
+  T3DV_LOG_DEBUG = 2, /* a keyframe decoded from its Draco bitstream */
+  T3DV_LOG_FORCE_32BIT = 0x7FFFFFFF
 } t3dv_log_level;
 
 /* Called on the thread making the call, with a NUL-terminated message valid during the call. */
@@ -195,7 +199,8 @@ typedef struct t3dv_reader {
    * handle, on their thread. */
   int (*read)(void* opaque, uint64_t offset, void* buffer, size_t bytes);
   /* Called once when the decoder no longer needs the input (closed, replaced, destroyed, or a
-   * failed open); may be NULL. */
+   * failed open), unless t3dv_decoder_open_reader rejected the struct itself (NULL `read`, bad
+   * struct_size or reserved field); may be NULL. */
   void (*close)(void* opaque);
   void* opaque;
 } t3dv_reader;
@@ -268,7 +273,8 @@ typedef enum t3dv_attribute {
   T3DV_ATTRIBUTE_POSITIONS = 0, /* per vertex: float x, y, z (12 bytes) */
   T3DV_ATTRIBUTE_NORMALS = 1,   /* per vertex: float x, y, z (12 bytes); needs DECODE_NORMALS */
   T3DV_ATTRIBUTE_UVS = 2,       /* per vertex: float s, t (8 bytes); when has_uvs */
-  T3DV_ATTRIBUTE_INDICES = 3    /* per triangle: uint32 a, b, c (12 bytes), counter-clockwise */
+  T3DV_ATTRIBUTE_INDICES = 3,   /* per triangle: uint32 a, b, c (12 bytes) */
+  T3DV_ATTRIBUTE_FORCE_32BIT = 0x7FFFFFFF
 } t3dv_attribute;
 
 /* Copies an attribute of the decoded frame to `dst`: element i (vertex or triangle) at byte

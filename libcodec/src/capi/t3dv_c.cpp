@@ -556,6 +556,8 @@ t3dv_status t3dv_copy_attribute(t3dv_decoder* d, t3dv_attribute attribute, void*
       case T3DV_ATTRIBUTE_INDICES:
         return copy_strided(d, f.triangles.data(), f.triangles.size(), 12, dst, dst_bytes, stride,
                             "indices");
+      default:
+        break;
     }
     return d->fail(StatusCode::kInvalidArgument,
                    "copy_attribute: unknown attribute " + std::to_string(int(attribute)));
