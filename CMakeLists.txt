@@ -19,6 +19,8 @@ endif()
 option(T3DV_BUILD_ENCODER
        "Build everything (encoder, analysis, tools, tests, benchmarks); OFF builds the decoder \
 library, its C interface and examples/ alone, needing only Draco, zstd, xxHash and Eigen" ON)
+option(T3DV_SIMD "Compile the decoder's SSE2 paths where the CPU has them (OFF: scalar only, \
+bit-identical)" ON)
 option(T3DV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(T3DV_BUILD_TESTS "Build the test suite" ON)
 option(T3DV_BUILD_BENCH "Build the benchmarks" ON)
@@ -39,6 +41,9 @@ endif()
 
 # Decoding is specified bit-exactly in float32; FMA contraction would change rounding.
 add_compile_options(-ffp-contract=off -Wall -Wextra -Wpedantic)
+if(NOT T3DV_SIMD)
+  add_compile_definitions(T3DV_NO_SIMD)
+endif()
 if(T3DV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -27,3 +27,11 @@ if(NOT T3DV_SANITIZE)
                    ${CMAKE_BINARY_DIR}/decoder_package)
   set_tests_properties(install.decoder_package PROPERTIES LABELS "install" TIMEOUT 600)
 endif()
+# The decoder built with clang and -DT3DV_SIMD=OFF passes the conformance suite (the scalar
+# paths are bit-identical to the SIMD ones; tests/consumer/run_decoder_portable.sh).
+if(NOT T3DV_SANITIZE)
+  add_test(NAME install.decoder_portable
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_decoder_portable.sh ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_BINARY_DIR}/decoder_portable)
+  set_tests_properties(install.decoder_portable PROPERTIES LABELS "install" TIMEOUT 600)
+endif()

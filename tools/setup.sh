@@ -10,7 +10,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtbb-dev libbenchmark-dev
   libmeshoptimizer-dev libnanoflann-dev libtinyobjloader-dev libembree-dev
   python3 python3-numpy python3-xxhash python3-zstandard
-  graphviz chromium fonts-dejavu-core abigail-tools
+  graphviz chromium fonts-dejavu-core abigail-tools clang
 )
 
 missing=()

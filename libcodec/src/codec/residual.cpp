@@ -6,7 +6,9 @@
 #include <limits>
 #include <numeric>
 
-#if defined(__SSE2__)
+#include "../core/portability.h"
+
+#if T3DV_SSE2
 #include <emmintrin.h>
 #endif
 
@@ -196,7 +198,7 @@ NormalPlan make_normal_plan(std::span<const Triangle> triangles,
   return plan;
 }
 
-#if defined(__SSE2__)
+#if T3DV_SSE2
 namespace {
 // `size` roots of C corners each: root q's sum is +0 + faces[inc[C q]] + ... in list order.
 template <std::uint32_t C>
@@ -220,7 +222,7 @@ void weld_normals(std::span<const Vec3fPadded> p, std::span<const Triangle> tria
   Vec3fPadded* faces = scratch.faces.data();
   Vec3fPadded* roots = scratch.roots.data();
   const std::uint32_t* inc = plan.incidence.data();
-#if defined(__SSE2__)
+#if T3DV_SSE2
   // 1. Face normals. With e1 = b − a and e2 = c − a (lanes x, y, z), e1·e2.yzx − e1.yzx·e2 is
   // (n.z, n.x, n.y) with each lane's two products and difference exactly face_normal's.
   for (std::size_t i = 0; i < nt; ++i) {
@@ -320,7 +322,7 @@ void apply_residual(std::span<Vec3fPadded> positions, const NormalPlan& plan,
   const Vec3fPadded* nn = normals.roots.data();
   for (std::size_t v = 0; v < n; ++v) {
     const float d = float(values[v]) * step;
-#if defined(__SSE2__)
+#if T3DV_SSE2
     // q + d·n per lane (w: don't care); the displaced position stays in a register for `out`
     // (reloading the scalar stores as wider loads would stall store forwarding).
     const __m128 q = _mm_add_ps(_mm_load_ps(positions[v].v),

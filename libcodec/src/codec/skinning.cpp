@@ -6,7 +6,9 @@
 #include <limits>
 #include <string>
 
-#if defined(__SSE2__)
+#include "../core/portability.h"
+
+#if T3DV_SSE2
 #include <emmintrin.h>
 #endif
 
@@ -190,7 +192,7 @@ namespace {
 // Four vertices of block b: acc[c][l] = coordinate c of lane l, by the compacted slots (the
 // fast path's sum: non-zero slots in slot order). Returns a bit mask of the lanes with a zero
 // coordinate (to be recomputed by the reference).
-#if defined(__SSE2__)
+#if T3DV_SSE2
 inline int skin_block(const SkinPlan& plan, std::uint32_t b, const Vec3f* rest,
                       const BoneMatrix* bones, Vec3fPadded* out) {
   // The block's rest positions, x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3, deinterleaved.

@@ -8,6 +8,8 @@
 #include <span>
 #include <vector>
 
+#include "../core/portability.h"
+
 namespace t3dv::container_detail {
 
 inline std::uint16_t load_u16(const std::uint8_t* p) {
@@ -30,13 +32,13 @@ inline float load_f32(const std::uint8_t* p) {
 /// a + b, or nullopt on overflow.
 inline std::optional<std::uint64_t> add(std::uint64_t a, std::uint64_t b) {
   std::uint64_t r;
-  if (__builtin_add_overflow(a, b, &r)) return std::nullopt;
+  if (T3DV_ADD_OVERFLOW(a, b, &r)) return std::nullopt;
   return r;
 }
 /// a * b, or nullopt on overflow.
 inline std::optional<std::uint64_t> mul(std::uint64_t a, std::uint64_t b) {
   std::uint64_t r;
-  if (__builtin_mul_overflow(a, b, &r)) return std::nullopt;
+  if (T3DV_MUL_OVERFLOW(a, b, &r)) return std::nullopt;
   return r;
 }
 /// Bytes of zero padding after a payload of n bytes (to the next multiple of 8).
