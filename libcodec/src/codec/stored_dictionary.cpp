@@ -1,7 +1,7 @@
-// The dict and skim chunk payloads (spec/dictionary.md "Stored form in .t3dv"). The dict chunk
-// wraps the dictionary payload of dictionary_io.h behind the container's prefix; the skim chunk
-// stores each level's frame lists as varint-coded maximal runs (a level-1 stored set of 7,500
-// frames is a few hundred bytes).
+// The dict and skim chunk payloads (spec/dictionary.md "Stored form in .t3dv"): the readers (the
+// writers are in stored_dictionary_write.cpp). The dict chunk wraps the dictionary payload of
+// dictionary_io.h behind the container's prefix; the skim chunk stores each level's frame lists
+// as varint-coded maximal runs (a level-1 stored set of 7,500 frames is a few hundred bytes).
 #include "t3dv/stored_dictionary.h"
 
 #include <cstring>

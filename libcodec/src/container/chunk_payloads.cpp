@@ -1,5 +1,6 @@
-// Parsers of the payloads this layer defines (the encoders are in chunk_payloads_write.cpp): TEXR (normative), the KFRM submesh
-// table and the dict prefix. Each parser checks every field before use.
+// Parsers of the payloads this layer defines: TEXR (normative), the KFRM submesh table and the
+// dict prefix. Each parser checks every field before use. The encoders are in
+// chunk_payloads_write.cpp.
 #include <algorithm>
 
 #include "bytes.h"
