@@ -89,10 +89,12 @@ if(BUILD_SHARED_LIBS)
   set_target_properties(t3dv_lib_decoder PROPERTIES VERSION ${PROJECT_VERSION}
                                                     SOVERSION ${T3DV_ABI_VERSION})
   target_compile_definitions(t3dv_lib_decoder INTERFACE T3DV_SHARED)
-  target_link_options(t3dv_lib_decoder PRIVATE
-                      -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/t3dv_decoder.map)
-  set_property(TARGET t3dv_lib_decoder APPEND PROPERTY LINK_DEPENDS
-               ${CMAKE_CURRENT_SOURCE_DIR}/t3dv_decoder.map)
+  if(NOT APPLE AND NOT WIN32)  # GNU ld / lld version scripts (elsewhere: visibility alone)
+    target_link_options(t3dv_lib_decoder PRIVATE
+                        -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/t3dv_decoder.map)
+    set_property(TARGET t3dv_lib_decoder APPEND PROPERTY LINK_DEPENDS
+                 ${CMAKE_CURRENT_SOURCE_DIR}/t3dv_decoder.map)
+  endif()
 endif()
 add_library(t3dv::decoder ALIAS t3dv_lib_decoder)
 
