@@ -75,7 +75,7 @@ TEST(SynthScript, ErrorsNameFileAndLine) {
     const char* says;
   };
   const Case cases[] = {
-      {"stand 1\njump 2\n", 2, "unknown action 'jump'"},
+      {"stand 1\nmoonwalk 2\n", 2, "unknown action 'moonwalk'"},
       {"stand\n", 1, "missing duration"},
       {"# c\nstand -1\n", 2, "duration"},
       {"stand 1e9\n", 1, "duration"},
@@ -94,7 +94,7 @@ TEST(SynthScript, ErrorsNameFileAndLine) {
     EXPECT_NE(msg.find(c.says), std::string::npos) << msg;
   }
   // Unknown actions list the known ones.
-  auto r = with_script(write_script("bad2.txt", "dance 1\n"));
+  auto r = with_script(write_script("bad2.txt", "cartwheel 1\n"));
   ASSERT_FALSE(r.ok());
   for (const std::string& a : synth_action_names()) {
     EXPECT_NE(r.status().message().find(a), std::string::npos) << a;

@@ -4,7 +4,8 @@
 // What it makes:
 // - an articulated body (about 1.72 m tall, metres, y up, facing +z at the start, feet on
 //   y = 0), a skeleton of 21 joints animated by a motion script (stand, raise_arms, wave, walk,
-//   squat, bow, kick, turn, hands_on_hips, hands_joined, ball) with 0.4 s blends;
+//   squat, bow, kick, turn, hands_on_hips, hands_joined, ball; for custom scripts also the
+//   continuous, fast run, dance, jump, crouch, punch, spin) with 0.4 s blends;
 // - a smooth implicit surface (polynomial smooth union of round cones, capped cones and a ball
 //   around the bones) with non-rigid terms: a breathing chest and a skirt whose hem lags the
 //   pelvis like a damped spring;
@@ -107,6 +108,49 @@ class SynthCapture {
  private:
   std::shared_ptr<const Impl> impl_;
 };
+
+/// How fast, continuous and non-repeating a performance is (issue 23's script statistics),
+/// measured on joint positions (one vector per frame, synth's joint order: joint_names()).
+struct MotionStatsOptions {
+  /// A frame is still when every joint moved less than hold_speed / fps since the previous
+  /// frame (m/s); a hold is a run of still frames.
+  double hold_speed = 0.05;
+  /// Two frames are the same pose when, with the pelvis at the origin and the hips' line
+  /// turned onto +x (heading removed), every joint is within this distance (metres)...
+  double recur_distance = 0.05;
+  /// ... and an exact repeat when every joint is within this one.
+  double exact_distance = 0.01;
+  /// Only frames more than this far apart count (seconds), so that slow motion is no recurrence.
+  double recur_gap = 1.0;
+};
+
+struct MotionStats {
+  std::uint32_t frames = 0;
+  double fps = 0;
+  double longest_hold_seconds = 0;       ///< the longest run of still frames (frames / fps)
+  std::uint32_t longest_hold_first = 0;  ///< its first frame
+  double still_fraction = 0;             ///< frames that are still
+  double recurring_fraction = 0;         ///< frames with the same pose > recur_gap away
+  double exact_repeat_fraction = 0;      ///< frames with an exact repeat > recur_gap away
+  std::uint32_t exact_repeat_frames = 0;
+  /// Over frames, the smallest max-joint distance to any frame > recur_gap away, metres:
+  /// the median and the minimum (how close the performance ever comes to repeating itself).
+  double nearest_far_median = 0, nearest_far_min = 0;
+  double mean_joint_speed = 0;  ///< m/s, mean over frames and joints
+};
+
+/// The joint names of synth's captures, in joint order (labels.json's "joints" keys).
+std::vector<std::string> synth_joint_names();
+/// Statistics of `joints` (frames × joints; at least the pelvis and both hips, in synth's order)
+/// at `fps`. Errors: kInvalidArgument (fps not positive, frames with too few joints).
+Result<MotionStats> motion_stats(const std::vector<std::vector<Vec3f>>& joints, double fps,
+                                 const MotionStatsOptions& options = {});
+/// The same for a synthesised capture, from SynthCapture::joints (no meshing).
+Result<MotionStats> motion_stats(const SynthCapture& capture,
+                                 const MotionStatsOptions& options = {});
+/// One line: "longest hold 0.12 s, still 3.0 %, recurring 0.0 %, exact repeats 0 (0.0 %),
+/// nearest far pose median 0.214 m min 0.081 m, mean joint speed 0.93 m/s".
+std::string format_motion_stats(const MotionStats& stats);
 
 /// What write_synth_capture made (for the tool's summary).
 struct SynthWriteSummary {

@@ -22,6 +22,13 @@ enum class Action {
   kHandsOnHips,
   kHandsJoined,
   kBall,
+  // Continuous, fast actions (no held phase; their variation follows the capture clock).
+  kRun,
+  kDance,
+  kJump,
+  kCrouch,
+  kPunch,
+  kSpin,
   kCount
 };
 
@@ -29,6 +36,11 @@ struct ActionParams {
   double speed = 1.0;      ///< rate of cyclic motion
   double amplitude = 1.0;  ///< departure from the rest pose
   double blend = 0.4;      ///< cross-fade from the previous action, seconds
+  /// Where the action starts on the capture clock, seconds (set by layout_script, not by the
+  /// script). The continuous actions (run ... spin) vary their strides, beats and punches with
+  /// the capture time (clock + tau), so that no two cycles, and no two plays of one action, are
+  /// the same; the other actions ignore it.
+  double clock = 0.0;
 };
 
 struct ActionInfo {

@@ -126,6 +126,7 @@ std::vector<TimedSegment> layout_script(const std::vector<ScriptEntry>& script,
     last = std::min(last, frames - 1);
     TimedSegment s;
     s.entry = e;
+    s.entry.params.clock = next_first / fps;
     s.first = next_first;
     s.last = last;
     s.start = next_first / fps;
