@@ -11,7 +11,7 @@ if(TARGET t3dv_encoder AND TARGET t3dv_codec)
     if(EXISTS ${_cmp}/${b}.cpp)
       add_executable(${b} ${_cmp}/${b}.cpp ${_cmp}/compare_bd_rate.cpp ${_cmp}/compare_svg.cpp
                           ${_cmp}/compare_draco.cpp ${_cmp}/compare_util.cpp
-                          ${_cmp}/compare_playback.cpp)
+                          ${_cmp}/compare_playback.cpp ${_cmp}/compare_motion.cpp)
       target_link_libraries(${b} PRIVATE t3dv::codec draco::draco nlohmann_json::nlohmann_json
                                          CLI11::CLI11)
       add_dependencies(${b} bench_play)
