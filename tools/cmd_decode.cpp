@@ -24,6 +24,7 @@ struct DecodeCli {
   std::string input, output, frames, format = "obj";
   int skim = -1;
   bool json = false;
+  bool normals = false;
 };
 
 /// "A:B" (half-open), "A:", ":B" or "K" over [0, n). Sets *single for the one-frame form.
@@ -132,11 +133,11 @@ Result<double> write_frames(Decoder& dec, const Selection& sel, const OutputPlan
   double decode_ms = 0;
   for (std::uint32_t k = sel.range.first; k < sel.range.second; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    const Status s = dec.decode(sel.timeline[k], frame, false);
+    const Status s = dec.decode(sel.timeline[k], frame, o.normals);
     decode_ms +=
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!s.ok()) return s.with_context(o.input);
-    Mesh mesh = frame.to_mesh();
+    Mesh mesh = frame.to_mesh(o.normals);
     for (std::size_t m = 0; m < frame.submeshes.size(); ++m) {
       const std::uint32_t t = frame.submeshes[m].texture;
       if (t == format::kNone) continue;
@@ -220,6 +221,8 @@ CommandRegistration reg("decode", [](CLI::App& root, const CommonOptions& common
   sub->add_option("--skim", o->skim, "output skim level L's timeline")->check(check::integer(0, 3));
   sub->add_option("--format", o->format, "obj or ply (binary little-endian)")
       ->check(CLI::IsMember({"obj", "ply"}));
+  sub->add_flag("--normals", o->normals,
+                "also write the decoded normals (spec/reconstruction.md §4): PLY nx ny nz, OBJ vn");
   sub->add_flag("--json", o->json, "print a JSON summary");
   return [o, &common]() -> int { return run_decode(*o, common); };
 });

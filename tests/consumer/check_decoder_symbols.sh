@@ -8,7 +8,7 @@ kind=$2
 defined=$(nm -C --defined-only "$lib" 2>/dev/null || true)
 undefined=$(nm -C -u "$lib" 2>/dev/null || true)
 [ -n "$defined" ] || { echo "$lib: no symbols (not a library?)"; exit 1; }
-forbidden='t3dv::ContainerWriter|t3dv::(encode_|serialize_dictionary|learn_dictionary|cluster_leader_rule|compute_skims|quantize_transforms|recogni[sz]e|transcode_skim)|t3dv::Encoder'
+forbidden='t3dv::ContainerWriter|t3dv::temp_files::|t3dv::write_file_atomic|t3dv::(encode_|serialize_dictionary|learn_dictionary|cluster_leader_rule|compute_skims|quantize_transforms|recogni[sz]e|transcode_skim)|t3dv::Encoder'
 if grep -qE "$forbidden" <<<"$defined"; then
   echo "$lib defines encoder, recognizer or writer code:"
   grep -E "$forbidden" <<<"$defined" | head -n 20

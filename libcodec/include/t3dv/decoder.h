@@ -57,8 +57,10 @@ struct DecodedFrame {
   std::vector<DecodedSubmesh> submeshes;
 
   /// As a Mesh (uv_triangles = triangles; one material per submesh named "material_<i>",
-  /// texture file `texture_name(t)` when it has one). Normals are not copied.
-  Mesh to_mesh() const;
+  /// texture file `texture_name(t)` when it has one). With `with_normals`, the decoded normals
+  /// (when the frame was decoded with them) are copied too, indexed like the positions
+  /// (normal_triangles = triangles); otherwise the Mesh has none.
+  Mesh to_mesh(bool with_normals = false) const;
   /// The SHA-256 input of the canonical layout (spec/reconstruction.md §5): vertex count,
   /// triangle count, has_uvs and a reserved 0 (u32 LE each), positions (f32 LE), UVs (f32 LE,
   /// when present), triangles (u32 LE). Normals and submeshes are not part of it.

@@ -492,10 +492,14 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
   return {};
 }
 
-Mesh DecodedFrame::to_mesh() const {
+Mesh DecodedFrame::to_mesh(bool with_normals) const {
   Mesh m;
   m.positions = positions;
   m.triangles = triangles;
+  if (with_normals && !normals.empty() && normals.size() == positions.size()) {
+    m.normals = normals;
+    m.normal_triangles = triangles;
+  }
   if (!uvs.empty()) {
     m.uvs = uvs;
     m.uv_triangles = triangles;
