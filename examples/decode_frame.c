@@ -58,6 +58,23 @@ static int fail(t3dv_decoder* dec, const char* in) {
   return 1;
 }
 
+/* Reads (and so verifies) every texture the decoded frame's submeshes use. */
+static int check_textures(t3dv_decoder* dec, uint32_t submesh_count) {
+  t3dv_submesh subs[64];
+  t3dv_submesh* all =
+      submesh_count <= 64 ? subs : (t3dv_submesh*)malloc(submesh_count * sizeof *all);
+  uint32_t s;
+  int ok = all != NULL && t3dv_copy_submeshes(dec, all, submesh_count) == T3DV_OK;
+  for (s = 0; ok && s < submesh_count; ++s) {
+    t3dv_texture tex;
+    memset(&tex, 0, sizeof tex);
+    tex.struct_size = sizeof tex;
+    if (all[s].texture != T3DV_NONE) ok = t3dv_get_texture(dec, all[s].texture, &tex) == T3DV_OK;
+  }
+  if (all != subs) free(all);
+  return ok;
+}
+
 int main(int argc, char** argv) {
   const char *in, *out;
   uint32_t frame, skim = 0, target;
@@ -102,6 +119,9 @@ int main(int argc, char** argv) {
   memset(&info, 0, sizeof info);
   info.struct_size = sizeof info;
   if (t3dv_decode_frame(dec, target, 0, &info) != T3DV_OK) return fail(dec, in);
+  /* The frame's textures, read as a player would before uploading them: a damaged texture
+   * fails the frame here. */
+  if (!check_textures(dec, info.submesh_count)) return fail(dec, in);
 
   /* Vertex records x y z [s t], interleaved by the strided copies. */
   vertex_stride = info.has_uvs ? 20 : 12;
