@@ -25,6 +25,16 @@ option(T3DV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(T3DV_BUILD_TESTS "Build the test suite" ON)
 option(T3DV_BUILD_BENCH "Build the benchmarks" ON)
 option(T3DV_FUZZ "Build the libFuzzer targets in fuzz/ (clang++ only; checksums are not checked)" OFF)
+# The web parts (web/: the decoder in WebAssembly, the player page) need emscripten, node and npm
+# (tools/setup.sh) and are skipped when those are missing. Off by default in sanitizer builds
+# (emscripten is another toolchain) and in decoder-only builds (the install tests' own builds).
+if(T3DV_SANITIZE OR NOT T3DV_BUILD_ENCODER)
+  set(T3DV_BUILD_WEB_DEFAULT OFF)
+else()
+  set(T3DV_BUILD_WEB_DEFAULT ON)
+endif()
+option(T3DV_BUILD_WEB "Build the web decoder and player into build/<preset>/web (emscripten)"
+       ${T3DV_BUILD_WEB_DEFAULT})
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -76,6 +86,7 @@ if(T3DV_FUZZ)
 endif()
 add_subdirectory(libcodec)
 add_subdirectory(examples)
+include(cmake/t3dvWeb.cmake)
 if(T3DV_BUILD_ENCODER)
   add_subdirectory(tools)
 endif()

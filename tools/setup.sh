@@ -11,7 +11,12 @@ packages=(
   libmeshoptimizer-dev libnanoflann-dev libtinyobjloader-dev libembree-dev
   python3 python3-numpy python3-xxhash python3-zstandard
   graphviz chromium fonts-dejavu-core abigail-tools clang
+  emscripten
 )
+# The web parts (web/) run on Node with npm: Debian's, unless a Node is already installed (a
+# NodeSource nodejs ships its own npm and conflicts with Debian's npm package).
+if ! command -v node >/dev/null 2>&1; then packages+=(nodejs); fi
+if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,10 @@
+# The web parts (web/, cmake/t3dvWeb.cmake), release builds with emscripten, node and npm only.
+# web.conformance: the WebAssembly decoder's Node adapter (build/<preset>/web/decode.mjs) as a
+# decoder command of the conformance runner, over every frame of every vector (bit-exactness
+# with draco3d's and fzstd's decoders behind the codec hooks).
+if(T3DV_WEB_ENABLED)
+  add_test(NAME web.conformance
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/conformance/run --all --decoder
+                   "${T3DV_NODE} ${T3DV_WEB_DIR}/decode.mjs {in} {frame} {out} [--skim {skim}]")
+  set_tests_properties(web.conformance PROPERTIES LABELS "web" TIMEOUT 900)
+endif()

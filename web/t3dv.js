@@ -1,0 +1,366 @@
+// t3dv.js: the .t3dv decoder in WebAssembly, as an ES module (browsers, workers and Node 18+).
+//
+// The decoder is the library's own C++ (the decoder modules and the C interface, t3dv/t3dv.h)
+// compiled with emscripten, so it decodes bit-exactly; its Draco and zstd hooks call the
+// draco3d npm package's WASM decoder and fzstd (see web/src/t3dv_web.cpp).
+//
+//   import { loadT3dv } from './t3dv.js';
+//   const t3dv = await loadT3dv();                  // fetches t3dv_core.wasm etc. beside this file
+//   const file = t3dv.open(new Uint8Array(buffer));  // throws T3dvError on a damaged file
+//   const f = file.decode(0);                       // positions, normals, uvs, indices, submeshes
+//   file.close();
+//
+// Files this module loads, relative to its own URL (or `options.base`): t3dv_core.js,
+// t3dv_core.wasm, vendor/draco/draco_decoder.cjs, vendor/draco/draco_decoder.wasm,
+// vendor/fzstd.mjs.
+
+/** The status codes of t3dv/t3dv.h. */
+export const Status = Object.freeze({
+  OK: 0,
+  INVALID_ARGUMENT: 1,
+  NOT_FOUND: 2,
+  IO: 3,
+  PARSE: 4,
+  CORRUPT: 5,
+  UNSUPPORTED: 6,
+  LIMIT_EXCEEDED: 7,
+  INTERNAL: 8,
+  OUT_OF_MEMORY: 9,
+  NEED_MORE_INPUT: 10,
+});
+
+const NONE = 0xffffffff;
+const DECODE_NORMALS = 1;
+
+/** A failed call: `status` is a t3dv_status code, `message` the decoder's message. */
+export class T3dvError extends Error {
+  /** @param {number} status @param {string} message */
+  constructor(status, message) {
+    super(message);
+    this.name = 'T3dvError';
+    /** @type {number} */
+    this.status = status;
+  }
+}
+
+const isNode = typeof process !== 'undefined' && !!(process.versions && process.versions.node);
+
+async function readBytes(url) {
+  if (isNode && url.protocol === 'file:') {
+    const fs = await import('node:fs/promises');
+    return new Uint8Array(await fs.readFile(url));
+  }
+  const r = await fetch(url);
+  if (!r.ok) throw new Error(`cannot load ${url}: HTTP ${r.status}`);
+  return new Uint8Array(await r.arrayBuffer());
+}
+
+async function readText(url) {
+  return new TextDecoder().decode(await readBytes(url));
+}
+
+// Evaluates a classic (UMD) emscripten glue script and returns its factory.
+async function loadFactory(url, name) {
+  const text = await readText(url);
+  let req, dir, file;
+  if (isNode) {
+    const { createRequire } = await import('node:module');
+    const { fileURLToPath } = await import('node:url');
+    const path = await import('node:path');
+    file = url.protocol === 'file:' ? fileURLToPath(url) : undefined;
+    dir = file ? path.dirname(file) : undefined;
+    req = createRequire(file || import.meta.url);
+  }
+  // eslint-disable-next-line no-new-func
+  const f = new Function('require', '__dirname', '__filename', 'module', 'exports',
+                         `${text}\nreturn ${name};`);
+  return f(req, dir, file, undefined, undefined);
+}
+
+/**
+ * @typedef {object} LoadOptions
+ * @property {string|URL} [base] where the module's files are (default: this module's URL)
+ * @property {number} [cacheMiB] keyframe cache budget in MiB (default: the library's, 64)
+ */
+
+/**
+ * Loads the decoder (WASM, Draco and zstd). One instance serves any number of files.
+ * @param {LoadOptions} [options]
+ * @returns {Promise<T3dv>}
+ */
+export async function loadT3dv(options = {}) {
+  const base = new URL(options.base ? String(options.base) : '.', import.meta.url);
+  const u = (p) => new URL(p, base);
+  const [coreFactory, coreWasm, dracoFactory, dracoWasm, fzstd] = await Promise.all([
+    loadFactory(u('t3dv_core.js'), 'createT3dvCore'),
+    readBytes(u('t3dv_core.wasm')),
+    loadFactory(u('vendor/draco/draco_decoder.cjs'), 'DracoDecoderModule'),
+    readBytes(u('vendor/draco/draco_decoder.wasm')),
+    import(u('vendor/fzstd.mjs').href),
+  ]);
+  const draco = await dracoFactory({ wasmBinary: dracoWasm });
+  const m = await coreFactory({
+    wasmBinary: coreWasm,
+    print: (s) => console.log(s),
+    printErr: (s) => console.error(s),
+  });
+  m.t3dvDraco = draco;
+  m.t3dvZstd = (bytes) => fzstd.decompress(bytes);
+  return new T3dv(m, options.cacheMiB || 0);
+}
+
+/** A loaded decoder. */
+export class T3dv {
+  constructor(m, cacheMiB) {
+    this.m = m;
+    this.cacheMiB = cacheMiB;
+    /** The SDK version ("0.1.0"). */
+    this.version = m.UTF8ToString(m._t3dv_version_string());
+  }
+
+  /**
+   * Opens a whole .t3dv file held in memory (copied into the decoder's heap).
+   * @param {Uint8Array|ArrayBuffer} bytes
+   * @returns {T3dvFile}
+   */
+  open(bytes) {
+    const data = bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes);
+    const m = this.m;
+    const dec = m._t3dvw_create(this.cacheMiB);
+    if (!dec) throw new T3dvError(Status.OUT_OF_MEMORY, 'out of memory: decoder handle');
+    const ptr = m._malloc(Math.max(1, data.length));
+    if (!ptr) {
+      m._t3dv_decoder_destroy(dec);
+      throw new T3dvError(Status.OUT_OF_MEMORY, `out of memory: ${data.length} bytes of input`);
+    }
+    m.HEAPU8.set(data, ptr);
+    const s = m._t3dv_decoder_open_memory(dec, ptr, data.length, 0);
+    if (s !== Status.OK) {
+      const msg = m.UTF8ToString(m._t3dv_decoder_error(dec));
+      m._t3dv_decoder_destroy(dec);
+      m._free(ptr);
+      throw new T3dvError(s, msg);
+    }
+    return new T3dvFile(this, dec, ptr);
+  }
+}
+
+/**
+ * @typedef {object} FileInfo
+ * @property {number} versionMajor
+ * @property {number} versionMinor
+ * @property {number} profile
+ * @property {number} frameCount frames of the full timeline
+ * @property {number} fpsNum
+ * @property {number} fpsDen
+ * @property {number} fps
+ * @property {number} keyframeCount
+ * @property {number} textureCount
+ * @property {boolean} hasDictionary
+ * @property {boolean} hasSkims
+ * @property {number} fileBytes
+ */
+
+/**
+ * @typedef {object} Submesh
+ * @property {number} firstTriangle
+ * @property {number} triangleCount
+ * @property {number|null} texture the texture number (T3dvFile.texture), or null
+ * @property {number[]} diffuse linear RGB in [0, 1]
+ */
+
+/**
+ * @typedef {object} DecodedFrame
+ * @property {number} frame the frame (of the full timeline)
+ * @property {number} keyframe
+ * @property {number} vertexCount
+ * @property {number} triangleCount
+ * @property {Float32Array} positions 3 per vertex
+ * @property {Float32Array|null} normals 3 per vertex (when decoded with normals)
+ * @property {Float32Array|null} uvs 2 per vertex, or null
+ * @property {Uint32Array} indices 3 per triangle
+ * @property {Submesh[]} submeshes
+ * @property {boolean} interpolated
+ * @property {boolean} residual
+ * @property {boolean} subdivided
+ * @property {number} decodeMs wall time of the decode call
+ */
+
+/** An open .t3dv file. Calls must not overlap (one thread, as in the C interface). */
+export class T3dvFile {
+  constructor(t3dv, dec, ptr) {
+    this.t3dv = t3dv;
+    this.m = t3dv.m;
+    this.dec = dec;
+    this.ptr = ptr;
+    this.scratch = this.m._malloc(128);
+    const d = this.m._malloc(12 * 8);
+    this.check(this.m._t3dvw_file_info(dec, d));
+    const v = Array.from(new Float64Array(this.m.HEAPU8.buffer, d, 12));
+    this.m._free(d);
+    /** @type {FileInfo} */
+    this.info = {
+      versionMajor: v[0], versionMinor: v[1], profile: v[2], frameCount: v[3], fpsNum: v[4],
+      fpsDen: v[5], fps: v[6], keyframeCount: v[7], textureCount: v[8],
+      hasDictionary: v[9] === 1, hasSkims: v[10] === 1, fileBytes: v[11],
+    };
+  }
+
+  check(status) {
+    if (status !== Status.OK) {
+      throw new T3dvError(status, this.m.UTF8ToString(this.m._t3dv_decoder_error(this.dec)));
+    }
+  }
+
+  u32(i) {
+    return this.m.HEAPU32[(this.scratch >> 2) + i];
+  }
+
+  /**
+   * Decodes frame `frame` (0-based, full timeline). The arrays are copies (transferable).
+   * @param {number} frame
+   * @param {{normals?: boolean}} [options] normals default true
+   * @returns {DecodedFrame}
+   */
+  decode(frame, options = {}) {
+    const m = this.m;
+    const normals = options.normals !== false;
+    const t0 = performance.now();
+    this.check(m._t3dvw_decode(this.dec, frame >>> 0, normals ? DECODE_NORMALS : 0,
+                               this.scratch));
+    const decodeMs = performance.now() - t0;
+    const nv = this.u32(2), nt = this.u32(3), ns = this.u32(4);
+    const f32 = (p, n) => new Float32Array(m.HEAPU8.buffer, p, n).slice();
+    const out = {
+      frame: this.u32(0), keyframe: this.u32(1), vertexCount: nv, triangleCount: nt,
+      positions: f32(this.u32(10), 3 * nv),
+      normals: this.u32(6) ? f32(this.u32(11), 3 * nv) : null,
+      uvs: this.u32(5) ? f32(this.u32(12), 2 * nv) : null,
+      indices: new Uint32Array(m.HEAPU8.buffer, this.u32(13), 3 * nt).slice(),
+      submeshes: [],
+      interpolated: this.u32(7) === 1, residual: this.u32(8) === 1, subdivided: this.u32(9) === 1,
+      decodeMs,
+    };
+    const sp = this.u32(14);
+    for (let i = 0; i < ns; ++i) {
+      const w = new Uint32Array(m.HEAPU8.buffer, sp + 24 * i, 3);
+      const c = new Float32Array(m.HEAPU8.buffer, sp + 24 * i + 12, 3);
+      out.submeshes.push({
+        firstTriangle: w[0], triangleCount: w[1], texture: w[2] === NONE ? null : w[2],
+        diffuse: Array.from(c),
+      });
+    }
+    return out;
+  }
+
+  /**
+   * Texture `texture` as stored (checksum verified): image file bytes for the browser's decoder.
+   * @param {number} texture
+   * @returns {{format: 'png'|'jpeg', mime: string, width: number, height: number, bytes: Uint8Array}}
+   */
+  texture(texture) {
+    const m = this.m;
+    this.check(m._t3dvw_texture(this.dec, texture >>> 0, this.scratch));
+    const format = this.u32(0) === 2 ? 'jpeg' : 'png';
+    return {
+      format, mime: `image/${format}`, width: this.u32(1), height: this.u32(2),
+      bytes: m.HEAPU8.slice(this.u32(3), this.u32(3) + this.u32(4)),
+    };
+  }
+
+  /**
+   * The dictionary's sizes, or null when the file has none.
+   * @returns {{frameCount: number, classCount: number, labelCount: number}|null}
+   */
+  dictionaryInfo() {
+    const s = this.m._t3dvw_dictionary_info(this.dec, this.scratch);
+    if (s === Status.NOT_FOUND) return null;
+    this.check(s);
+    return { frameCount: this.u32(0), classCount: this.u32(1), labelCount: this.u32(2) };
+  }
+
+  /**
+   * The class and label of `frame`, or null when the file has no dictionary.
+   * @param {number} frame
+   * @returns {{classId: number, label: string|null}|null}
+   */
+  frameClass(frame) {
+    const m = this.m;
+    const s = m._t3dv_get_frame_class(this.dec, frame >>> 0, this.scratch, this.scratch + 4);
+    if (s === Status.NOT_FOUND) return null;
+    this.check(s);
+    const classId = this.u32(0), label = this.u32(1);
+    const text = label === NONE ? 0 : m._t3dv_label_text(this.dec, label);
+    return { classId, label: text ? m.UTF8ToString(text) : null };
+  }
+
+  /**
+   * The skim levels stored (0 is the full timeline); [] when the file has none.
+   * @returns {number[]}
+   */
+  skimLevels() {
+    const s = this.m._t3dvw_skim_levels(this.dec, this.scratch);
+    if (s === Status.NOT_FOUND) return [];
+    this.check(s);
+    return Array.from(new Uint32Array(this.m.HEAPU8.buffer, this.u32(0), this.u32(1)));
+  }
+
+  /**
+   * Skim level `level`'s timeline (frames of the full timeline, increasing).
+   * @param {number} level
+   * @returns {{timeline: Uint32Array, stored: Uint32Array}}
+   */
+  skimTimeline(level) {
+    const m = this.m;
+    this.check(m._t3dvw_skim_timeline(this.dec, level >>> 0, this.scratch));
+    return {
+      timeline: new Uint32Array(m.HEAPU8.buffer, this.u32(0), this.u32(1)).slice(),
+      stored: new Uint32Array(m.HEAPU8.buffer, this.u32(2), this.u32(3)).slice(),
+    };
+  }
+
+  /** Frees the decoder handle and the input. */
+  close() {
+    if (!this.dec) return;
+    this.m._t3dv_decoder_destroy(this.dec);
+    this.m._free(this.ptr);
+    this.m._free(this.scratch);
+    this.dec = 0;
+  }
+}
+
+/**
+ * The canonical bytes of a decoded frame's geometry (spec/conformance.md 2.1, what the
+ * conformance digests hash): V, T, has_uvs, 0 as uint32, positions, [uvs], indices, LE.
+ * @param {DecodedFrame} f
+ * @returns {Uint8Array}
+ */
+export function canonicalBytes(f) {
+  const nv = f.vertexCount, nt = f.triangleCount;
+  const bytes = 16 + 12 * nv + (f.uvs ? 8 * nv : 0) + 12 * nt;
+  const out = new Uint8Array(bytes);
+  const dv = new DataView(out.buffer);
+  dv.setUint32(0, nv, true);
+  dv.setUint32(4, nt, true);
+  dv.setUint32(8, f.uvs ? 1 : 0, true);
+  dv.setUint32(12, 0, true);
+  let o = 16;
+  const put = (arr) => {
+    out.set(new Uint8Array(arr.buffer, arr.byteOffset, arr.byteLength), o);
+    o += arr.byteLength;
+  };
+  put(f.positions);  // little-endian hosts only (every WebAssembly host is)
+  if (f.uvs) put(f.uvs);
+  put(f.indices);
+  return out;
+}
+
+/**
+ * SHA-256 (hex) of canonicalBytes(f): equal to the conformance manifest's frame digest.
+ * @param {DecodedFrame} f
+ * @returns {Promise<string>}
+ */
+export async function canonicalDigest(f) {
+  const d = await crypto.subtle.digest('SHA-256', canonicalBytes(f));
+  return Array.from(new Uint8Array(d), (b) => b.toString(16).padStart(2, '0')).join('');
+}
