@@ -8,3 +8,14 @@ if(T3DV_WEB_ENABLED)
                    "${T3DV_NODE} ${T3DV_WEB_DIR}/decode.mjs {in} {frame} {out} [--skim {skim}]")
   set_tests_properties(web.conformance PROPERTIES LABELS "web" TIMEOUT 900)
 endif()
+# web.player: the player page in headless Chromium (web/test/player_test.mjs): a short encode
+# plays, the canvas is not blank, frame k's geometry digest equals the C decoder's after
+# sequential play and after a seek, errors are shown on the page.
+if(T3DV_WEB_ENABLED)
+  add_test(NAME web.player
+           COMMAND ${T3DV_NODE} ${PROJECT_SOURCE_DIR}/web/test/player_test.mjs
+                   --web ${T3DV_WEB_DIR} --deps ${PROJECT_BINARY_DIR}/web-deps
+                   --t3dv $<TARGET_FILE:t3dv> --c-decode $<TARGET_FILE:t3dv_c_decode>
+                   --source ${PROJECT_SOURCE_DIR})
+  set_tests_properties(web.player PROPERTIES LABELS "web" TIMEOUT 300)
+endif()

@@ -1,0 +1,403 @@
+// The t3dv player page: opens ?src=URL or a local file, decodes in a Web Worker (worker.js,
+// the WASM decoder) and renders the textured frames with three.js at the file's fps.
+// window.t3dvTest is the hook the browser tests (web/test/) drive.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+
+import { canonicalDigest } from './t3dv.js';
+
+const $ = (id) => document.getElementById(id);
+const ui = {
+  canvas: $('canvas'), status: $('status'), error: $('error'), timeline: $('timeline'),
+  play: $('play'), seek: $('seek'), speed: $('speed'), loop: $('loop'), skim: $('skim'),
+  frame: $('frame'), cls: $('class'), label: $('label'), decode: $('decode'), fps: $('fps'),
+  fileinfo: $('fileinfo'), source: $('source'), file: $('file'),
+};
+
+// --- the decoder thread -------------------------------------------------------------------
+const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+let nextId = 1;
+const pending = new Map();
+worker.onmessage = (e) => {
+  const m = e.data;
+  const p = pending.get(m.id);
+  if (!p) return;
+  pending.delete(m.id);
+  if (m.type === 'error') p.reject(Object.assign(new Error(m.message), { status: m.status }));
+  else p.resolve(m);
+};
+worker.onerror = (e) => showError(`decoder thread failed: ${e.message || 'could not start'}`);
+function request(msg, transfer = []) {
+  const id = nextId++;
+  return new Promise((resolve, reject) => {
+    pending.set(id, { resolve, reject });
+    worker.postMessage({ ...msg, id }, transfer);
+  });
+}
+
+// --- three.js scene -----------------------------------------------------------------------
+const renderer = new THREE.WebGLRenderer({ canvas: ui.canvas, antialias: true,
+                                           preserveDrawingBuffer: true });
+renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
+renderer.setClearColor(0x2a2f36);
+const scene = new THREE.Scene();
+scene.add(new THREE.HemisphereLight(0xffffff, 0x444444, 1.6));
+const sun = new THREE.DirectionalLight(0xffffff, 1.4);
+sun.position.set(1, 2, 3);
+scene.add(sun);
+const camera = new THREE.PerspectiveCamera(35, 1, 0.01, 100);
+camera.position.set(0, 1, 4);
+const controls = new OrbitControls(camera, ui.canvas);
+controls.enableDamping = true;
+let mesh = null;
+let materials = [];
+let fitted = false;
+
+function resize() {
+  const w = ui.canvas.clientWidth || 640, h = ui.canvas.clientHeight || 480;
+  if (ui.canvas.width !== Math.floor(w * renderer.getPixelRatio()) ||
+      ui.canvas.height !== Math.floor(h * renderer.getPixelRatio())) {
+    renderer.setSize(w, h, false);
+    camera.aspect = w / h;
+    camera.updateProjectionMatrix();
+  }
+}
+
+// --- state ----------------------------------------------------------------------------------
+const st = {
+  state: 'loading', error: null, info: null, levels: [0], timelines: {}, classes: null,
+  labels: [], classCount: 0, textures: [], timeline: null, level: 0,
+  playing: false, posF: 0, shownPos: -1, requestedPos: -1, inflight: false, wantPos: null,
+  lastFrame: null, shownCount: 0, waiters: [], shownTimes: [],
+};
+
+function showError(message) {
+  st.state = 'error';
+  st.error = message;
+  st.playing = false;
+  ui.error.textContent = message;
+  ui.error.hidden = false;
+  ui.status.textContent = '';
+  ui.play.disabled = true;
+  ui.seek.disabled = true;
+}
+
+function setStatus(text) {
+  ui.status.textContent = text;
+}
+
+// The class colours of `t3dv report` (tools/report/html.cpp: splitmix64 of the class id, HSL).
+function mix64(x) {
+  const M = (1n << 64n) - 1n;
+  x = (BigInt(x) + 0x9E3779B97F4A7C15n) & M;
+  x = ((x ^ (x >> 30n)) * 0xBF58476D1CE4E5B9n) & M;
+  x = ((x ^ (x >> 27n)) * 0x94D049BB133111EBn) & M;
+  return x ^ (x >> 31n);
+}
+function classColor(c) {
+  const h = mix64(c);
+  const hue = Number(h % 3600n) / 10;
+  const sat = 0.55 + 0.1 * Number((h >> 16n) % 4n);
+  const light = 0.38 + 0.08 * Number((h >> 24n) % 4n);
+  return `hsl(${hue} ${(sat * 100).toFixed(0)}% ${(light * 100).toFixed(0)}%)`;
+}
+
+function drawTimeline() {
+  const c = ui.timeline;
+  const w = (c.width = c.clientWidth || 600);
+  const g = c.getContext('2d');
+  g.clearRect(0, 0, w, c.height);
+  if (!st.timeline) return;
+  const n = st.timeline.length;
+  for (let x = 0; x < w; ++x) {
+    const i = Math.min(n - 1, Math.floor((x / w) * n));
+    const cls = st.classes ? st.classes[st.timeline[i]] : -1;
+    g.fillStyle = cls >= 0 ? classColor(cls) : '#555';
+    g.fillRect(x, 0, 1, c.height);
+  }
+  if (st.shownPos >= 0) {
+    g.fillStyle = '#fff';
+    g.fillRect(Math.floor((st.shownPos / n) * w), 0, 2, c.height);
+  }
+}
+
+// --- opening --------------------------------------------------------------------------------
+async function openBuffer(buffer, name) {
+  ui.error.hidden = true;
+  st.state = 'loading';
+  st.playing = false;
+  setStatus(`decoding ${name}…`);
+  ui.source.textContent = name;
+  const r = await request({ type: 'open', buffer }, [buffer]);
+  st.info = r.info;
+  st.levels = r.levels.length ? r.levels : [0];
+  st.timelines = r.timelines;
+  st.classes = r.info.hasDictionary ? r.classes : null;
+  st.labels = r.labels;
+  st.classCount = r.classCount;
+  await makeMaterials(r.textures);
+  ui.skim.innerHTML = '';
+  for (const l of st.levels) {
+    const o = document.createElement('option');
+    o.value = String(l);
+    const n = st.timelines[l] ? st.timelines[l].length : r.info.frameCount;
+    o.textContent = l === 0 ? `0 (all ${n} frames)` : `${l} (${n} frames)`;
+    ui.skim.append(o);
+  }
+  ui.fileinfo.textContent =
+    `${r.info.frameCount} frames at ${r.info.fps.toFixed(2)} fps, ${r.info.keyframeCount} ` +
+    `keyframes, ${st.classCount} classes, format ${r.info.versionMajor}.${r.info.versionMinor}`;
+  fitted = false;
+  setLevel(0);
+  st.state = 'ready';
+  ui.play.disabled = false;
+  ui.seek.disabled = false;
+  setStatus('');
+  await seek(0);
+}
+
+async function makeMaterials(textures) {
+  for (const m of materials) {
+    if (m.map) m.map.dispose();
+    m.dispose();
+  }
+  st.textures = [];
+  for (const t of textures) {
+    const bitmap = await createImageBitmap(new Blob([t.bytes], { type: t.mime }),
+                                           { imageOrientation: 'flipY' });
+    const tex = new THREE.Texture(bitmap);
+    tex.colorSpace = THREE.SRGBColorSpace;
+    tex.flipY = false;
+    tex.needsUpdate = true;
+    st.textures.push(tex);
+  }
+  materials = [];
+}
+
+function materialFor(sub) {
+  const key = `${sub.texture}:${sub.diffuse.join(',')}`;
+  let m = materials.find((x) => x.userData.key === key);
+  if (!m) {
+    const map = sub.texture !== null ? st.textures[sub.texture] : null;
+    m = new THREE.MeshLambertMaterial({
+      map, color: map ? 0xffffff : new THREE.Color().setRGB(...sub.diffuse),
+      side: THREE.DoubleSide,
+    });
+    m.userData.key = key;
+    materials.push(m);
+  }
+  return m;
+}
+
+function setLevel(level) {
+  st.level = level;
+  const tl = st.timelines[level];
+  st.timeline = tl && tl.length ? tl : Uint32Array.from({ length: st.info.frameCount }, (_, i) => i);
+  ui.seek.max = String(st.timeline.length - 1);
+  ui.skim.value = String(level);
+  drawTimeline();
+}
+
+// --- frames ---------------------------------------------------------------------------------
+function requestPos(pos) {
+  if (st.state !== 'ready') return;
+  if (st.inflight) {
+    st.wantPos = pos;
+    return;
+  }
+  st.inflight = true;
+  st.requestedPos = pos;
+  const frame = st.timeline[pos];
+  request({ type: 'decode', frame })
+    .then((f) => show(pos, f))
+    .catch((e) => showError(`frame ${frame}: ${e.message}`))
+    .finally(() => {
+      st.inflight = false;
+      if (st.wantPos !== null && st.state === 'ready') {
+        const p = st.wantPos;
+        st.wantPos = null;
+        if (p !== st.shownPos) requestPos(p);
+        else resolveWaiters(p);
+      }
+    });
+}
+
+function show(pos, f) {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(f.positions, 3));
+  if (f.normals) g.setAttribute('normal', new THREE.BufferAttribute(f.normals, 3));
+  if (f.uvs) g.setAttribute('uv', new THREE.BufferAttribute(f.uvs, 2));
+  g.setIndex(new THREE.BufferAttribute(f.indices, 1));
+  const mats = [];
+  f.submeshes.forEach((s, i) => {
+    g.addGroup(3 * s.firstTriangle, 3 * s.triangleCount, i);
+    mats.push(materialFor(s));
+  });
+  if (!mesh) {
+    mesh = new THREE.Mesh(g, mats);
+    scene.add(mesh);
+  } else {
+    mesh.geometry.dispose();
+    mesh.geometry = g;
+    mesh.material = mats;
+  }
+  if (!fitted) {
+    g.computeBoundingSphere();
+    const s = g.boundingSphere;
+    controls.target.copy(s.center);
+    camera.position.copy(s.center).add(new THREE.Vector3(0, s.radius * 0.3, s.radius * 3.2));
+    camera.near = s.radius / 100;
+    camera.far = s.radius * 100;
+    camera.updateProjectionMatrix();
+    controls.update();
+    fitted = true;
+  }
+  st.lastFrame = f;
+  st.shownPos = pos;
+  st.shownCount++;
+  const now = performance.now();
+  st.shownTimes.push(now);
+  while (st.shownTimes.length && now - st.shownTimes[0] > 1000) st.shownTimes.shift();
+  ui.frame.textContent = `${f.frame} (${pos + 1}/${st.timeline.length})`;
+  ui.cls.textContent = f.classId === null ? '–' : String(f.classId);
+  ui.label.textContent = f.label === null ? '–' : f.label;
+  ui.decode.textContent = f.decodeMs.toFixed(1);
+  ui.seek.value = String(pos);
+  drawTimeline();
+  resolveWaiters(pos);
+}
+
+function resolveWaiters(pos) {
+  st.waiters = st.waiters.filter((w) => (w.pos === pos ? (w.resolve(), false) : true));
+}
+
+function seek(pos) {
+  pos = Math.max(0, Math.min(st.timeline.length - 1, pos | 0));
+  st.posF = pos;
+  const done = new Promise((resolve) => st.waiters.push({ pos, resolve }));
+  if (pos === st.shownPos && !st.inflight) resolveWaiters(pos);
+  else requestPos(pos);
+  return done;
+}
+
+function setPlaying(on) {
+  st.playing = on && st.state === 'ready';
+  ui.play.textContent = st.playing ? 'pause' : 'play';
+  if (st.playing && st.shownPos >= st.timeline.length - 1 && !ui.loop.checked) st.posF = 0;
+}
+
+let last = performance.now();
+function tick(now) {
+  const dt = Math.min(0.25, (now - last) / 1000);
+  last = now;
+  resize();
+  if (st.playing && st.state === 'ready') {
+    const n = st.timeline.length;
+    st.posF += dt * st.info.fps * Number(ui.speed.value);
+    if (st.posF >= n) {
+      if (ui.loop.checked) st.posF %= n;
+      else {
+        st.posF = n - 1;
+        setPlaying(false);
+      }
+    }
+    const pos = Math.floor(st.posF);
+    if (pos !== st.requestedPos && pos !== st.wantPos) requestPos(pos);
+  }
+  const fps = st.shownTimes.length > 1 ?
+    ((st.shownTimes.length - 1) * 1000) / (st.shownTimes.at(-1) - st.shownTimes[0]) : 0;
+  ui.fps.textContent = st.playing ? fps.toFixed(1) : '–';
+  controls.update();
+  renderer.render(scene, camera);
+  requestAnimationFrame(tick);
+}
+requestAnimationFrame(tick);
+
+// --- controls -------------------------------------------------------------------------------
+ui.play.onclick = () => setPlaying(!st.playing);
+ui.seek.oninput = () => seek(Number(ui.seek.value));
+ui.skim.onchange = () => {
+  setLevel(Number(ui.skim.value));
+  seek(0);
+};
+ui.timeline.onclick = (e) => {
+  if (!st.timeline) return;
+  const r = ui.timeline.getBoundingClientRect();
+  seek(Math.floor(((e.clientX - r.left) / r.width) * st.timeline.length));
+};
+ui.file.onchange = async () => {
+  const f = ui.file.files[0];
+  if (!f) return;
+  try {
+    await openBuffer(await f.arrayBuffer(), f.name);
+  } catch (e) {
+    showError(`${f.name}: ${e.message}`);
+  }
+};
+window.addEventListener('resize', drawTimeline);
+
+async function openUrl(src) {
+  ui.source.textContent = src;
+  setStatus(`fetching ${src}…`);
+  let r;
+  try {
+    r = await fetch(src);
+  } catch (e) {
+    throw new Error(`cannot fetch ${src}: ${e.message}`);
+  }
+  if (!r.ok) throw new Error(`cannot fetch ${src}: HTTP ${r.status} ${r.statusText}`);
+  await openBuffer(await r.arrayBuffer(), src);
+}
+
+const src = new URLSearchParams(location.search).get('src');
+if (src) {
+  openUrl(src).catch((e) => showError(e.message));
+} else {
+  st.state = 'idle';
+  setStatus('open a .t3dv file (or give ?src=URL)');
+}
+
+// --- the test hook ----------------------------------------------------------------------------
+window.t3dvTest = {
+  get state() { return st.state; },
+  get error() { return st.error; },
+  get info() { return st.info; },
+  get shownCount() { return st.shownCount; },
+  get shown() {
+    return st.lastFrame ? { pos: st.shownPos, frame: st.lastFrame.frame } : null;
+  },
+  get timeline() { return st.timeline ? Array.from(st.timeline) : null; },
+  get levels() { return st.levels; },
+  /** SHA-256 of the displayed frame's canonical geometry bytes (the conformance digest). */
+  digest: () => (st.lastFrame ? canonicalDigest(st.lastFrame) : Promise.resolve(null)),
+  seek: (pos) => seek(pos),
+  play: () => setPlaying(true),
+  pause: () => setPlaying(false),
+  setLevel: (l) => {
+    setLevel(l);
+    return seek(0);
+  },
+  /** Pixel statistics of the canvas: mean luminance, its standard deviation, and the share
+   * of pixels that differ from the clear colour. */
+  pixelStats: () => {
+    const c = document.createElement('canvas');
+    c.width = ui.canvas.width;
+    c.height = ui.canvas.height;
+    const g = c.getContext('2d');
+    g.drawImage(ui.canvas, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    let sum = 0, sum2 = 0, differ = 0;
+    const n = d.length / 4;
+    for (let i = 0; i < d.length; i += 4) {
+      const y = 0.2126 * d[i] + 0.7152 * d[i + 1] + 0.0722 * d[i + 2];
+      sum += y;
+      sum2 += y * y;
+      if (Math.abs(d[i] - 0x2a) + Math.abs(d[i + 1] - 0x2f) + Math.abs(d[i + 2] - 0x36) > 24) {
+        ++differ;
+      }
+    }
+    const mean = sum / n;
+    return { mean, std: Math.sqrt(Math.max(0, sum2 / n - mean * mean)), nonBackground: differ / n,
+             width: c.width, height: c.height };
+  },
+};

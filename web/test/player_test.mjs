@@ -1,0 +1,148 @@
+#!/usr/bin/env node
+// The player page in headless Chromium (ctest web.player, tests/web.cmake):
+//
+//   node player_test.mjs --web DIR --deps DIR --t3dv BIN --c-decode BIN --source ROOT
+//
+// Makes a short capture and encodes it (t3dv synth + encode), serves DIR (build/<preset>/web)
+// on 127.0.0.1, and asserts in the page:
+// - the clip plays: the frame counter advances, the canvas is not blank (pixel statistics);
+// - frame k's geometry digest in the page (window.t3dvTest.digest) equals the C decoder's
+//   (t3dv_c_decode → PLY → conformance/lib/canon.py), reached by sequential play and by a seek;
+// - a damaged file, a newer major version and a failed fetch show their error text.
+import { execFileSync } from 'node:child_process';
+import { copyFileSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+
+import { startServer } from './serve.mjs';
+
+const opt = {};
+for (let i = 2; i < process.argv.length; i += 2) opt[process.argv[i].slice(2)] = process.argv[i + 1];
+for (const k of ['web', 'deps', 't3dv', 'c-decode', 'source']) {
+  if (!opt[k]) {
+    console.error(`player_test.mjs: --${k} missing`);
+    process.exit(2);
+  }
+}
+const puppeteer = createRequire(resolve(opt.deps, 'package.json'))('puppeteer-core');
+
+let failures = 0;
+function check(ok, what) {
+  console.log(`${ok ? 'ok  ' : 'FAIL'}  ${what}`);
+  if (!ok) failures++;
+}
+const t0 = Date.now();
+const elapsed = () => `${((Date.now() - t0) / 1000).toFixed(1)} s`;
+
+// --- the clip -------------------------------------------------------------------------------
+const tmp = mkdtempSync(join(tmpdir(), 't3dv-web-test-'));
+const run = (cmd, args) => execFileSync(cmd, args, { stdio: ['ignore', 'pipe', 'inherit'] });
+run(opt.t3dv, ['synth', '-o', join(tmp, 'cap'), '--frames', '40', '--triangles', '6000', '-q',
+               '-j', '2']);
+run(opt.t3dv, ['encode', join(tmp, 'cap'), '-o', join(tmp, 'clip.t3dv'), '-q', '-j', '2']);
+const clip = readFileSync(join(tmp, 'clip.t3dv'));
+// Damaged: cut short (as by an interrupted download).
+writeFileSync(join(tmp, 'damaged.t3dv'), clip.subarray(0, clip.length - 1000));
+copyFileSync(join(opt.source, 'conformance/vectors/reject/r21_newer_major.t3dv'),
+             join(tmp, 'major.t3dv'));
+console.log(`clip: ${clip.length} bytes (${elapsed()})`);
+
+function nativeDigest(frame) {
+  const ply = join(tmp, `native_${frame}.ply`);
+  run(opt['c-decode'], [join(tmp, 'clip.t3dv'), String(frame), ply]);
+  const py = 'import sys; sys.path.insert(0, sys.argv[1]); import canon; ' +
+             'print(canon.ply_digests(sys.argv[2])[0])';
+  return run('/usr/bin/python3', ['-c', py, join(opt.source, 'conformance/lib'), ply])
+    .toString().trim();
+}
+
+// --- the browser ----------------------------------------------------------------------------
+const server = await startServer({ root: opt.web, data: tmp });
+const browser = await puppeteer.launch({
+  executablePath: process.env.T3DV_CHROMIUM || '/usr/bin/chromium',
+  headless: true,
+  args: ['--no-sandbox', '--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+         '--ignore-gpu-blocklist', '--window-size=800,600'],
+});
+const pageErrors = [];
+async function openPage(src) {
+  const page = await browser.newPage();
+  await page.setViewport({ width: 800, height: 600 });
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  page.on('console', (m) => {
+    if (m.type() === 'error' && !/Failed to load resource/.test(m.text())) pageErrors.push(m.text());
+  });
+  await page.goto(`${server.url}index.html?src=${encodeURIComponent(src)}`);
+  return page;
+}
+const waitState = (page, timeout = 30000) =>
+  page.waitForFunction(() => window.t3dvTest && ['ready', 'error'].includes(window.t3dvTest.state) &&
+                       (window.t3dvTest.state === 'error' || window.t3dvTest.shownCount > 0),
+                       { timeout, polling: 50 });
+
+try {
+  // Plays.
+  const page = await openPage('/data/clip.t3dv');
+  await waitState(page);
+  const state = await page.evaluate(() => [window.t3dvTest.state, window.t3dvTest.error]);
+  check(state[0] === 'ready', `the clip opens (${state.join(': ')}; ${elapsed()})`);
+  const frames = await page.evaluate(() => window.t3dvTest.info.frameCount);
+  await page.evaluate(() => window.t3dvTest.play());
+  const first = await page.evaluate(() => window.t3dvTest.shown.pos);
+  await page.waitForFunction(() => window.t3dvTest.shownCount >= 12, { timeout: 30000 });
+  const later = await page.evaluate(() => [window.t3dvTest.shown.pos, window.t3dvTest.shownCount]);
+  check(later[0] !== first, `the frame counter advances while playing (shown ${later[1]} frames, ` +
+        `at timeline position ${later[0]} of ${frames})`);
+  const text = await page.$eval('#frame', (e) => e.textContent);
+  check(/^\d+ \(\d+\/\d+\)$/.test(text), `the page shows the frame number ("${text}")`);
+  await page.evaluate(() => window.t3dvTest.pause());
+  const px = await page.evaluate(() => window.t3dvTest.pixelStats());
+  if (process.env.T3DV_SCREENSHOT) await page.screenshot({ path: process.env.T3DV_SCREENSHOT });
+  check(px.nonBackground > 0.02 && px.std > 4,
+        `the canvas is not blank (${(100 * px.nonBackground).toFixed(1)} % non-background ` +
+        `pixels, luminance mean ${px.mean.toFixed(1)} sd ${px.std.toFixed(1)})`);
+
+  // Sequential play to k, then a seek from elsewhere to k: the same digest as the C decoder.
+  const k = Math.min(frames - 1, 27);
+  for (let i = 0; i <= k; ++i) await page.evaluate((p) => window.t3dvTest.seek(p), i);
+  const seqDigest = await page.evaluate(() => window.t3dvTest.digest());
+  const nat = nativeDigest(k);
+  check(seqDigest === nat, `frame ${k} after sequential play: page ${seqDigest.slice(0, 16)}… ` +
+        `C decoder ${nat.slice(0, 16)}…`);
+  await page.evaluate((p) => window.t3dvTest.seek(p), frames - 1);
+  await page.evaluate((p) => window.t3dvTest.seek(p), 3);
+  await page.evaluate((p) => window.t3dvTest.seek(p), k);
+  const seekDigest = await page.evaluate(() => window.t3dvTest.digest());
+  check(seekDigest === seqDigest, `frame ${k} after a seek: ${seekDigest.slice(0, 16)}…`);
+  const n0 = nativeDigest(0);
+  await page.evaluate(() => window.t3dvTest.seek(0));
+  check(await page.evaluate(() => window.t3dvTest.digest()) === n0, 'frame 0 after a seek back');
+  const cls = await page.$eval('#class', (e) => e.textContent);
+  check(/^\d+$/.test(cls), `the page shows the frame's class (${cls})`);
+  await page.close();
+
+  // Errors are shown on the page.
+  for (const [src, want, what] of [
+    ['/data/damaged.t3dv', /truncated|corrupt|parse/i, 'a damaged file'],
+    ['/data/major.t3dv', /unsupported/i, 'a newer major version'],
+    ['/data/missing.t3dv', /cannot fetch .*404/i, 'a failed fetch'],
+  ]) {
+    const p = await openPage(src);
+    await waitState(p);
+    const [st, shown] = await p.evaluate(() => [window.t3dvTest.state,
+      !document.getElementById('error').hidden ? document.getElementById('error').textContent : '']);
+    check(st === 'error' && want.test(shown), `${what} shows its error: "${shown.slice(0, 120)}"`);
+    await p.close();
+  }
+  check(pageErrors.length === 0, `no script errors on the pages${pageErrors.length ? ': ' +
+        pageErrors.join(' | ') : ''}`);
+} catch (e) {
+  check(false, `exception: ${e && e.stack ? e.stack : e}`);
+} finally {
+  await browser.close();
+  await server.close();
+  rmSync(tmp, { recursive: true, force: true });
+}
+console.log(`${failures ? 'FAILED' : 'passed'} (${elapsed()})`);
+process.exit(failures ? 1 : 0);

@@ -1,0 +1,101 @@
+#!/usr/bin/env node
+// A static file server on 127.0.0.1 for the player and its tests.
+//
+//   node serve.mjs ROOT [--data DIR] [--port N] [--rate BYTES_PER_S]
+//
+// Serves ROOT (build/<preset>/web) at / and DIR at /data/; prints the URL. --rate throttles
+// every response body (for the streaming test) and counts the bytes sent per path.
+import { createReadStream, statSync } from 'node:fs';
+import { createServer } from 'node:http';
+import { extname, join, normalize, resolve, sep } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+const TYPES = {
+  '.html': 'text/html; charset=utf-8', '.js': 'text/javascript', '.mjs': 'text/javascript',
+  '.cjs': 'text/javascript', '.css': 'text/css', '.wasm': 'application/wasm',
+  '.json': 'application/json', '.png': 'image/png', '.t3dv': 'application/octet-stream',
+};
+
+/**
+ * Starts the server. Resolves to {url, close(), sent: Map<path, bytes>, setRate(r)}.
+ * @param {{root: string, data?: string, port?: number, rate?: number}} o
+ */
+export function startServer(o) {
+  const root = resolve(o.root);
+  const data = o.data ? resolve(o.data) : null;
+  let rate = o.rate || 0;
+  const sent = new Map();
+  const server = createServer((req, res) => {
+    const url = new URL(req.url, 'http://x');
+    let path = decodeURIComponent(url.pathname);
+    let base = root;
+    if (path.startsWith('/data/') && data) {
+      base = data;
+      path = path.slice(5);
+    }
+    if (path.endsWith('/')) path += 'index.html';
+    const file = normalize(join(base, path));
+    if (file !== base && !file.startsWith(base + sep)) {
+      res.writeHead(403).end('forbidden');
+      return;
+    }
+    let st;
+    try {
+      st = statSync(file);
+    } catch {
+      res.writeHead(404, { 'content-type': 'text/plain' }).end('not found');
+      return;
+    }
+    if (!st.isFile()) {
+      res.writeHead(404).end('not found');
+      return;
+    }
+    res.writeHead(200, { 'content-type': TYPES[extname(file)] || 'application/octet-stream',
+                         'content-length': st.size, 'cache-control': 'no-store' });
+    const key = url.pathname;
+    sent.set(key, 0);
+    const stream = createReadStream(file, { highWaterMark: rate ? Math.max(1024, rate / 20) : 65536 });
+    if (!rate) {
+      stream.on('data', (c) => sent.set(key, sent.get(key) + c.length));
+      stream.pipe(res);
+      return;
+    }
+    // Throttled: one chunk per 50 ms.
+    stream.on('data', (c) => {
+      stream.pause();
+      res.write(c, () => {
+        sent.set(key, sent.get(key) + c.length);
+        setTimeout(() => stream.resume(), 50);
+      });
+    });
+    stream.on('end', () => res.end());
+    res.on('close', () => stream.destroy());
+  });
+  return new Promise((ok) => {
+    server.listen(o.port || 0, '127.0.0.1', () => {
+      const { port } = server.address();
+      ok({ url: `http://127.0.0.1:${port}/`, sent, setRate: (r) => { rate = r; },
+           close: () => new Promise((done) => { server.closeAllConnections(); server.close(done); }) });
+    });
+  });
+}
+
+if (import.meta.url === pathToFileURL(process.argv[1]).href) {
+  const a = process.argv.slice(2);
+  const o = { root: a[0] };
+  for (let i = 1; i < a.length; i += 2) {
+    if (a[i] === '--data') o.data = a[i + 1];
+    else if (a[i] === '--port') o.port = Number(a[i + 1]);
+    else if (a[i] === '--rate') o.rate = Number(a[i + 1]);
+    else {
+      console.error('usage: serve.mjs ROOT [--data DIR] [--port N] [--rate BYTES_PER_S]');
+      process.exit(2);
+    }
+  }
+  if (!o.root) {
+    console.error('usage: serve.mjs ROOT [--data DIR] [--port N] [--rate BYTES_PER_S]');
+    process.exit(2);
+  }
+  const s = await startServer(o);
+  console.log(s.url);
+}
