@@ -1,13 +1,14 @@
 #!/usr/bin/env node
 // A static file server on 127.0.0.1 for the player and its tests.
 //
-//   node serve.mjs ROOT [--data DIR] [--port N] [--rate BYTES_PER_S]
+//   node web/serve.mjs ROOT [FILE.t3dv | DIR] [--port N] [--rate BYTES_PER_S]
 //
-// Serves ROOT (build/<preset>/web) at / and DIR at /data/; prints the URL. --rate throttles
-// every response body (for the streaming test) and counts the bytes sent per path.
+// Serves ROOT (build/<preset>/web) at / and the file's directory (or DIR) at /data/, and prints
+// the URL to open (the player on FILE when given). Port 8000 by default (0: any free one).
+// --rate throttles every response body; the tests count the bytes sent per path.
 import { createReadStream, statSync } from 'node:fs';
 import { createServer } from 'node:http';
-import { extname, join, normalize, resolve, sep } from 'node:path';
+import { basename, dirname, extname, join, normalize, resolve, sep } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
 const TYPES = {
@@ -81,21 +82,32 @@ export function startServer(o) {
 }
 
 if (import.meta.url === pathToFileURL(process.argv[1]).href) {
+  const use = 'usage: serve.mjs ROOT [FILE.t3dv | DIR] [--port N] [--rate BYTES_PER_S]';
   const a = process.argv.slice(2);
-  const o = { root: a[0] };
-  for (let i = 1; i < a.length; i += 2) {
-    if (a[i] === '--data') o.data = a[i + 1];
-    else if (a[i] === '--port') o.port = Number(a[i + 1]);
-    else if (a[i] === '--rate') o.rate = Number(a[i + 1]);
-    else {
-      console.error('usage: serve.mjs ROOT [--data DIR] [--port N] [--rate BYTES_PER_S]');
-      process.exit(2);
-    }
+  const o = { port: 8000 };
+  let file = null;
+  for (let i = 0; i < a.length; ++i) {
+    if (a[i] === '--port') o.port = Number(a[++i]);
+    else if (a[i] === '--rate') o.rate = Number(a[++i]);
+    else if (a[i].startsWith('--')) o.bad = true;
+    else if (!o.root) o.root = a[i];
+    else if (!o.data) {
+      const st = statSync(a[i], { throwIfNoEntry: false });
+      if (!st) {
+        console.error(`serve.mjs: ${a[i]}: no such file or directory`);
+        process.exit(1);
+      }
+      if (st.isDirectory()) o.data = a[i];
+      else {
+        o.data = dirname(resolve(a[i]));
+        file = basename(a[i]);
+      }
+    } else o.bad = true;
   }
-  if (!o.root) {
-    console.error('usage: serve.mjs ROOT [--data DIR] [--port N] [--rate BYTES_PER_S]');
+  if (!o.root || o.bad || !Number.isInteger(o.port)) {
+    console.error(use);
     process.exit(2);
   }
   const s = await startServer(o);
-  console.log(s.url);
+  console.log(file ? `${s.url}index.html?src=/data/${encodeURIComponent(file)}` : s.url);
 }
