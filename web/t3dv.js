@@ -109,6 +109,20 @@ export async function loadT3dv(options = {}) {
   return new T3dv(m, options.cacheMiB || 0);
 }
 
+/**
+ * The draco3d decoder module alone, as loadT3dv installs it (for comparisons: bench/web_bench.mjs).
+ * @param {LoadOptions} [options]
+ * @returns {Promise<object>} draco3d's DecoderModule
+ */
+export async function loadDracoDecoder(options = {}) {
+  const base = new URL(options.base ? String(options.base) : '.', import.meta.url);
+  const [factory, wasm] = await Promise.all([
+    loadFactory(new URL('vendor/draco/draco_decoder.cjs', base), 'DracoDecoderModule'),
+    readBytes(new URL('vendor/draco/draco_decoder.wasm', base)),
+  ]);
+  return factory({ wasmBinary: wasm });
+}
+
 /** A loaded decoder. */
 export class T3dv {
   constructor(m, cacheMiB) {
