@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "t3dv/container.h"
@@ -65,6 +66,11 @@ Result<TransformRecord> parse_transform_record(
     std::span<const std::uint8_t> bytes, std::uint32_t bone_count,
     format::Reserved reserved = format::Reserved::kReject);
 
+/// An interpolated transform record's anchors (from, to), read from its fixed prefix without
+/// checking the record (parse_transform_record does): what a push stream needs to know before
+/// the anchors' records arrive. Both invalid() when `bytes` is not 16 bytes of kind 1.
+std::pair<FrameIndex, FrameIndex> interpolation_anchors(std::span<const std::uint8_t> bytes);
+
 // --- RESD records -----------------------------------------------------------------------------
 
 /// One frame's residual record: per keyframe vertex a signed value in units of `step`
@@ -95,6 +101,10 @@ Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& r
 inline std::uint64_t residual_midpoint_bound(std::uint64_t triangle_count) {
   return 3 * triangle_count;
 }
+
+/// A predicted residual record's base frame, read from its fixed prefix without checking the
+/// record (parse_residual_record does); invalid() for an intra record or a prefix too short.
+FrameIndex residual_base(std::span<const std::uint8_t> bytes);
 
 Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> bytes,
                                              std::uint32_t vertex_count,

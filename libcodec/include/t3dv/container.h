@@ -108,6 +108,37 @@ class ContainerReader {
                                       const DecoderLimits& limits = {},
                                       const std::string& name = "<input>");
 
+  /// A push stream (spec/t3dv-format.md §6.4): a reader with no bytes yet, fed in file order by
+  /// push(). It opens (opened() becomes true, and header(), chunks() and frame() can be used)
+  /// once the preamble, HEAD and INDX have arrived, which for a faststart file is at its start
+  /// and for a standard-layout file (index at the end) is at end_of_input(). Until then, and
+  /// for any chunk whose bytes have not all arrived, reads fail with kNeedMoreInput: never with
+  /// a guess. Each chunk is checked as it completes (its header against its index entry, the
+  /// padding before it, its payload checksum); the trailer is checked when it arrives, and a
+  /// damaged trailer fails the stream. The bytes are kept in memory while the reader exists.
+  /// Threads: push() and end_of_input() must not run concurrently with other calls on the
+  /// reader; the const members may be called from several threads between pushes.
+  static ContainerReader stream(const DecoderLimits& limits = {},
+                                const std::string& name = "<stream>");
+  /// Appends the next bytes of the file and checks what they complete. Errors (sticky: every
+  /// later push, end_of_input and read returns the same): those of open() for the parts
+  /// checked so far, kParseError for bytes after the end of the file, kInvalidArgument when
+  /// the reader is not a stream.
+  Status push(std::span<const std::uint8_t> bytes);
+  /// No more bytes will come: a standard-layout file opens now; a file that has not fully
+  /// arrived fails (kParseError, "truncated", naming the bytes received and expected).
+  Status end_of_input();
+  /// The index has been read (always true for a reader made by open()).
+  bool opened() const;
+  /// The whole file has arrived and its trailer has been checked (true after open()).
+  bool complete() const;
+  /// Bytes received (the file size for a reader made by open()).
+  std::uint64_t arrived_bytes() const;
+  /// Ok when chunk `chunk` has fully arrived and passed its arrival checks (always, for a
+  /// reader made by open()); kNeedMoreInput before; its checksum error when it is damaged.
+  /// Precondition: opened() and chunk < chunks().size().
+  Status chunk_ready(std::uint32_t chunk) const;
+
   ContainerReader(ContainerReader&&) noexcept;
   ContainerReader& operator=(ContainerReader&&) noexcept;
   ~ContainerReader();

@@ -27,6 +27,14 @@ struct DecoderOptions {
   /// decoded is always held, even when it alone exceeds the budget. Capped by
   /// limits.max_keyframe_cache_bytes.
   std::uint64_t cache_bytes = 64ull << 20;
+  /// Keyframe prefetch on a worker thread (0, the default: none). After decoding frame i the
+  /// decoder looks at frames i+1 .. i+prefetch_frames and decodes, in the background, the first
+  /// keyframe among them that is not cached (and, in a push stream, has arrived), so that the
+  /// frame that switches to it does not wait for its Draco decode. A prefetched keyframe is
+  /// held second in the cache (the one in use first): the cache may exceed cache_bytes by that
+  /// one keyframe. Builds without threads (WebAssembly without pthreads) ignore it; prefetch()
+  /// works everywhere.
+  std::uint32_t prefetch_frames = 0;
 };
 
 /// A submesh of a decoded frame: a triangle range with its material.
@@ -81,7 +89,8 @@ struct EmbeddedTexture {
   std::vector<std::uint8_t> bytes;
 };
 
-/// An opened .t3dv. Move-only; not thread-safe (use one Decoder per thread).
+/// An opened .t3dv. Move-only; not thread-safe (use one Decoder per thread; its optional prefetch
+/// worker is internal).
 ///
 /// Performance note for players on glibc: a keyframe load runs Draco, which allocates ~10 MB of
 /// tables per decode. With glibc's default dynamic thresholds that memory goes back to the
@@ -102,6 +111,30 @@ class Decoder {
   static Result<Decoder> open(std::unique_ptr<RandomAccessInput> input,
                               const DecoderOptions& options = {},
                               const std::string& name = "<input>");
+  /// A push stream (spec/t3dv-format.md §6.4; ContainerReader::stream): a decoder with no bytes
+  /// yet, fed in file order with push(). Frames can be decoded as soon as ready() says so, which
+  /// for a faststart file is long before its end. Until the index has arrived the file's
+  /// properties read as those of an empty file (opened() is false).
+  static Decoder open_stream(const DecoderOptions& options = {},
+                             const std::string& name = "<stream>");
+  /// Appends the next bytes of a push stream. Errors (sticky): those of ContainerReader::push,
+  /// and those of open() once the index has arrived; kInvalidArgument when not a stream.
+  Status push(std::span<const std::uint8_t> bytes);
+  /// No more bytes will come (see ContainerReader::end_of_input).
+  Status end_of_input();
+  /// The index has arrived and passed open()'s checks (always true for open()).
+  bool opened() const;
+  /// Ok when frame i can be decoded now: every chunk its decode reads (its records, its
+  /// interpolation anchors' and residual chain's records, its keyframe's KFRM and SKIN) has
+  /// arrived and passed its checks. kNeedMoreInput otherwise, never a guess; the error of a
+  /// damaged chunk or record it needs; kInvalidArgument (i out of range). Always ok on a
+  /// complete file. decode() makes the same check first.
+  Status ready(FrameIndex i);
+  /// Decodes now, on the caller's thread, the keyframes that frames [first, first + count) use
+  /// and that are not cached and have arrived, in timeline order, stopping when the cache is
+  /// full. Returns how many were decoded. Errors: those of decoding a keyframe.
+  Result<std::uint32_t> prefetch(FrameIndex first, std::uint32_t count);
+
   Decoder(Decoder&&) noexcept;
   Decoder& operator=(Decoder&&) noexcept;
   ~Decoder();
@@ -129,11 +162,13 @@ class Decoder {
     std::uint64_t keyframe_switches = 0;  ///< decodes whose keyframe differed from the last one
     std::uint64_t cache_bytes = 0;        ///< bytes held now
   };
-  const Stats& stats() const;
+  /// A snapshot (the prefetch worker updates the counters).
+  Stats stats() const;
 
  private:
   struct Impl;
   explicit Decoder(std::unique_ptr<Impl> impl);
+  static Decoder from_reader(ContainerReader r, const DecoderOptions& options);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -21,6 +21,9 @@ enum class StatusCode : std::uint8_t {
   kUnsupported,      ///< valid input using a feature this build does not implement
   kLimitExceeded,    ///< input exceeds a caller-set resource limit
   kInternal,         ///< a bug in t3dv
+  /// Not a failure of the input: a push stream (ContainerReader::stream) has not yet received
+  /// the bytes this request needs. The value matches the C interface's T3DV_NEED_MORE_INPUT.
+  kNeedMoreInput = 10,
 };
 
 /// Name of a status code ("parse error", ...), for messages.

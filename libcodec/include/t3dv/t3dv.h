@@ -73,8 +73,9 @@ typedef enum t3dv_status {
   T3DV_ERROR_LIMIT_EXCEEDED = 7,   /* input exceeds a limit of t3dv_limits */
   T3DV_ERROR_INTERNAL = 8,         /* a bug in t3dv */
   T3DV_ERROR_OUT_OF_MEMORY = 9,    /* an allocation failed */
-  /* Reserved for push streams (a later version): the bytes a request needs have not arrived
-   * yet. Not an error; never returned by this version. */
+  /* A push stream (t3dv_decoder_open_stream) has not yet received the bytes a request needs:
+   * not an error and never a guess; the same call succeeds once they have arrived. Returned
+   * only for push streams. */
   T3DV_NEED_MORE_INPUT = 10,
   /* Not a status: keeps the type 32 bits wide, and every value a C caller passes (0 .. 2^31-1)
    * valid (so in each enum below). */
@@ -145,7 +146,14 @@ typedef struct t3dv_settings {
   t3dv_log_fn log;          /* default: NULL (no logging) */
   void* log_opaque;
   t3dv_log_level log_level; /* messages up to this level are passed to `log` (default ERROR) */
-  uint32_t reserved[15];    /* 0: room for later settings */
+  /* Keyframe prefetch on a worker thread owned by the handle (default 0: off). After decoding
+   * frame i, the handle decodes in the background the first keyframe used by frames i+1 ..
+   * i+prefetch_frames that is not cached (and has arrived), so that the frame switching to it
+   * does not wait for its Draco decode; the cache may then exceed keyframe_cache_bytes by that
+   * one keyframe. Ignored where threads are unavailable (WebAssembly without pthreads); see
+   * t3dv_prefetch for an explicit call. (Was reserved, 0, before push streams.) */
+  uint32_t prefetch_frames;
+  uint32_t reserved[14]; /* 0: room for later settings */
 } t3dv_settings;
 
 /* Fills *settings with the defaults (struct_size included). */
@@ -171,8 +179,7 @@ T3DV_API const char* t3dv_decoder_error(const t3dv_decoder* decoder);
 /* ---- input ---------------------------------------------------------------------------------
  * Each open function validates the container (the trailer, the chunk table, the index: the
  * checks of spec/t3dv-format.md §6.2) and replaces any input the handle had. On failure the
- * handle has no input. A later version adds a push stream (bytes appended as they arrive, with
- * T3DV_NEED_MORE_INPUT for frames not yet decodable) as one more open function on this handle.
+ * handle has no input. A push stream (t3dv_decoder_open_stream, below) is the fourth way in.
  * Errors of all three: NOT_FOUND (path), IO, PARSE, CORRUPT, UNSUPPORTED (another major
  * version, an unknown critical chunk, a profile other than baseline), LIMIT_EXCEEDED,
  * OUT_OF_MEMORY, INVALID_ARGUMENT (NULL arguments). */
@@ -207,6 +214,44 @@ typedef struct t3dv_reader {
 
 /* Reads through `reader` (copied; the callbacks are used until `close` is called). */
 T3DV_API t3dv_status t3dv_decoder_open_reader(t3dv_decoder* decoder, const t3dv_reader* reader);
+
+/* ---- push streams (spec/t3dv-format.md §6.4) -----------------------------------------------
+ * A player receiving a file over the network appends its bytes, in file order, as they arrive:
+ *   t3dv_decoder_open_stream(dec);
+ *   on each piece received: t3dv_decoder_push(dec, bytes, n);
+ *   when the transfer ends: t3dv_decoder_push_end(dec);
+ * A faststart file (`t3dv encode --faststart`) opens as soon as its first chunks (HEAD, INDX)
+ * have arrived, and its frames become decodable roughly in timeline order; a standard-layout
+ * file (index at the end) opens at push_end. Until then every call that needs the missing bytes
+ * returns T3DV_NEED_MORE_INPUT: t3dv_get_file_info until the index has arrived, and
+ * t3dv_decode_frame (and t3dv_frame_ready) for a frame until every chunk its decode reads has
+ * arrived; t3dv_get_texture, the dictionary and the skims until their chunks have. Each chunk is
+ * checked as it completes (header, padding, payload checksum); the trailer when it arrives (a
+ * damaged trailer fails the stream). The handle keeps the bytes received in memory. */
+
+/* Opens an empty push stream (replacing any input). Errors: OUT_OF_MEMORY. */
+T3DV_API t3dv_status t3dv_decoder_open_stream(t3dv_decoder* decoder);
+/* Appends `size` bytes (copied). Errors, after which the stream stays failed (every later call
+ * returns the same error): those of the open functions for what the bytes complete, PARSE for
+ * bytes after the file's end, INVALID_ARGUMENT (no push stream open, data NULL with size > 0). */
+T3DV_API t3dv_status t3dv_decoder_push(t3dv_decoder* decoder, const void* data, size_t size);
+/* No more bytes will come: a standard-layout file is opened now; a file not fully received
+ * fails (PARSE, "truncated", naming the bytes received and the file's size). */
+T3DV_API t3dv_status t3dv_decoder_push_end(t3dv_decoder* decoder);
+/* T3DV_OK when frame `frame` can be decoded now (always, once the file has fully arrived, and
+ * for any input that is not a push stream); T3DV_NEED_MORE_INPUT before; the error of a damaged
+ * chunk the frame needs; INVALID_ARGUMENT (no input, frame out of range). */
+T3DV_API t3dv_status t3dv_frame_ready(t3dv_decoder* decoder, uint32_t frame);
+/* The bytes received by a push stream so far (the file size for other inputs; 0 without one). */
+T3DV_API uint64_t t3dv_stream_bytes(const t3dv_decoder* decoder);
+
+/* Decodes now, on the calling thread, the keyframes frames [first_frame, first_frame + count)
+ * use that are not cached and have arrived, in timeline order, stopping when the keyframe cache
+ * is full; `decoded` (may be NULL) receives how many. A player without the prefetch thread
+ * calls it when it has time to spare (e.g. from its decode worker between frames). Errors:
+ * INVALID_ARGUMENT (no input), those of decoding a keyframe. */
+T3DV_API t3dv_status t3dv_prefetch(t3dv_decoder* decoder, uint32_t first_frame, uint32_t count,
+                                   uint32_t* decoded);
 
 /* Drops the input (and the decoded frame, textures and tables); the handle can open another. */
 T3DV_API void t3dv_decoder_close(t3dv_decoder* decoder);

@@ -30,10 +30,11 @@ static_assert(T3DV_IMAGE_PNG == t3dv::format::kTextureFormatPng &&
               T3DV_IMAGE_JPEG == t3dv::format::kTextureFormatJpeg &&
               T3DV_NONE == t3dv::format::kNone);
 static_assert(int(T3DV_ERROR_INTERNAL) == int(StatusCode::kInternal) &&
-              int(T3DV_ERROR_CORRUPT) == int(StatusCode::kCorrupt));
+              int(T3DV_ERROR_CORRUPT) == int(StatusCode::kCorrupt) &&
+              int(T3DV_NEED_MORE_INPUT) == int(StatusCode::kNeedMoreInput));
 
 t3dv_status to_c(StatusCode c) {
-  return t3dv_status(int(c));  // the first nine values coincide (asserted above)
+  return t3dv_status(int(c));  // the values coincide (asserted above); 9 is C-only
 }
 
 void* default_alloc(void*, size_t bytes) {
@@ -68,6 +69,7 @@ struct t3dv_decoder {
   t3dv_settings settings{};
   t3dv::DecoderOptions options;
   std::optional<t3dv::Decoder> dec;
+  bool streaming = false;  // dec is a push stream (t3dv_decoder_open_stream)
   std::string name;
   std::string error;
   void* copy = nullptr;  // T3DV_MEMORY_COPY bytes (settings.allocator)
@@ -118,6 +120,7 @@ struct t3dv_decoder {
   }
   void close() {
     dec.reset();
+    streaming = false;
     if (copy) settings.allocator.free(settings.allocator.opaque, copy);
     copy = nullptr;
     has_frame = false;
@@ -138,16 +141,24 @@ struct t3dv_decoder {
     }
     dec.emplace(std::move(r).value());
     name = std::move(n);
+    log_opened();
+    return ok();
+  }
+  void log_opened() const {
     const t3dv::FileHeader& h = dec->header();
     log(T3DV_LOG_INFO, name + ": format " + std::to_string(h.version_major) + "." +
                            std::to_string(h.version_minor) + ", " + std::to_string(h.frame_count) +
                            " frames at " + std::to_string(h.fps_num) + "/" +
                            std::to_string(h.fps_den) + " fps, " +
                            std::to_string(dec->keyframe_count()) + " keyframes");
-    return ok();
   }
   t3dv_status need_input() {
     return fail(StatusCode::kInvalidArgument, "no input is open (t3dv_decoder_open_*)");
+  }
+  /// A push stream whose index has not arrived yet has no file properties to report.
+  bool waiting_for_index() const { return dec && !dec->opened(); }
+  t3dv_status need_index() {
+    return fail(StatusCode::kNeedMoreInput, name + ": the file's index has not arrived yet");
   }
   t3dv_status need_frame() {
     return fail(StatusCode::kInvalidArgument, "no decoded frame (t3dv_decode_frame)");
@@ -161,6 +172,7 @@ Status t3dv_decoder::load_dictionary() {
   dict_loaded = true;
   auto d = t3dv::read_stored_dictionary(dec->container());
   if (!d.ok()) {
+    dict_loaded = d.status().code() != StatusCode::kNeedMoreInput;  // retried once it arrives
     dict_status = in_file(d.status());
     return dict_status;
   }
@@ -184,6 +196,7 @@ Status t3dv_decoder::load_skims() {
   skims_loaded = true;
   auto s = t3dv::read_stored_skims(dec->container(), dec->frame_count());
   if (!s.ok()) {
+    skims_loaded = s.status().code() != StatusCode::kNeedMoreInput;
     skims_status = in_file(s.status());
     return skims_status;
   }
@@ -388,6 +401,7 @@ t3dv_status t3dv_decoder_create(const t3dv_settings* settings, t3dv_decoder** ou
     d->settings = s;
     d->options.limits = cpp_limits(s.limits);
     d->options.cache_bytes = s.keyframe_cache_bytes;
+    d->options.prefetch_frames = s.prefetch_frames;
     *out = d;
     return T3DV_OK;
   });
@@ -448,6 +462,74 @@ t3dv_status t3dv_decoder_open_reader(t3dv_decoder* d, const t3dv_reader* reader)
   });
 }
 
+t3dv_status t3dv_decoder_open_stream(t3dv_decoder* d) {
+  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
+  return guarded(d, [&]() -> t3dv_status {
+    d->close();
+    d->dec.emplace(t3dv::Decoder::open_stream(d->options, "<stream>"));
+    d->name = "<stream>";
+    d->streaming = true;
+    return d->ok();
+  });
+}
+
+t3dv_status t3dv_decoder_push(t3dv_decoder* d, const void* data, size_t size) {
+  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
+  return guarded(d, [&]() -> t3dv_status {
+    if (!d->dec || !d->streaming)
+      return d->fail(StatusCode::kInvalidArgument,
+                     "push: no push stream is open "
+                     "(t3dv_decoder_open_stream)");
+    if (!data && size) return d->fail(StatusCode::kInvalidArgument, "push: data is NULL");
+    const bool was_opened = d->dec->opened();
+    const Status s =
+        d->dec->push(std::span<const std::uint8_t>(static_cast<const std::uint8_t*>(data), size));
+    if (!s.ok()) return d->fail(d->in_file(s));
+    if (!was_opened && d->dec->opened()) d->log_opened();
+    return d->ok();
+  });
+}
+
+t3dv_status t3dv_decoder_push_end(t3dv_decoder* d) {
+  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
+  return guarded(d, [&]() -> t3dv_status {
+    if (!d->dec || !d->streaming)
+      return d->fail(StatusCode::kInvalidArgument, "push_end: no push stream is open");
+    const bool was_opened = d->dec->opened();
+    const Status s = d->dec->end_of_input();
+    if (!s.ok()) return d->fail(d->in_file(s));
+    if (!was_opened && d->dec->opened()) d->log_opened();
+    return d->ok();
+  });
+}
+
+t3dv_status t3dv_frame_ready(t3dv_decoder* d, uint32_t frame) {
+  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
+  return guarded(d, [&]() -> t3dv_status {
+    if (!d->dec) return d->need_input();
+    const Status s = d->dec->ready(t3dv::FrameIndex(frame));
+    if (!s.ok()) return d->fail(d->in_file(s));
+    return d->ok();
+  });
+}
+
+t3dv_status t3dv_prefetch(t3dv_decoder* d, uint32_t first_frame, uint32_t count,
+                          uint32_t* decoded) {
+  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
+  return guarded(d, [&]() -> t3dv_status {
+    if (decoded) *decoded = 0;
+    if (!d->dec) return d->need_input();
+    auto r = d->dec->prefetch(t3dv::FrameIndex(first_frame), count);
+    if (!r.ok()) return d->fail(d->in_file(r.status()));
+    if (decoded) *decoded = *r;
+    return d->ok();
+  });
+}
+
+uint64_t t3dv_stream_bytes(const t3dv_decoder* d) {
+  return d && d->dec ? d->dec->container().arrived_bytes() : 0;
+}
+
 void t3dv_decoder_close(t3dv_decoder* d) {
   if (d) d->close();
 }
@@ -456,6 +538,7 @@ t3dv_status t3dv_get_file_info(t3dv_decoder* d, t3dv_file_info* info) {
   if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
   return guarded(d, [&]() -> t3dv_status {
     if (!d->dec) return d->need_input();
+    if (d->waiting_for_index()) return d->need_index();
     if (!info || info->struct_size < sizeof(t3dv_file_info))
       return d->fail(StatusCode::kInvalidArgument, "file_info: NULL or struct_size too small");
     const std::uint32_t size = info->struct_size;
@@ -604,6 +687,7 @@ t3dv_status t3dv_get_texture(t3dv_decoder* d, uint32_t texture, t3dv_texture* ou
   if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
   return guarded(d, [&]() -> t3dv_status {
     if (!d->dec) return d->need_input();
+    if (d->waiting_for_index()) return d->need_index();
     if (!out || out->struct_size < sizeof(t3dv_texture))
       return d->fail(StatusCode::kInvalidArgument, "get_texture: NULL or struct_size too small");
     auto t = d->dec->texture(texture);
@@ -625,6 +709,7 @@ t3dv_status t3dv_get_dictionary_info(t3dv_decoder* d, t3dv_dictionary_info* info
   if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
   return guarded(d, [&]() -> t3dv_status {
     if (!d->dec) return d->need_input();
+    if (d->waiting_for_index()) return d->need_index();
     if (!info || info->struct_size < sizeof(t3dv_dictionary_info))
       return d->fail(StatusCode::kInvalidArgument,
                      "dictionary_info: NULL or struct_size too small");
@@ -645,6 +730,7 @@ t3dv_status t3dv_get_frame_class(t3dv_decoder* d, uint32_t frame, uint32_t* clas
   if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
   return guarded(d, [&]() -> t3dv_status {
     if (!d->dec) return d->need_input();
+    if (d->waiting_for_index()) return d->need_index();
     const Status s = d->load_dictionary();
     if (!s.ok()) return d->fail(s);
     if (frame >= d->frame_class.size())
@@ -662,6 +748,7 @@ t3dv_status t3dv_get_class_label(t3dv_decoder* d, uint32_t class_id, uint32_t* l
   if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
   return guarded(d, [&]() -> t3dv_status {
     if (!d->dec) return d->need_input();
+    if (d->waiting_for_index()) return d->need_index();
     const Status s = d->load_dictionary();
     if (!s.ok()) return d->fail(s);
     if (class_id >= d->class_label.size())
@@ -674,7 +761,7 @@ t3dv_status t3dv_get_class_label(t3dv_decoder* d, uint32_t class_id, uint32_t* l
 }
 
 const char* t3dv_label_text(t3dv_decoder* d, uint32_t label) {
-  if (!d || !d->dec) return nullptr;
+  if (!d || !d->dec || d->waiting_for_index()) return nullptr;
   try {
     if (!d->load_dictionary().ok() || label >= d->labels.size()) return nullptr;
     return d->labels[label].c_str();
@@ -687,6 +774,7 @@ t3dv_status t3dv_get_skim_levels(t3dv_decoder* d, const uint32_t** levels, size_
   if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
   return guarded(d, [&]() -> t3dv_status {
     if (!d->dec) return d->need_input();
+    if (d->waiting_for_index()) return d->need_index();
     if (!levels || !count) return d->fail(StatusCode::kInvalidArgument, "skim_levels: NULL");
     const Status s = d->load_skims();
     if (!s.ok()) return d->fail(s);
@@ -702,6 +790,7 @@ t3dv_status t3dv_get_skim_timeline(t3dv_decoder* d, uint32_t level, const uint32
   if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
   return guarded(d, [&]() -> t3dv_status {
     if (!d->dec) return d->need_input();
+    if (d->waiting_for_index()) return d->need_index();
     if (!timeline || !timeline_count)
       return d->fail(StatusCode::kInvalidArgument, "skim_timeline: NULL");
     const Status s = d->load_skims();

@@ -4,8 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <list>
+#include <mutex>
+#include <thread>
 
 #include "t3dv/codec_payloads.h"
 #include "t3dv/keyframe_codec.h"
@@ -40,14 +44,30 @@ std::string frame_at(FrameIndex i) {
   return "frame " + std::to_string(i.value());
 }
 
+/// The checks open() makes after the container's (profile, keyframes, SKIN count).
+Status check_opened(const ContainerReader& c, const std::string& name);
+
 }  // namespace
 
 struct Decoder::Impl {
   ContainerReader reader;
   DecoderOptions options;
   std::uint64_t cache_budget = 0;
+  // The cache and its counters are shared with the prefetch worker: `mutex` guards `cache`,
+  // `stats`, `loading` and `queue`.
+  std::mutex mutex;
   std::list<std::shared_ptr<const Keyframe>> cache;  // most recently used first
   Stats stats;
+  // Prefetch worker (DecoderOptions::prefetch_frames): loads queued keyframes in the background.
+  std::thread worker;
+  std::condition_variable wake;  // the worker: work queued or stopping
+  std::condition_variable done;  // decode: the keyframe in `loading` is in the cache (or failed)
+  std::deque<KeyframeIndex> queue;
+  KeyframeIndex loading;  // the keyframe the worker is decoding now, if any
+  bool stopping = false;
+  // Push stream: the frames found ready (readiness never goes back), the file-level failure.
+  std::vector<bool> ready_frames;
+  Status stream_status;
   KeyframeIndex last_keyframe;
   // The last decoded residual chain value (reused when the next frame predicts from it).
   FrameIndex residual_frame;
@@ -66,8 +86,30 @@ struct Decoder::Impl {
   std::vector<Vec3f> unsubdivided;      // the displaced keyframe vertices of a subdivided frame
 
   explicit Impl(ContainerReader r) : reader(std::move(r)) {}
+  ~Impl() { stop_worker(); }
 
   Result<std::shared_ptr<const Keyframe>> keyframe(KeyframeIndex k);
+  /// The cached keyframe k (made most recently used), or null. Precondition: mutex held.
+  std::shared_ptr<const Keyframe> cached(KeyframeIndex k);
+  /// Adds a loaded keyframe: at the front when it is the one in use, else second (prefetched:
+  /// the keyframe in use stays first). Precondition: mutex held.
+  void insert(std::shared_ptr<const Keyframe> kf, bool in_use);
+  void start_worker();
+  void stop_worker();
+  void worker_loop();
+  /// Queues the keyframes of the next prefetch_frames frames after i that are not cached.
+  void queue_prefetch(FrameIndex i);
+  /// Ok when every chunk frame i's decode reads has arrived (a push stream); kNeedMoreInput
+  /// before; the error of a damaged chunk or record it needs.
+  Status dependencies_ready(FrameIndex i) const;
+  /// A push stream's index has arrived: the checks open() makes, and the readiness table.
+  Status stream_opened() {
+    T3DV_RETURN_IF_ERROR(check_opened(reader, stream_name));
+    ready_frames.assign(reader.header().frame_count, false);
+    return {};
+  }
+  std::string stream_name;
+  Status keyframe_ready(KeyframeIndex k) const;
   Result<std::shared_ptr<const Keyframe>> load_keyframe(KeyframeIndex k);
   Status transforms_of(FrameIndex i, const Keyframe& kf, std::vector<RigidTransform>& out,
                        bool* interpolated);
@@ -86,6 +128,7 @@ Result<const SubdivisionTopology*> Decoder::Impl::subdivision_of(const Keyframe&
       return limit_exceeded("keyframe " + std::to_string(kf.index.value()) + ": subdivided to " +
                             std::to_string(t->vertex_count()) + " vertices, the limit is " +
                             std::to_string(options.limits.max_vertices_per_keyframe));
+    const std::lock_guard<std::mutex> lock(mutex);
     kf.subdivision = std::move(t);
     stats.cache_bytes += kf.subdivision->bytes();
     evict_over_budget();  // kf is the cache's front (just used): never evicted here
@@ -143,29 +186,139 @@ Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeInd
   kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 16 + sizeof(std::uint32_t)) +
               kf->triangles.size() * sizeof(Triangle) + kf->skin.bone_count() * 12 +
               kf->skin_plan.bytes() + kf->normal_plan.bytes();
-  ++stats.keyframe_loads;
   return std::shared_ptr<const Keyframe>(std::move(kf));
 }
 
-Result<std::shared_ptr<const Keyframe>> Decoder::Impl::keyframe(KeyframeIndex k) {
+std::shared_ptr<const Keyframe> Decoder::Impl::cached(KeyframeIndex k) {
   for (auto it = cache.begin(); it != cache.end(); ++it) {
     if ((*it)->index == k) {
       cache.splice(cache.begin(), cache, it);
       return cache.front();
     }
   }
-  T3DV_ASSIGN_OR_RETURN(std::shared_ptr<const Keyframe> kf, load_keyframe(k));
-  cache.push_front(kf);
+  return nullptr;
+}
+
+void Decoder::Impl::insert(std::shared_ptr<const Keyframe> kf, bool in_use) {
+  ++stats.keyframe_loads;
   stats.cache_bytes += kf->bytes;
+  cache.insert(in_use || cache.empty() ? cache.begin() : std::next(cache.begin()), std::move(kf));
   evict_over_budget();
+}
+
+Result<std::shared_ptr<const Keyframe>> Decoder::Impl::keyframe(KeyframeIndex k) {
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    // A keyframe the worker is decoding now is waited for, not decoded twice.
+    done.wait(lock, [&] { return loading != k; });
+    if (auto kf = cached(k)) return kf;
+  }
+  T3DV_ASSIGN_OR_RETURN(std::shared_ptr<const Keyframe> kf, load_keyframe(k));
+  const std::lock_guard<std::mutex> lock(mutex);
+  insert(kf, true);
   return kf;
 }
 
 void Decoder::Impl::evict_over_budget() {
-  while (cache.size() > 1 && stats.cache_bytes > cache_budget) {
+  // Never the first two: the keyframe in use and the one prefetched after it.
+  while (cache.size() > 2 && stats.cache_bytes > cache_budget) {
     const Keyframe& last = *cache.back();
     stats.cache_bytes -= last.bytes + (last.subdivision ? last.subdivision->bytes() : 0);
     cache.pop_back();
+  }
+}
+
+void Decoder::Impl::start_worker() {
+#if !defined(__EMSCRIPTEN__) || defined(__EMSCRIPTEN_PTHREADS__)
+  if (options.prefetch_frames == 0) return;
+  try {
+    worker = std::thread([this] { worker_loop(); });
+  } catch (const std::system_error&) {
+    // No thread: prefetch() still works on the caller's thread.
+  }
+#endif
+}
+
+void Decoder::Impl::stop_worker() {
+  if (!worker.joinable()) return;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    stopping = true;
+  }
+  wake.notify_all();
+  worker.join();
+}
+
+void Decoder::Impl::worker_loop() {
+  std::unique_lock<std::mutex> lock(mutex);
+  while (true) {
+    wake.wait(lock, [&] { return stopping || !queue.empty(); });
+    if (stopping) return;
+    const KeyframeIndex k = queue.front();
+    queue.pop_front();
+    bool present = false;
+    for (const auto& kf : cache) present |= kf->index == k;
+    if (present) continue;
+    loading = k;
+    lock.unlock();
+    auto kf = load_keyframe(k);  // a failure is reported when the frame itself is decoded
+    lock.lock();
+    if (kf.ok()) insert(std::move(kf).value(), false);
+    loading = KeyframeIndex::invalid();
+    done.notify_all();
+  }
+}
+
+void Decoder::Impl::queue_prefetch(FrameIndex i) {
+  if (!worker.joinable()) return;
+  const std::uint32_t n = reader.header().frame_count;
+  const std::uint32_t end = std::uint32_t(
+      std::min<std::uint64_t>(n, std::uint64_t(i.value()) + 1 + options.prefetch_frames));
+  const KeyframeIndex current = reader.frame(i).keyframe;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (std::uint32_t j = i.value() + 1; j < end; ++j) {
+      const KeyframeIndex k = reader.frame(FrameIndex(j)).keyframe;
+      if (k == current || k == loading) continue;
+      if (std::find(queue.begin(), queue.end(), k) != queue.end()) continue;
+      bool present = false;
+      for (const auto& kf : cache) present |= kf->index == k;
+      if (present || !keyframe_ready(k).ok()) continue;
+      queue.push_back(k);
+      break;  // the next keyframe needed: one decode at a time, in timeline order
+    }
+  }
+  wake.notify_one();
+}
+
+Status Decoder::Impl::keyframe_ready(KeyframeIndex k) const {
+  T3DV_RETURN_IF_ERROR(reader.chunk_ready(reader.find_chunk(f::kChunkKeyframe, k.value())));
+  return reader.chunk_ready(reader.find_chunk(f::kChunkSkin, k.value()));
+}
+
+// What decode(i) reads (spec/t3dv-format.md §6.4): its keyframe's KFRM and SKIN, its transform
+// record and, when interpolated, its anchors' records, and its residual chain back to the intra
+// record. The links come from the records' fixed prefixes; anything else wrong with a record is
+// left to the decode, which reports it.
+Status Decoder::Impl::dependencies_ready(FrameIndex i) const {
+  const std::uint32_t n = reader.header().frame_count;
+  const FrameEntry entry = reader.frame(i);
+  T3DV_RETURN_IF_ERROR(keyframe_ready(entry.keyframe));
+  auto record_ready = [&](FrameIndex j, std::uint32_t slot) -> Result<std::vector<std::uint8_t>> {
+    const RecordRef& r = reader.frame(j).records[slot];
+    if (!r.present()) return std::vector<std::uint8_t>{};
+    return reader.read_record(j, slot);
+  };
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> xfrm, record_ready(i, f::kSlotTransforms));
+  const auto [from, to] = interpolation_anchors(xfrm);
+  if (from.valid() && from.value() < n) T3DV_RETURN_IF_ERROR(record_ready(from, 0).status());
+  if (to.valid() && to.value() < n) T3DV_RETURN_IF_ERROR(record_ready(to, 0).status());
+  FrameIndex at = i;
+  while (true) {
+    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> resd, record_ready(at, f::kSlotResiduals));
+    const FrameIndex base = residual_base(resd);
+    if (!base.valid() || !(base < at)) return {};
+    at = base;
   }
 }
 
@@ -310,6 +463,14 @@ Decoder::Decoder(Decoder&&) noexcept = default;
 Decoder& Decoder::operator=(Decoder&&) noexcept = default;
 Decoder::~Decoder() = default;
 
+Decoder Decoder::from_reader(ContainerReader r, const DecoderOptions& options) {
+  auto impl = std::make_unique<Impl>(std::move(r));
+  impl->options = options;
+  impl->cache_budget = std::min(options.cache_bytes, options.limits.max_keyframe_cache_bytes);
+  impl->start_worker();
+  return Decoder(std::move(impl));
+}
+
 namespace {
 Status check_opened(const ContainerReader& c, const std::string& name) {
   if (c.header().profile != f::kProfileBaseline)
@@ -326,20 +487,14 @@ Status check_opened(const ContainerReader& c, const std::string& name) {
 Result<Decoder> Decoder::open(const std::string& path, const DecoderOptions& options) {
   T3DV_ASSIGN_OR_RETURN(ContainerReader r, ContainerReader::open(path, options.limits));
   T3DV_RETURN_IF_ERROR(check_opened(r, path));
-  auto impl = std::make_unique<Impl>(std::move(r));
-  impl->options = options;
-  impl->cache_budget = std::min(options.cache_bytes, options.limits.max_keyframe_cache_bytes);
-  return Decoder(std::move(impl));
+  return from_reader(std::move(r), options);
 }
 
 Result<Decoder> Decoder::open(std::span<const std::uint8_t> bytes, const DecoderOptions& options,
                               const std::string& name) {
   T3DV_ASSIGN_OR_RETURN(ContainerReader r, ContainerReader::open(bytes, options.limits, name));
   T3DV_RETURN_IF_ERROR(check_opened(r, name));
-  auto impl = std::make_unique<Impl>(std::move(r));
-  impl->options = options;
-  impl->cache_budget = std::min(options.cache_bytes, options.limits.max_keyframe_cache_bytes);
-  return Decoder(std::move(impl));
+  return from_reader(std::move(r), options);
 }
 
 Result<Decoder> Decoder::open(std::unique_ptr<RandomAccessInput> input,
@@ -347,10 +502,77 @@ Result<Decoder> Decoder::open(std::unique_ptr<RandomAccessInput> input,
   T3DV_ASSIGN_OR_RETURN(ContainerReader r,
                         ContainerReader::open(std::move(input), options.limits, name));
   T3DV_RETURN_IF_ERROR(check_opened(r, name));
-  auto impl = std::make_unique<Impl>(std::move(r));
-  impl->options = options;
-  impl->cache_budget = std::min(options.cache_bytes, options.limits.max_keyframe_cache_bytes);
-  return Decoder(std::move(impl));
+  return from_reader(std::move(r), options);
+}
+
+Decoder Decoder::open_stream(const DecoderOptions& options, const std::string& name) {
+  Decoder d = from_reader(ContainerReader::stream(options.limits, name), options);
+  d.impl_->stream_name = name;
+  return d;
+}
+
+Status Decoder::push(std::span<const std::uint8_t> bytes) {
+  Impl& m = *impl_;
+  if (!m.stream_status.ok()) return m.stream_status;
+  const bool was_opened = m.reader.opened();
+  Status s = m.reader.push(bytes);
+  if (s.ok() && !was_opened && m.reader.opened()) s = m.stream_opened();
+  if (!s.ok()) m.stream_status = s;
+  return s;
+}
+
+Status Decoder::end_of_input() {
+  Impl& m = *impl_;
+  if (!m.stream_status.ok()) return m.stream_status;
+  const bool was_opened = m.reader.opened();
+  Status s = m.reader.end_of_input();
+  if (s.ok() && !was_opened && m.reader.opened()) s = m.stream_opened();
+  if (!s.ok()) m.stream_status = s;
+  return s;
+}
+
+bool Decoder::opened() const {
+  return impl_->reader.opened() && impl_->stream_status.ok();
+}
+
+Status Decoder::ready(FrameIndex i) {
+  Impl& m = *impl_;
+  if (!m.stream_status.ok()) return m.stream_status;
+  if (!m.reader.opened())
+    return {StatusCode::kNeedMoreInput, m.stream_name + ": the index has not arrived yet"};
+  if (!i.valid() || i.value() >= frame_count())
+    return invalid_argument("frame " + std::to_string(i.value()) + " of " +
+                            std::to_string(frame_count()));
+  if (m.reader.complete() || m.ready_frames[i.value()]) return {};
+  T3DV_RETURN_IF_ERROR(m.dependencies_ready(i));
+  m.ready_frames[i.value()] = true;
+  return {};
+}
+
+Result<std::uint32_t> Decoder::prefetch(FrameIndex first, std::uint32_t count) {
+  Impl& m = *impl_;
+  if (!opened()) return std::uint32_t(0);
+  std::uint32_t loaded = 0;
+  const std::uint64_t end =
+      std::min<std::uint64_t>(frame_count(), std::uint64_t(first.value()) + count);
+  for (std::uint64_t j = first.value(); j < end; ++j) {
+    const KeyframeIndex k = m.reader.frame(FrameIndex(std::uint32_t(j))).keyframe;
+    {
+      const std::lock_guard<std::mutex> lock(m.mutex);
+      bool present = k == m.loading;
+      for (const auto& kf : m.cache) present |= kf->index == k;
+      if (present) continue;
+      // Within the budget: stop when the cache is full (the keyframes already held are needed
+      // sooner, or were used more recently).
+      if (m.stats.cache_bytes >= m.cache_budget && !m.cache.empty()) break;
+    }
+    if (!m.keyframe_ready(k).ok()) continue;
+    T3DV_ASSIGN_OR_RETURN(std::shared_ptr<const Keyframe> kf, m.load_keyframe(k));
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    m.insert(std::move(kf), false);
+    ++loaded;
+  }
+  return loaded;
 }
 
 const ContainerReader& Decoder::container() const {
@@ -371,7 +593,8 @@ std::uint32_t Decoder::keyframe_count() const {
 std::uint32_t Decoder::texture_count() const {
   return impl_->reader.texture_count();
 }
-const Decoder::Stats& Decoder::stats() const {
+Decoder::Stats Decoder::stats() const {
+  const std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->stats;
 }
 
@@ -428,12 +651,16 @@ void decode_subdivided(const Keyframe& kf, const SubdivisionTopology& st,
 
 Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
   Impl& m = *impl_;
+  if (!m.reader.complete()) T3DV_RETURN_IF_ERROR(ready(i));
   if (!i.valid() || i.value() >= frame_count())
     return invalid_argument("frame " + std::to_string(i.value()) + " of " +
                             std::to_string(frame_count()));
   const FrameEntry entry = m.reader.frame(i);
   T3DV_ASSIGN_OR_RETURN(std::shared_ptr<const Keyframe> kf, m.keyframe(entry.keyframe));
-  if (m.last_keyframe != entry.keyframe) ++m.stats.keyframe_switches;
+  if (m.last_keyframe != entry.keyframe) {
+    const std::lock_guard<std::mutex> lock(m.mutex);
+    ++m.stats.keyframe_switches;
+  }
   m.last_keyframe = entry.keyframe;
 
   bool interpolated = false;
@@ -489,6 +716,7 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
   out.keyframe = entry.keyframe;
   out.interpolated = interpolated;
   out.residual = residual;
+  m.queue_prefetch(i);
   return {};
 }
 

@@ -4,6 +4,7 @@
 // order is spatially coherent) sit next to each other, which is what zstd compresses well.
 #include <cmath>
 #include <string>
+#include <tuple>
 
 #include "../container/bytes.h"
 #include "t3dv/codec_hooks.h"
@@ -139,6 +140,21 @@ std::vector<RigidTransform> dequantize_transforms(const TransformRecord& record)
   return out;
 }
 
+std::pair<FrameIndex, FrameIndex> interpolation_anchors(std::span<const std::uint8_t> b) {
+  if (b.size() != f::kTransformInterpolatedBytes || b[0] != f::kTransformInterpolated)
+    return {FrameIndex::invalid(), FrameIndex::invalid()};
+  FieldReader fr(b.subspan(4));
+  const std::uint32_t from = fr.u32();
+  return {FrameIndex(from), FrameIndex(fr.u32())};
+}
+
+FrameIndex residual_base(std::span<const std::uint8_t> b) {
+  if (b.size() < f::kResidualPrefixBytes || b[0] != f::kResidualPredicted)
+    return FrameIndex::invalid();
+  const std::uint32_t base = FieldReader(b.subspan(12)).u32();
+  return base == f::kNone ? FrameIndex::invalid() : FrameIndex(base);
+}
+
 Result<TransformRecord> parse_transform_record(std::span<const std::uint8_t> b,
                                                std::uint32_t bone_count, f::Reserved rule) {
   const bool reject = rule == f::Reserved::kReject;
@@ -153,11 +169,10 @@ Result<TransformRecord> parse_transform_record(std::span<const std::uint8_t> b,
     if (b.size() != f::kTransformInterpolatedBytes)
       return parse_error(
           at(0, "interpolated transform record of " + std::to_string(b.size()) + " bytes, not 16"));
-    const std::uint32_t from = fr.u32(), to = fr.u32(), reserved = fr.u32();
-    if (reserved != 0 && reject) return parse_error(at(12, "reserved field not zero"));
-    if (!(from < to)) return corrupt(at(4, "interpolation anchors are not ordered"));
-    r.from = FrameIndex(from);
-    r.to = FrameIndex(to);
+    std::tie(r.from, r.to) = interpolation_anchors(b);
+    fr.u64();  // the anchors
+    if (fr.u32() != 0 && reject) return parse_error(at(12, "reserved field not zero"));
+    if (!(r.from < r.to)) return corrupt(at(4, "interpolation anchors are not ordered"));
     return r;
   }
   if (r.kind != f::kTransformStored)
@@ -245,7 +260,7 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
     if (base != f::kNone) return corrupt(at(12, "intra residual record names a base frame"));
   } else {
     if (base == f::kNone) return corrupt(at(12, "predicted residual record has no base frame"));
-    r.base = FrameIndex(base);
+    r.base = residual_base(b);
   }
   if (reserved != 0 && reject) return parse_error(at(20, "reserved field not zero"));
   const std::uint64_t vertex_end = f::kResidualPrefixBytes + std::uint64_t(packed_bytes);

@@ -106,4 +106,42 @@ std::unique_ptr<ByteSource> input_source(std::unique_ptr<RandomAccessInput> inpu
   return std::make_unique<InputSource>(std::move(input), name);
 }
 
+std::uint64_t GrowingSource::size() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return size_;
+}
+
+Status GrowingSource::read(std::uint64_t offset, std::uint64_t bytes, std::uint8_t* out) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (offset > size_ || bytes > size_ - offset) {
+    return Status(StatusCode::kNeedMoreInput, name_ + ": bytes " + std::to_string(offset) + " to " +
+                                                  std::to_string(offset + bytes) +
+                                                  " have not arrived (" + std::to_string(size_) +
+                                                  " so far)");
+  }
+  while (bytes > 0) {
+    const std::size_t block = std::size_t(offset / kBlockBytes);
+    const std::size_t at = std::size_t(offset % kBlockBytes);
+    const std::size_t n = std::size_t(std::min<std::uint64_t>(bytes, kBlockBytes - at));
+    std::memcpy(out, blocks_[block].get() + at, n);
+    out += n;
+    offset += n;
+    bytes -= n;
+  }
+  return {};
+}
+
+void GrowingSource::append(std::span<const std::uint8_t> bytes) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  while (!bytes.empty()) {
+    const std::size_t at = std::size_t(size_ % kBlockBytes);
+    if (at == 0 && size_ / kBlockBytes == blocks_.size())
+      blocks_.push_back(std::make_unique_for_overwrite<std::uint8_t[]>(kBlockBytes));
+    const std::size_t n = std::min(bytes.size(), kBlockBytes - at);
+    std::memcpy(blocks_.back().get() + at, bytes.data(), n);
+    bytes = bytes.subspan(n);
+    size_ += n;
+  }
+}
+
 }  // namespace t3dv::container_detail

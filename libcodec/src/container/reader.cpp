@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
+#include <limits>
+#include <optional>
 
 #include "byte_source.h"
 #include "bytes.h"
@@ -89,6 +91,19 @@ struct ContainerReader::Impl {
   std::vector<std::uint32_t> frame_flags;
   std::vector<RecordRef> refs;
 
+  // Push stream (ContainerReader::stream, spec/t3dv-format.md §6.4). A reader opened any other
+  // way has the whole file: opened and complete, every chunk ready.
+  GrowingSource* growing = nullptr;
+  bool opened = true;                   // the index has been read and checked
+  bool complete = true;                 // the trailer has arrived and been checked
+  bool header_read = false;             // HEAD has arrived and been checked
+  bool standard_layout_stream = false;  // not faststart: opens at end_of_input()
+  Status stream_failure;                // sticky: the stream failed and stays failed
+  enum class Arrival : std::uint8_t { kPending, kReady, kDamaged };
+  std::vector<Arrival> arrival;    // per chunk; empty when the reader has the whole file
+  std::vector<Status> damage;      // per chunk: the payload checksum error of a kDamaged chunk
+  std::uint32_t next_arrival = 0;  // chunks complete in file order: the next to verify
+
   bool newer_minor() const { return header.version_minor > f::kVersionMinor; }
 
   Status err(StatusCode code, std::uint64_t offset, const std::string& what) const {
@@ -112,8 +127,26 @@ struct ContainerReader::Impl {
                                                  const RawChunkHeader& h) const;
   Status read_head();
   Status read_trailer(std::uint64_t& chunk_count);
-  Status read_index(std::uint64_t chunk_count);
-  Status check_chunk_table();
+  /// `trailer_chunk_count`: the trailer's count, or nullopt in a stream before it arrives.
+  Status read_index(std::optional<std::uint64_t> trailer_chunk_count);
+  /// `headers`: also confirm each chunk's own header (a stream does it as each chunk arrives).
+  Status check_chunk_table(bool headers);
+  /// §6.2 item 4 for chunk i: its header at the listed offset and the zero padding before it.
+  Status check_listed_header(std::uint32_t i);
+  std::uint64_t chunk_end(std::uint32_t i) const {
+    const ChunkInfo& c = chunks[i];
+    return c.offset + f::kChunkHeaderBytes + c.payload_bytes + padding_after(c.payload_bytes);
+  }
+  Status chunk_ready(std::uint32_t i) const;
+  // Push stream steps (§6.4).
+  Status advance_stream();
+  Status open_stream_index();
+  Status verify_arrived_chunk(std::uint32_t i);
+  Status finish_stream();
+  Status fail_stream(Status s) {
+    stream_failure = s;
+    return s;
+  }
   Status check_frames(std::span<const std::uint8_t> table);
   Status hash_range(std::uint64_t offset, std::uint64_t bytes, std::uint64_t& out) const;
 };
@@ -312,7 +345,7 @@ Status ContainerReader::Impl::read_trailer(std::uint64_t& chunk_count) {
   return {};
 }
 
-Status ContainerReader::Impl::read_index(std::uint64_t chunk_count) {
+Status ContainerReader::Impl::read_index(std::optional<std::uint64_t> trailer_chunk_count) {
   const std::uint64_t at = index_offset;
   T3DV_ASSIGN_OR_RETURN(RawChunkHeader h, read_chunk_header(at, "frame index"));
   if (h.type != f::kChunkIndex) {
@@ -338,10 +371,16 @@ Status ContainerReader::Impl::read_index(std::uint64_t chunk_count) {
   const std::uint32_t fc = load_u32(prefix + 4);
   const std::uint32_t slots = load_u32(prefix + 8);
   const std::uint32_t reserved = load_u32(prefix + 12);
-  if (cc != chunk_count) {
+  if (trailer_chunk_count && cc != *trailer_chunk_count) {
     return err(StatusCode::kCorrupt, payload_at,
                "INDX chunk: chunk count " + std::to_string(cc) + " differs from the trailer's " +
-                   std::to_string(chunk_count));
+                   std::to_string(*trailer_chunk_count));
+  }
+  if (!trailer_chunk_count && (cc < 3 || cc > limits.max_chunk_count)) {
+    return err(cc < 3 ? StatusCode::kParseError : StatusCode::kLimitExceeded, payload_at,
+               "INDX chunk: chunk count " + std::to_string(cc) +
+                   (cc < 3 ? " (a file has at least HEAD, INDX and TRLR)"
+                           : ", more than the limit of " + std::to_string(limits.max_chunk_count)));
   }
   if (fc != header.frame_count) {
     return err(StatusCode::kCorrupt, payload_at + 4,
@@ -391,12 +430,14 @@ Status ContainerReader::Impl::read_index(std::uint64_t chunk_count) {
     c.offset = load_u64(e + 8);
     c.payload_bytes = load_u64(e + 16);
   }
-  T3DV_RETURN_IF_ERROR(check_chunk_table());
+  T3DV_RETURN_IF_ERROR(check_chunk_table(trailer_chunk_count.has_value()));
   return check_frames(
       std::span<const std::uint8_t>(p).subspan(std::size_t(f::kIndexPrefixBytes + *chunk_table)));
 }
 
-Status ContainerReader::Impl::check_chunk_table() {
+Status ContainerReader::Impl::check_chunk_table(bool headers) {
+  // In a stream the file's size is what the table says; the trailer confirms it on arrival.
+  if (!headers) size = std::numeric_limits<std::uint64_t>::max();
   const std::uint64_t table_at = index_offset + f::kChunkHeaderBytes + f::kIndexPrefixBytes;
   std::uint64_t expected_offset = f::kPreambleBytes;  // chunks are contiguous from the preamble
   std::uint32_t dict_count = 0, skim_count = 0, index_count = 0;
@@ -468,32 +509,12 @@ Status ContainerReader::Impl::check_chunk_table() {
                      std::to_string(c.offset));
     }
 
-    // Confirm the chunk's own header (and the zero padding before it) against the table.
-    const std::uint64_t pad_at = expected_offset;  // == c.offset; padding of the previous chunk
-    const std::uint64_t pad = i == 0 ? 0 : padding_after(chunks[i - 1].payload_bytes);
-    std::uint8_t b[f::kAlignment + f::kChunkHeaderBytes];
-    T3DV_RETURN_IF_ERROR(read(pad_at - pad, pad + f::kChunkHeaderBytes, b));
-    for (std::uint64_t k = 0; k < pad; ++k) {
-      if (b[k] != 0) {
-        return chunk_err(StatusCode::kCorrupt, chunks[i - 1].type, pad_at - pad + k,
-                         "padding byte not zero");
-      }
-    }
-    const RawChunkHeader h = decode_chunk_header(b + pad);
-    if (!checksum_ok(h.header_xxh3, XXH3_64bits(b + pad, 24))) {
-      return chunk_err(StatusCode::kCorrupt, c.type, c.offset, "chunk header checksum mismatch");
-    }
-    if (h.type != c.type || h.flags != c.flags || h.payload_bytes != c.payload_bytes) {
-      return err(StatusCode::kCorrupt, c.offset,
-                 "chunk header (" + f::type_name(h.type) + ", " + std::to_string(h.payload_bytes) +
-                     " bytes) does not match " + entry + " (" + std::to_string(c.payload_bytes) +
-                     " bytes)");
-    }
-    c.payload_xxh3 = h.payload_xxh3;
+    if (headers) T3DV_RETURN_IF_ERROR(check_listed_header(i));
     if (c.type == f::kChunkKeyframe && c.known) keyframe_chunks.push_back(i);
     if (c.type == f::kChunkTexture && c.known) texture_chunks.push_back(i);
     expected_offset = *end;
   }
+  if (!headers) size = expected_offset;
   if (expected_offset != size) {
     return err(StatusCode::kCorrupt, expected_offset,
                "INDX chunk: the chunk table ends at byte " + std::to_string(expected_offset) +
@@ -505,6 +526,35 @@ Status ContainerReader::Impl::check_chunk_table() {
                    " INDX chunks (expected 1)");
   }
   // The HEAD and TRLR entries were matched against the chunks read earlier by the loop above.
+  return {};
+}
+
+Status ContainerReader::Impl::check_listed_header(std::uint32_t i) {
+  const std::string entry = "INDX chunk: chunk table entry " + std::to_string(i) + " (" +
+                            f::type_name(chunks[i].type) + " at byte " +
+                            std::to_string(chunks[i].offset) + ")";
+  ChunkInfo& c = chunks[i];
+  const std::uint64_t pad_at = c.offset;  // the previous chunk's padding ends here
+  const std::uint64_t pad = i == 0 ? 0 : padding_after(chunks[i - 1].payload_bytes);
+  std::uint8_t b[f::kAlignment + f::kChunkHeaderBytes];
+  T3DV_RETURN_IF_ERROR(read(pad_at - pad, pad + f::kChunkHeaderBytes, b));
+  for (std::uint64_t k = 0; k < pad; ++k) {
+    if (b[k] != 0) {
+      return chunk_err(StatusCode::kCorrupt, chunks[i - 1].type, pad_at - pad + k,
+                       "padding byte not zero");
+    }
+  }
+  const RawChunkHeader h = decode_chunk_header(b + pad);
+  if (!checksum_ok(h.header_xxh3, XXH3_64bits(b + pad, 24))) {
+    return chunk_err(StatusCode::kCorrupt, c.type, c.offset, "chunk header checksum mismatch");
+  }
+  if (h.type != c.type || h.flags != c.flags || h.payload_bytes != c.payload_bytes) {
+    return err(StatusCode::kCorrupt, c.offset,
+               "chunk header (" + f::type_name(h.type) + ", " + std::to_string(h.payload_bytes) +
+                   " bytes) does not match " + entry + " (" + std::to_string(c.payload_bytes) +
+                   " bytes)");
+  }
+  c.payload_xxh3 = h.payload_xxh3;
   return {};
 }
 
@@ -610,6 +660,120 @@ Status ContainerReader::Impl::open() {
   return read_index(chunk_count);
 }
 
+Status ContainerReader::Impl::chunk_ready(std::uint32_t i) const {
+  if (arrival.empty() || arrival[i] == Arrival::kReady) return {};
+  if (arrival[i] == Arrival::kDamaged) return damage[i];
+  if (!stream_failure.ok()) return stream_failure;
+  const ChunkInfo& c = chunks[i];
+  return err(StatusCode::kNeedMoreInput, c.offset,
+             f::type_name(c.type) + " chunk " + std::to_string(i) + " (bytes " +
+                 std::to_string(c.offset) + " to " + std::to_string(chunk_end(i)) +
+                 ") has not arrived: " + std::to_string(growing->size()) + " bytes so far");
+}
+
+// §6.4: a stream opens once the preamble, HEAD and (faststart) INDX have arrived; a file in the
+// standard layout has its index at the end and opens at end_of_input().
+Status ContainerReader::Impl::open_stream_index() {
+  const std::uint64_t arrived = growing->size();
+  size = arrived;
+  const std::uint64_t head_at = f::kPreambleBytes;
+  if (arrived < head_at + f::kChunkHeaderBytes) return {};
+  T3DV_RETURN_IF_ERROR(read_preamble());
+  size = arrived;
+  T3DV_ASSIGN_OR_RETURN(RawChunkHeader hh, read_chunk_header(head_at, "file header"));
+  if (hh.type == f::kChunkHeader && hh.payload_bytes <= f::kHeadPayloadMaxBytes &&
+      arrived < head_at + f::kChunkHeaderBytes + hh.payload_bytes + padding_after(hh.payload_bytes))
+    return {};
+  T3DV_RETURN_IF_ERROR(read_head());
+  header_read = true;
+  if (!(header.flags & f::kFileFlagFaststart)) {
+    standard_layout_stream = true;
+    return {};
+  }
+  const std::uint64_t at =
+      head_at + f::kChunkHeaderBytes + hh.payload_bytes + padding_after(hh.payload_bytes);
+  if (arrived < at + f::kChunkHeaderBytes) return {};
+  T3DV_ASSIGN_OR_RETURN(RawChunkHeader h, read_chunk_header(at, "frame index"));
+  if (h.type != f::kChunkIndex) {
+    return err(StatusCode::kParseError, at,
+               "chunk 1 is " + f::type_name(h.type) +
+                   ", but the file is flagged faststart (INDX must follow HEAD)");
+  }
+  if (h.payload_bytes > limits.max_chunk_bytes) {
+    return chunk_err(StatusCode::kLimitExceeded, h.type, at,
+                     "payload of " + std::to_string(h.payload_bytes) +
+                         " bytes, more than the limit of " +
+                         std::to_string(limits.max_chunk_bytes));
+  }
+  if (arrived < at + f::kChunkHeaderBytes + h.payload_bytes + padding_after(h.payload_bytes))
+    return {};
+  index_offset = at;
+  trailer_offset = arrived;  // read_index bounds the payload by what has arrived
+  T3DV_RETURN_IF_ERROR(read_index(std::nullopt));
+  arrival.assign(chunks.size(), Arrival::kPending);
+  damage.assign(chunks.size(), Status());
+  opened = true;
+  return {};
+}
+
+Status ContainerReader::Impl::verify_arrived_chunk(std::uint32_t i) {
+  T3DV_RETURN_IF_ERROR(check_listed_header(i));
+  const ChunkInfo& c = chunks[i];
+  if (c.type == f::kChunkTrailer) return {};  // finish_stream checks the trailer whole
+  std::uint64_t got = 0;
+  T3DV_RETURN_IF_ERROR(hash_range(c.payload_offset(), c.payload_bytes, got));
+  if (!checksum_ok(c.payload_xxh3, got)) {
+    // A damaged payload fails the frames that need it, as at random access (§6.2).
+    arrival[i] = Arrival::kDamaged;
+    damage[i] = chunk_err(StatusCode::kCorrupt, c.type, c.offset,
+                          "payload checksum mismatch (stored " + hex64(c.payload_xxh3) +
+                              ", computed " + hex64(got) + ")");
+    return {};
+  }
+  arrival[i] = Arrival::kReady;
+  return {};
+}
+
+Status ContainerReader::Impl::finish_stream() {
+  const std::uint64_t listed_index = index_offset;
+  const auto listed_count = std::uint64_t(chunks.size());
+  size = growing->size();
+  std::uint64_t chunk_count = 0;
+  T3DV_RETURN_IF_ERROR(read_trailer(chunk_count));
+  if (chunk_count != listed_count) {
+    return err(StatusCode::kCorrupt, trailer_offset + f::kChunkHeaderBytes + 8,
+               "TRLR chunk: chunk count " + std::to_string(chunk_count) +
+                   " differs from the index's " + std::to_string(listed_count));
+  }
+  if (index_offset != listed_index) {
+    return err(StatusCode::kCorrupt, trailer_offset + f::kChunkHeaderBytes,
+               "TRLR chunk: index offset " + std::to_string(index_offset) +
+                   ", but INDX is at byte " + std::to_string(listed_index));
+  }
+  arrival.back() = Arrival::kReady;
+  complete = true;
+  return {};
+}
+
+Status ContainerReader::Impl::advance_stream() {
+  if (!opened && !standard_layout_stream) T3DV_RETURN_IF_ERROR(open_stream_index());
+  if (!opened) return {};
+  const std::uint64_t arrived = growing->size();
+  const std::uint64_t end = chunk_end(std::uint32_t(chunks.size() - 1));
+  if (arrived > end) {
+    return err(StatusCode::kParseError, end,
+               std::to_string(arrived - end) +
+                   " bytes after the end of the file (its index says it ends at byte " +
+                   std::to_string(end) + ")");
+  }
+  while (next_arrival < chunks.size() && chunk_end(next_arrival) <= arrived) {
+    T3DV_RETURN_IF_ERROR(verify_arrived_chunk(next_arrival));
+    ++next_arrival;
+  }
+  if (next_arrival == chunks.size() && !complete) T3DV_RETURN_IF_ERROR(finish_stream());
+  return {};
+}
+
 Status ContainerReader::Impl::hash_range(std::uint64_t offset, std::uint64_t bytes,
                                          std::uint64_t& out) const {
   const auto view = src->view(offset, bytes);
@@ -673,6 +837,63 @@ Result<ContainerReader> ContainerReader::open(std::unique_ptr<RandomAccessInput>
   return ContainerReader(std::move(impl));
 }
 
+ContainerReader ContainerReader::stream(const DecoderLimits& limits, const std::string& name) {
+  auto impl = std::make_unique<Impl>();
+  impl->name = name;
+  impl->limits = limits;
+  auto src = std::make_unique<GrowingSource>(name);
+  impl->growing = src.get();
+  impl->src = std::move(src);
+  impl->opened = false;
+  impl->complete = false;
+  return ContainerReader(std::move(impl));
+}
+
+Status ContainerReader::push(std::span<const std::uint8_t> bytes) {
+  Impl& m = *impl_;
+  if (!m.growing) return invalid_argument(m.name + ": push on a reader that is not a stream");
+  if (!m.stream_failure.ok()) return m.stream_failure;
+  m.growing->append(bytes);
+  if (Status s = m.advance_stream(); !s.ok()) return m.fail_stream(s);
+  return {};
+}
+
+Status ContainerReader::end_of_input() {
+  Impl& m = *impl_;
+  if (!m.growing || m.complete) return m.stream_failure;
+  if (!m.stream_failure.ok()) return m.stream_failure;
+  const std::uint64_t arrived = m.growing->size();
+  if (!m.opened && m.header_read && !m.standard_layout_stream) {
+    return m.fail_stream(m.err(StatusCode::kParseError, arrived,
+                               "truncated: the stream ended after " + std::to_string(arrived) +
+                                   " bytes, before the faststart file's index (INDX) arrived"));
+  }
+  if (!m.opened) {
+    // The whole file is here: open it as a file (a standard layout's index is at its end).
+    if (Status s = m.open(); !s.ok()) return m.fail_stream(s);
+    m.arrival.clear();
+    m.opened = m.complete = true;
+    return {};
+  }
+  const std::uint64_t end = m.chunk_end(std::uint32_t(m.chunks.size() - 1));
+  return m.fail_stream(m.err(StatusCode::kParseError, arrived,
+                             "truncated: the stream ended after " + std::to_string(arrived) +
+                                 " bytes, the index says the file has " + std::to_string(end)));
+}
+
+bool ContainerReader::opened() const {
+  return impl_->opened;
+}
+bool ContainerReader::complete() const {
+  return impl_->complete;
+}
+std::uint64_t ContainerReader::arrived_bytes() const {
+  return impl_->growing ? impl_->growing->size() : impl_->size;
+}
+Status ContainerReader::chunk_ready(std::uint32_t chunk) const {
+  return impl_->chunk_ready(chunk);
+}
+
 const FileHeader& ContainerReader::header() const {
   return impl_->header;
 }
@@ -723,6 +944,7 @@ Result<std::vector<std::uint8_t>> ContainerReader::read_chunk(std::uint32_t chun
     return invalid_argument(m.name + ": no chunk " + std::to_string(chunk) + " (the file has " +
                             std::to_string(m.chunks.size()) + ")");
   }
+  T3DV_RETURN_IF_ERROR(m.chunk_ready(chunk));
   const ChunkInfo& c = m.chunks[chunk];
   RawChunkHeader h;
   h.type = c.type;
@@ -754,6 +976,7 @@ Result<std::vector<std::uint8_t>> ContainerReader::read_record(FrameIndex i,
   }
   const RecordRef& r = m.refs[std::size_t(i.value()) * m.record_slots + slot];
   if (!r.present()) return std::vector<std::uint8_t>{};
+  T3DV_RETURN_IF_ERROR(m.chunk_ready(r.chunk));
   const ChunkInfo& c = m.chunks[r.chunk];
   const std::uint64_t at = c.payload_offset() + r.offset;
   std::vector<std::uint8_t> out(r.bytes);
@@ -769,6 +992,11 @@ Result<std::vector<std::uint8_t>> ContainerReader::read_record(FrameIndex i,
 
 Status ContainerReader::verify() const {
   const Impl& m = *impl_;
+  if (!m.complete) {
+    if (!m.stream_failure.ok()) return m.stream_failure;
+    return m.err(StatusCode::kNeedMoreInput, m.growing->size(),
+                 "the file has not fully arrived (verify needs every byte)");
+  }
   // Payload checksums first (their errors name the damaged chunk), then the records of each
   // stream chunk from the same read: one read per chunk rather than one per record.
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> records(m.chunks.size());

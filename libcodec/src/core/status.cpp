@@ -24,6 +24,8 @@ const char* status_code_name(StatusCode code) {
       return "limit exceeded";
     case StatusCode::kInternal:
       return "internal error";
+    case StatusCode::kNeedMoreInput:
+      return "need more input";
   }
   return "unknown error";
 }
