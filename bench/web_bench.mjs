@@ -52,16 +52,29 @@ try {
     const bytes = new Uint8Array(await (await fetch('/data/clip.t3dv')).arrayBuffer());
     const file = t3dv.open(bytes);
     const n = file.info.frameCount;
-    const cached = [], first = {}, keyOf = [];
-    for (let pass = 0; pass < 3; ++pass) {
-      let prev = -1;
+    // Passes of sequential decoding; a pass's time over its frames whose keyframe was the
+    // previous frame's (page timers are coarse: whole passes, not single calls, are timed).
+    const first = {};
+    const pass = (normals) => {
+      let prev = -1, cachedMs = 0, cachedN = 0;
       for (let i = 0; i < n; ++i) {
-        const f = file.decode(i, { normals: true });
-        keyOf[i] = f.keyframe;
-        if (pass > 0 && f.keyframe === prev) cached.push(f.decodeMs);
+        const t0 = performance.now();
+        const f = file.decode(i, { normals });
+        const dt = performance.now() - t0;
+        if (f.keyframe === prev) {
+          cachedMs += dt;
+          ++cachedN;
+        }
         prev = f.keyframe;
         if (!(f.keyframe in first)) first[f.keyframe] = i;
       }
+      return cachedMs / cachedN;
+    };
+    pass(true);
+    const cached = [], cachedOff = [];
+    for (let p = 0; p < 5; ++p) {
+      cached.push(pass(true));
+      cachedOff.push(pass(false));
     }
     file.close();
     const loads = [];
@@ -103,6 +116,7 @@ try {
       }
     }
     return { n, keyframes: Object.keys(first).length, cached: med(cached), cachedN: cached.length,
+             cachedOff: med(cachedOff),
              load: med(loads), loadN: loads.length, draco: med(dms), dracoN: dms.length,
              fileBytes: bytes.length, ua: navigator.userAgent };
   }, objs.map((f) => f.replace('.obj', '.drc')));
@@ -112,13 +126,21 @@ try {
                size('vendor/fzstd.mjs');
   console.log(`${r.ua.match(/Chrome\/\S+/)[0]}, ${r.n} frames of ~${opt.triangles} triangles, ` +
               `${r.keyframes} keyframes`);
-  console.log(`t3dv decode, keyframe cached (median of ${r.cachedN}):  ${r.cached.toFixed(2)} ms/frame`);
+  console.log(`t3dv decode, keyframe cached (median of ${r.cachedN} passes): ` +
+              `${r.cached.toFixed(3)} ms/frame with normals, ${r.cachedOff.toFixed(3)} without`);
   console.log(`t3dv keyframe load (median of ${r.loadN}):             ${r.load.toFixed(2)} ms`);
   console.log(`draco3d decode per frame (median of ${r.dracoN}):       ${r.draco.toFixed(2)} ms/frame`);
   console.log(`bytes per frame: t3dv ${(r.fileBytes / r.n).toFixed(0)} (texture included), ` +
               `Draco ${(drcBytes / objs.length).toFixed(0)} (geometry only)`);
   console.log(`shipped: t3dv_core.wasm + t3dv_core.js + t3dv.js ${core} bytes; with draco3d and ` +
               `fzstd ${core + deps} bytes`);
+  const native = join(build, 'bin', 'bench_capi');
+  if (statSync(native, { throwIfNoEntry: false })) {
+    console.log('native, same file (bench_capi, normals off):');
+    console.log(run(native, [join(tmp, 'clip.t3dv'), '5']).toString().trim());
+  } else {
+    console.log(`(build bench_capi for the native figures: ${native} not found)`);
+  }
 } finally {
   await browser.close();
   await server.close();

@@ -155,7 +155,27 @@ export class T3dv {
       m._free(ptr);
       throw new T3dvError(s, msg);
     }
-    return new T3dvFile(this, dec, ptr);
+    return new T3dvFile(this, dec, ptr, false);
+  }
+
+  /**
+   * Opens an empty push stream: append the file's bytes in order with push() as they arrive,
+   * then end(). `info` is null until the index has arrived (a faststart file's first chunks);
+   * ready(frame) says when a frame can be decoded; other calls throw T3dvError with status
+   * NEED_MORE_INPUT until the chunks they read have arrived.
+   * @returns {T3dvFile}
+   */
+  openStream() {
+    const m = this.m;
+    const dec = m._t3dvw_create(this.cacheMiB);
+    if (!dec) throw new T3dvError(Status.OUT_OF_MEMORY, 'out of memory: decoder handle');
+    const s = m._t3dv_decoder_open_stream(dec);
+    if (s !== Status.OK) {
+      const msg = m.UTF8ToString(m._t3dv_decoder_error(dec));
+      m._t3dv_decoder_destroy(dec);
+      throw new T3dvError(s, msg);
+    }
+    return new T3dvFile(this, dec, 0, true);
   }
 }
 
@@ -202,22 +222,98 @@ export class T3dv {
 
 /** An open .t3dv file. Calls must not overlap (one thread, as in the C interface). */
 export class T3dvFile {
-  constructor(t3dv, dec, ptr) {
+  constructor(t3dv, dec, ptr, streaming) {
     this.t3dv = t3dv;
     this.m = t3dv.m;
     this.dec = dec;
     this.ptr = ptr;
+    /** True for a push stream (T3dv.openStream). */
+    this.streaming = streaming;
     this.scratch = this.m._malloc(128);
+    this._info = null;
+    if (!streaming) this.loadInfo();
+  }
+
+  /**
+   * The file's header and index, or null while a push stream's index has not arrived.
+   * @type {FileInfo|null}
+   */
+  get info() {
+    return this._info || this.loadInfo();
+  }
+
+  loadInfo() {
     const d = this.m._malloc(12 * 8);
-    this.check(this.m._t3dvw_file_info(dec, d));
+    const s = this.m._t3dvw_file_info(this.dec, d);
     const v = Array.from(new Float64Array(this.m.HEAPU8.buffer, d, 12));
     this.m._free(d);
-    /** @type {FileInfo} */
-    this.info = {
+    if (s === Status.NEED_MORE_INPUT && this.streaming && !this.ended) return null;
+    if (s === Status.NEED_MORE_INPUT) {
+      throw new T3dvError(Status.PARSE, 'truncated: the stream ended before the file\'s index ' +
+                          `arrived (${this.bytesReceived} bytes received)`);
+    }
+    this.check(s);
+    this._info = {
       versionMajor: v[0], versionMinor: v[1], profile: v[2], frameCount: v[3], fpsNum: v[4],
       fpsDen: v[5], fps: v[6], keyframeCount: v[7], textureCount: v[8],
       hasDictionary: v[9] === 1, hasSkims: v[10] === 1, fileBytes: v[11],
     };
+    return this._info;
+  }
+
+  /**
+   * Appends bytes to a push stream (copied). Throws T3dvError when they complete a damaged
+   * chunk (the stream then stays failed).
+   * @param {Uint8Array|ArrayBuffer} bytes
+   */
+  push(bytes) {
+    const data = bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes);
+    const m = this.m;
+    const p = m._malloc(Math.max(1, data.length));
+    if (!p) throw new T3dvError(Status.OUT_OF_MEMORY, `out of memory: ${data.length} bytes`);
+    m.HEAPU8.set(data, p);
+    const s = m._t3dv_decoder_push(this.dec, p, data.length);
+    m._free(p);
+    this.check(s);
+  }
+
+  /** Ends a push stream (throws when the file has not fully arrived: truncated). */
+  end() {
+    this.check(this.m._t3dv_decoder_push_end(this.dec));
+    this.ended = true;
+  }
+
+  /**
+   * Whether frame `frame` can be decoded now (always true once the file has arrived).
+   * Throws the error of a damaged chunk the frame needs.
+   * @param {number} frame
+   * @returns {boolean}
+   */
+  ready(frame) {
+    const s = this.m._t3dv_frame_ready(this.dec, frame >>> 0);
+    if (s === Status.NEED_MORE_INPUT && !this.ended) return false;
+    if (s === Status.NEED_MORE_INPUT) {
+      throw new T3dvError(Status.PARSE, `truncated: frame ${frame}'s chunks never arrived`);
+    }
+    this.check(s);
+    return true;
+  }
+
+  /** The bytes a push stream has received (the file size for other inputs). */
+  get bytesReceived() {
+    return this.m._t3dvw_stream_bytes(this.dec);
+  }
+
+  /**
+   * Decodes now the keyframes of frames [first, first + count) that are not cached and have
+   * arrived (t3dv_prefetch); returns how many were decoded.
+   * @param {number} first
+   * @param {number} count
+   * @returns {number}
+   */
+  prefetch(first, count) {
+    this.check(this.m._t3dv_prefetch(this.dec, first >>> 0, count >>> 0, this.scratch));
+    return this.u32(0);
   }
 
   check(status) {
@@ -337,7 +433,7 @@ export class T3dvFile {
   close() {
     if (!this.dec) return;
     this.m._t3dv_decoder_destroy(this.dec);
-    this.m._free(this.ptr);
+    if (this.ptr) this.m._free(this.ptr);
     this.m._free(this.scratch);
     this.dec = 0;
   }

@@ -20,8 +20,15 @@ let nextId = 1;
 const pending = new Map();
 worker.onmessage = (e) => {
   const m = e.data;
+  if (m.type === 'meta') {
+    applyMeta(m);
+    return;
+  }
   const p = pending.get(m.id);
-  if (!p) return;
+  if (!p) {
+    if (m.type === 'error') showError(m.message);
+    return;
+  }
   pending.delete(m.id);
   if (m.type === 'error') p.reject(Object.assign(new Error(m.message), { status: m.status }));
   else p.resolve(m);
@@ -69,6 +76,7 @@ const st = {
   labels: [], classCount: 0, textures: [], timeline: null, level: 0,
   playing: false, posF: 0, shownPos: -1, requestedPos: -1, inflight: false, wantPos: null,
   lastFrame: null, shownCount: 0, waiters: [], shownTimes: [],
+  streamed: false, bytesPushed: 0, firstShownBytes: null, fileBytes: 0, streamDone: false,
 };
 
 function showError(message) {
@@ -128,32 +136,46 @@ async function openBuffer(buffer, name) {
   st.playing = false;
   setStatus(`decoding ${name}…`);
   ui.source.textContent = name;
+  st.streamed = false;
   const r = await request({ type: 'open', buffer }, [buffer]);
+  await applyOpened(r);
+}
+
+// Shows a file the worker has opened (whole, or a stream whose index has arrived).
+async function applyOpened(r) {
   st.info = r.info;
-  st.levels = r.levels.length ? r.levels : [0];
-  st.timelines = r.timelines;
-  st.classes = r.info.hasDictionary ? r.classes : null;
-  st.labels = r.labels;
-  st.classCount = r.classCount;
   await makeMaterials(r.textures);
-  ui.skim.innerHTML = '';
-  for (const l of st.levels) {
-    const o = document.createElement('option');
-    o.value = String(l);
-    const n = st.timelines[l] ? st.timelines[l].length : r.info.frameCount;
-    o.textContent = l === 0 ? `0 (all ${n} frames)` : `${l} (${n} frames)`;
-    ui.skim.append(o);
-  }
-  ui.fileinfo.textContent =
-    `${r.info.frameCount} frames at ${r.info.fps.toFixed(2)} fps, ${r.info.keyframeCount} ` +
-    `keyframes, ${st.classCount} classes, format ${r.info.versionMajor}.${r.info.versionMinor}`;
+  applyMeta(r);
   fitted = false;
   setLevel(0);
   st.state = 'ready';
   ui.play.disabled = false;
   ui.seek.disabled = false;
-  setStatus('');
+  setStatus(st.streamed && !st.streamDone ? 'streaming…' : '');
   await seek(0);
+}
+
+// The dictionary and skims (with the file, or later for a stream).
+function applyMeta(r) {
+  st.levels = r.levels.length ? r.levels : [0];
+  st.timelines = r.timelines;
+  st.classes = r.info && !r.info.hasDictionary ? null : r.classes;
+  st.labels = r.labels;
+  st.classCount = r.classCount;
+  ui.skim.innerHTML = '';
+  for (const l of st.levels) {
+    const o = document.createElement('option');
+    o.value = String(l);
+    const n = st.timelines[l] ? st.timelines[l].length : st.info.frameCount;
+    o.textContent = l === 0 ? `0 (all ${n} frames)` : `${l} (${n} frames)`;
+    ui.skim.append(o);
+  }
+  ui.skim.value = String(st.level);
+  const info = st.info;
+  ui.fileinfo.textContent =
+    `${info.frameCount} frames at ${info.fps.toFixed(2)} fps, ${info.keyframeCount} ` +
+    `keyframes, ${st.classCount} classes, format ${info.versionMajor}.${info.versionMinor}`;
+  drawTimeline();
 }
 
 async function makeMaterials(textures) {
@@ -208,7 +230,12 @@ function requestPos(pos) {
   st.inflight = true;
   st.requestedPos = pos;
   const frame = st.timeline[pos];
-  request({ type: 'decode', frame })
+  // When playing: the frame half a second ahead, for the worker to warm its keyframe cache.
+  const n = st.timeline.length;
+  const step = Math.max(1, Math.round(0.5 * st.info.fps * Number(ui.speed.value)));
+  const aheadPos = pos + step < n ? pos + step : ui.loop.checked ? (pos + step) % n : null;
+  const ahead = st.playing && aheadPos !== null ? st.timeline[aheadPos] : undefined;
+  request({ type: 'decode', frame, ahead })
     .then((f) => show(pos, f))
     .catch((e) => showError(`frame ${frame}: ${e.message}`))
     .finally(() => {
@@ -255,6 +282,7 @@ function show(pos, f) {
   st.lastFrame = f;
   st.shownPos = pos;
   st.shownCount++;
+  if (st.firstShownBytes === null) st.firstShownBytes = st.streamed ? st.bytesPushed : null;
   const now = performance.now();
   st.shownTimes.push(now);
   while (st.shownTimes.length && now - st.shownTimes[0] > 1000) st.shownTimes.shift();
@@ -346,8 +374,42 @@ async function openUrl(src) {
     throw new Error(`cannot fetch ${src}: ${e.message}`);
   }
   if (!r.ok) throw new Error(`cannot fetch ${src}: HTTP ${r.status} ${r.statusText}`);
-  await openBuffer(await r.arrayBuffer(), src);
+  if (!r.body || new URLSearchParams(location.search).get('stream') === '0') {
+    await openBuffer(await r.arrayBuffer(), src);
+    return;
+  }
+  // Streaming: the bytes go to the worker's push stream as they arrive; a faststart file
+  // plays before it has fully arrived.
+  ui.error.hidden = true;
+  st.streamed = true;
+  st.streamDone = false;
+  st.bytesPushed = 0;
+  st.firstShownBytes = null;
+  st.fileBytes = Number(r.headers.get('content-length')) || 0;
+  const opening = request({ type: 'stream' });
+  const reader = r.body.getReader();
+  const pump = (async () => {
+    for (;;) {
+      const { done, value } = await reader.read();
+      if (done) break;
+      const chunk = value.byteOffset === 0 && value.byteLength === value.buffer.byteLength ?
+        value : value.slice();
+      st.bytesPushed += chunk.byteLength;
+      worker.postMessage({ type: 'chunk', buffer: chunk.buffer }, [chunk.buffer]);
+      if (st.state === 'loading' || !st.streamDone) {
+        setStatus(st.state === 'ready' ? `streaming: ${kb(st.bytesPushed)} of ${kb(st.fileBytes)}` :
+                                         `fetching: ${kb(st.bytesPushed)} of ${kb(st.fileBytes)}`);
+      }
+    }
+    worker.postMessage({ type: 'end' });
+    st.streamDone = true;
+    if (st.state === 'ready') setStatus('');
+  })();
+  pump.catch((e) => showError(`cannot fetch ${src}: ${e.message}`));
+  await applyOpened(await opening);
 }
+
+const kb = (n) => `${(n / 1024).toFixed(0)} kB`;
 
 const src = new URLSearchParams(location.search).get('src');
 if (src) {
@@ -368,6 +430,12 @@ window.t3dvTest = {
   },
   get timeline() { return st.timeline ? Array.from(st.timeline) : null; },
   get levels() { return st.levels; },
+  /** Streaming: whether the page streamed the file, the bytes it had received when the first
+   * frame was shown, and the file's size. */
+  get stream() {
+    return { streamed: st.streamed, firstShownBytes: st.firstShownBytes, fileBytes: st.fileBytes,
+             done: st.streamDone };
+  },
   /** SHA-256 of the displayed frame's canonical geometry bytes (the conformance digest). */
   digest: () => (st.lastFrame ? canonicalDigest(st.lastFrame) : Promise.resolve(null)),
   seek: (pos) => seek(pos),

@@ -2,19 +2,37 @@
 // requests in order, and transfers the decoded arrays (no per-frame copy on the way back).
 //
 // Requests:  {type: 'open', id, buffer}         -> {type: 'opened', id, info, ...}
-//            {type: 'decode', id, frame}        -> {type: 'frame', id, frame...}
-// Any failure -> {type: 'error', id, message, status}.
+//            {type: 'decode', id, frame, ahead} -> {type: 'frame', id, frame...}
+// `ahead` (optional) is a frame the play head reaches soon: decoded when the thread is idle and
+// thrown away, so that its keyframe is in the decoder's cache before it is needed (keyframe
+// loads are ~30x a cached frame's decode).
+//            {type: 'stream', id}               -> {type: 'opened', id, ...} once the index and
+//                                                  the textures have arrived
+//            {type: 'chunk', buffer}            (push stream bytes, in file order; no reply)
+//            {type: 'end'}                      (the transfer is complete)
+// A decode request on a stream waits for its frame's chunks; the dictionary and skims of a
+// stream follow in {type: 'meta', ...} when they arrive.
+// Any failure -> {type: 'error', id, message, status} (id 0: the stream failed).
 import { loadT3dv } from './t3dv.js';
 
 const ready = loadT3dv();
 let file = null;
 
-function opened(id) {
+const NEED_MORE_INPUT = 10;
+const later = (e) => e && e.status === NEED_MORE_INPUT;
+
+// The dictionary and skim tables, or null while a stream has not received them.
+function meta() {
   const info = file.info;
-  const levels = file.skimLevels();
-  const timelines = {};
-  for (const l of levels) timelines[l] = file.skimTimeline(l).timeline;
-  const dict = file.dictionaryInfo();
+  let levels = [], timelines = {}, dict = null;
+  try {
+    levels = file.skimLevels();
+    for (const l of levels) timelines[l] = file.skimTimeline(l).timeline;
+    dict = file.dictionaryInfo();
+  } catch (e) {
+    if (later(e)) return null;
+    throw e;
+  }
   const classes = new Int32Array(info.frameCount).fill(-1);
   const labels = [];
   if (dict) {
@@ -24,20 +42,48 @@ function opened(id) {
       labels.push(c.label);
     }
   }
-  const textures = [];
-  for (let t = 0; t < info.textureCount; ++t) {
-    const x = file.texture(t);
-    textures.push({ mime: x.mime, width: x.width, height: x.height, bytes: x.bytes });
+  return { levels, timelines, classes, labels, classCount: dict ? dict.classCount : 0,
+           transfer: [classes.buffer, ...Object.values(timelines).map((t) => t.buffer)] };
+}
+
+// The textures, or null while a stream has not received them all.
+function textures() {
+  const out = [];
+  try {
+    for (let t = 0; t < file.info.textureCount; ++t) {
+      const x = file.texture(t);
+      out.push({ mime: x.mime, width: x.width, height: x.height, bytes: x.bytes });
+    }
+  } catch (e) {
+    if (later(e)) return null;
+    throw e;
   }
-  const transfer = [classes.buffer, ...textures.map((t) => t.bytes.buffer),
-                    ...Object.values(timelines).map((t) => t.buffer)];
-  postMessage({ type: 'opened', id, info, levels, timelines, classes, labels, textures,
-                classCount: dict ? dict.classCount : 0 }, transfer);
+  return out;
+}
+
+let metaSent = false;
+function opened(id) {
+  const tex = textures();
+  if (!tex) return false;
+  const m = meta();
+  metaSent = m !== null;
+  const empty = { levels: [], timelines: {}, classes: null, labels: [], classCount: 0,
+                  transfer: [] };
+  const { transfer, ...rest } = m || empty;
+  postMessage({ type: 'opened', id, info: file.info, textures: tex, ...rest, complete: !!m,
+                streamed: file.streaming },
+              [...transfer, ...tex.map((t) => t.bytes.buffer)]);
+  return true;
 }
 
 function decode(id, frame) {
   const f = file.decode(frame, { normals: true });
-  const c = file.info.hasDictionary ? file.frameClass(frame) : null;
+  let c = null;
+  try {
+    c = file.info.hasDictionary ? file.frameClass(frame) : null;
+  } catch (e) {
+    if (!later(e)) throw e;  // a stream's dictionary comes last
+  }
   const transfer = [f.positions.buffer, f.indices.buffer];
   if (f.normals) transfer.push(f.normals.buffer);
   if (f.uvs) transfer.push(f.uvs.buffer);
@@ -45,22 +91,101 @@ function decode(id, frame) {
                 label: c ? c.label : null }, transfer);
 }
 
-self.onmessage = async (e) => {
-  const msg = e.data;
+let prefetchTimer = 0;
+const prefetched = new Set();
+function schedulePrefetch(frame) {
+  clearTimeout(prefetchTimer);
+  if (frame === undefined || frame === null || prefetched.has(frame)) return;
+  prefetchTimer = setTimeout(() => {
+    try {
+      if (file && frame < file.info.frameCount && (!file.streaming || file.ready(frame))) {
+        file.decode(frame, { normals: false });
+        prefetched.add(frame);
+        if (prefetched.size > 64) prefetched.clear();
+      }
+    } catch {
+      // A damaged frame is reported when it is displayed.
+    }
+  }, 0);
+}
+
+let streamId = 0;  // the pending 'stream' request, until 'opened'
+let waiting = null;  // a decode request whose frame has not arrived
+function afterPush() {
+  if (streamId && file.info && opened(streamId)) streamId = 0;
+  if (!streamId && !metaSent) {
+    const m = meta();
+    if (m) {
+      metaSent = true;
+      const { transfer, ...rest } = m;
+      postMessage({ type: 'meta', ...rest }, transfer);
+    }
+  }
+  if (waiting && file.ready(waiting.frame)) {
+    const w = waiting;
+    waiting = null;
+    decode(w.id, w.frame);
+  }
+}
+
+// Requests are handled strictly in order (chunks may arrive while the decoder still loads).
+let chain = Promise.resolve();
+self.onmessage = (e) => {
+  clearTimeout(prefetchTimer);
+  chain = chain.then(() => handle(e.data));
+};
+
+async function handle(msg) {
+  clearTimeout(prefetchTimer);
+  if (msg.type === 'chunk' || msg.type === 'end') {
+    try {
+      await ready;
+      if (!file || !file.streaming) return;
+      if (msg.type === 'chunk') file.push(new Uint8Array(msg.buffer));
+      else file.end();
+      afterPush();
+      if (msg.type === 'end' && streamId) file.loadInfo();  // throws: no index
+      if (msg.type === 'end' && streamId) throw new Error('truncated: textures missing');
+    } catch (err) {
+      const id = streamId || (waiting && waiting.id) || 0;
+      streamId = 0;
+      waiting = null;
+      if (file) file.close();
+      file = null;
+      postMessage({ type: 'error', id, request: msg.type, fatal: true,
+                    message: String(err && err.message ? err.message : err),
+                    status: err && err.status !== undefined ? err.status : null });
+    }
+    return;
+  }
   try {
     const t3dv = await ready;
     if (msg.type === 'open') {
       if (file) file.close();
       file = null;
+      prefetched.clear();
       file = t3dv.open(new Uint8Array(msg.buffer));
       opened(msg.id);
+    } else if (msg.type === 'stream') {
+      if (file) file.close();
+      file = null;
+      prefetched.clear();
+      metaSent = false;
+      waiting = null;
+      file = t3dv.openStream();
+      streamId = msg.id;
     } else if (msg.type === 'decode') {
       if (!file) throw new Error('no file open');
+      if (file.streaming && !file.ready(msg.frame)) {
+        waiting = { id: msg.id, frame: msg.frame };
+        return;
+      }
       decode(msg.id, msg.frame);
+      schedulePrefetch(msg.ahead);
     }
   } catch (err) {
     postMessage({ type: 'error', id: msg.id, request: msg.type,
                   message: String(err && err.message ? err.message : err),
                   status: err && err.status !== undefined ? err.status : null });
   }
-};
+}

@@ -39,6 +39,7 @@ double t3dvw_js_zstd_decompress(const std::uint8_t* src, int size, std::uint8_t*
 int t3dvw_js_last_error_length();
 
 void t3dvw_js_last_error_copy(char* dst, int cap);
+
 }  // extern "C"
 
 namespace t3dv {
@@ -372,6 +373,11 @@ EMSCRIPTEN_KEEPALIVE int t3dvw_skim_timeline(t3dv_decoder* d, std::uint32_t leve
   out[2] = std::uint32_t(reinterpret_cast<std::uintptr_t>(stored));
   out[3] = std::uint32_t(ns);
   return T3DV_OK;
+}
+
+// The bytes a push stream has received (a double: JavaScript has no 64-bit return here).
+EMSCRIPTEN_KEEPALIVE double t3dvw_stream_bytes(const t3dv_decoder* d) {
+  return double(t3dv_stream_bytes(d));
 }
 
 }  // extern "C"

@@ -48,9 +48,10 @@ copyFileSync(join(opt.source, 'conformance/vectors/reject/r21_newer_major.t3dv')
              join(tmp, 'major.t3dv'));
 console.log(`clip: ${clip.length} bytes (${elapsed()})`);
 
-function nativeDigest(frame) {
-  const ply = join(tmp, `native_${frame}.ply`);
-  run(opt['c-decode'], [join(tmp, 'clip.t3dv'), String(frame), ply]);
+function nativeDigest(frame, skim = null) {
+  const ply = join(tmp, `native_${frame}_${skim}.ply`);
+  run(opt['c-decode'], [join(tmp, 'clip.t3dv'), String(frame), ply,
+                        ...(skim === null ? [] : ['--skim', String(skim)])]);
   const py = 'import sys; sys.path.insert(0, sys.argv[1]); import canon; ' +
              'print(canon.ply_digests(sys.argv[2])[0])';
   return run('/usr/bin/python3', ['-c', py, join(opt.source, 'conformance/lib'), ply])
@@ -76,7 +77,12 @@ async function openPage(src) {
   await page.goto(`${server.url}index.html?src=${encodeURIComponent(src)}`);
   return page;
 }
-const waitState = (page, timeout = 30000) =>
+const waitState = (page, timeout = 30000) => waitReady(page, timeout).catch(async (e) => {
+  const s = await page.evaluate(() => [window.t3dvTest && window.t3dvTest.state,
+    document.getElementById('status').textContent, document.getElementById('error').textContent]);
+  throw new Error(`${e.message}; page state ${s.join(' | ')}`);
+});
+const waitReady = (page, timeout) =>
   page.waitForFunction(() => window.t3dvTest && ['ready', 'error'].includes(window.t3dvTest.state) &&
                        (window.t3dvTest.state === 'error' || window.t3dvTest.shownCount > 0),
                        { timeout, polling: 50 });
@@ -120,6 +126,21 @@ try {
   check(await page.evaluate(() => window.t3dvTest.digest()) === n0, 'frame 0 after a seek back');
   const cls = await page.$eval('#class', (e) => e.textContent);
   check(/^\d+$/.test(cls), `the page shows the frame's class (${cls})`);
+  // The highest skim level plays its own timeline.
+  const levels = await page.evaluate(() => window.t3dvTest.levels);
+  const top = levels[levels.length - 1];
+  if (top > 0) {
+    await page.evaluate((l) => window.t3dvTest.setLevel(l), top);
+    const tl = await page.evaluate(() => window.t3dvTest.timeline);
+    const pos = Math.min(1, tl.length - 1);
+    await page.evaluate((p) => window.t3dvTest.seek(p), pos);
+    const d = await page.evaluate(() => window.t3dvTest.digest());
+    check(tl.length <= frames && d === nativeDigest(pos, top),
+          `skim level ${top}: ${tl.length} of ${frames} frames, position ${pos}'s digest equals ` +
+          `t3dv_c_decode --skim ${top}`);
+  } else {
+    check(false, `the clip has no skim level above 0 (levels ${levels})`);
+  }
   await page.close();
 
   // Errors are shown on the page.

@@ -40,7 +40,9 @@ set(T3DV_WEB_EXPORTS
     _malloc _free _t3dv_decoder_destroy _t3dv_decoder_error _t3dv_decoder_open_memory
     _t3dv_decoder_close _t3dv_frame_count _t3dv_fps _t3dv_get_frame_class _t3dv_get_class_label
     _t3dv_label_text _t3dv_status_name _t3dv_version_string _t3dvw_create _t3dvw_file_info
-    _t3dvw_decode _t3dvw_texture _t3dvw_dictionary_info _t3dvw_skim_levels _t3dvw_skim_timeline)
+    _t3dvw_decode _t3dvw_texture _t3dvw_dictionary_info _t3dvw_skim_levels _t3dvw_skim_timeline
+    _t3dv_decoder_open_stream _t3dv_decoder_push _t3dv_decoder_push_end _t3dv_frame_ready
+    _t3dvw_stream_bytes _t3dv_prefetch)
 list(JOIN T3DV_WEB_EXPORTS "," T3DV_WEB_EXPORTS_CSV)
 # MODULARIZE without EXPORT_ES6: emscripten 3.1.6's ES6 output refers to __dirname under Node;
 # web/t3dv.js loads this glue as text in every environment and hands it the .wasm bytes.
