@@ -19,3 +19,13 @@ if(T3DV_WEB_ENABLED)
                    --source ${PROJECT_SOURCE_DIR})
   set_tests_properties(web.player PROPERTIES LABELS "web" TIMEOUT 300)
 endif()
+# web.stream: a --faststart file with at least five keyframes served throttled to the page,
+# which streams it into the worker's push stream (web/test/stream_test.mjs).
+if(T3DV_WEB_ENABLED)
+  add_test(NAME web.stream
+           COMMAND ${T3DV_NODE} ${PROJECT_SOURCE_DIR}/web/test/stream_test.mjs
+                   --web ${T3DV_WEB_DIR} --deps ${PROJECT_BINARY_DIR}/web-deps
+                   --t3dv $<TARGET_FILE:t3dv> --c-decode $<TARGET_FILE:t3dv_c_decode>
+                   --source ${PROJECT_SOURCE_DIR})
+  set_tests_properties(web.stream PROPERTIES LABELS "web" TIMEOUT 300)
+endif()

@@ -5,7 +5,7 @@
 //
 // Serves ROOT (build/<preset>/web) at / and the file's directory (or DIR) at /data/, and prints
 // the URL to open (the player on FILE when given). Port 8000 by default (0: any free one).
-// --rate throttles every response body; the tests count the bytes sent per path.
+// --rate throttles the bodies of /data/ files; the tests count the bytes sent per path.
 import { createReadStream, statSync } from 'node:fs';
 import { createServer } from 'node:http';
 import { basename, dirname, extname, join, normalize, resolve, sep } from 'node:path';
@@ -18,7 +18,8 @@ const TYPES = {
 };
 
 /**
- * Starts the server. Resolves to {url, close(), sent: Map<path, bytes>, setRate(r)}.
+ * Starts the server (`rate`: bytes per second for /data/ files, 0 unthrottled). Resolves to
+ * {url, close(), sent: Map<path, bytes>, setRate(r)}.
  * @param {{root: string, data?: string, port?: number, rate?: number}} o
  */
 export function startServer(o) {
@@ -30,7 +31,9 @@ export function startServer(o) {
     const url = new URL(req.url, 'http://x');
     let path = decodeURIComponent(url.pathname);
     let base = root;
+    let throttle = 0;
     if (path.startsWith('/data/') && data) {
+      throttle = rate;
       base = data;
       path = path.slice(5);
     }
@@ -55,8 +58,8 @@ export function startServer(o) {
                          'content-length': st.size, 'cache-control': 'no-store' });
     const key = url.pathname;
     sent.set(key, 0);
-    const stream = createReadStream(file, { highWaterMark: rate ? Math.max(1024, rate / 20) : 65536 });
-    if (!rate) {
+    const stream = createReadStream(file, { highWaterMark: throttle ? Math.max(1024, Math.floor(throttle / 20)) : 65536 });
+    if (!throttle) {
       stream.on('data', (c) => sent.set(key, sent.get(key) + c.length));
       stream.pipe(res);
       return;
