@@ -59,6 +59,12 @@ add_custom_command(
 add_custom_target(t3dv_web_npm ALL DEPENDS ${T3DV_WEB_NPM_STAMP})
 
 include(ExternalProject)
+# Under make the sub-build shares the outer build's job slots (-j2 stays -j2).
+if(CMAKE_GENERATOR MATCHES "Makefiles")
+  set(T3DV_WEB_BUILD_TOOL "$(MAKE)")
+else()
+  set(T3DV_WEB_BUILD_TOOL ${CMAKE_COMMAND} --build .)
+endif()
 # Debian's emscripten runs its JS optimiser with node and needs Debian's node modules (acorn)
 # on NODE_PATH when the node on PATH is not Debian's own.
 set(T3DV_WEB_ENV ${CMAKE_COMMAND} -E env NODE_PATH=/usr/share/nodejs)
@@ -74,7 +80,7 @@ ExternalProject_Add(t3dv_wasm
              -DT3DV_SOURCE_ROOT=${PROJECT_SOURCE_DIR}
              -DT3DV_GENERATED_INCLUDE=${PROJECT_BINARY_DIR}/generated/include
              -DT3DV_WEB_OUT=${T3DV_WEB_DIR}
-  BUILD_COMMAND ${T3DV_WEB_ENV} ${CMAKE_COMMAND} --build . -j 2
+  BUILD_COMMAND ${T3DV_WEB_ENV} ${T3DV_WEB_BUILD_TOOL}
   INSTALL_COMMAND ""
   BUILD_ALWAYS ON
   USES_TERMINAL_BUILD ON)
