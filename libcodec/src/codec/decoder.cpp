@@ -271,13 +271,17 @@ void Decoder::Impl::worker_loop() {
 
 void Decoder::Impl::queue_prefetch(FrameIndex i) {
   if (!worker.joinable()) return;
+  // A few keyframes ahead, in timeline order, keep the worker busy through runs of short
+  // keyframe spans (fast motion switches keyframe every frame or two).
+  constexpr std::size_t kDepth = 4;
   const std::uint32_t n = reader.header().frame_count;
   const std::uint32_t end = std::uint32_t(
       std::min<std::uint64_t>(n, std::uint64_t(i.value()) + 1 + options.prefetch_frames));
   const KeyframeIndex current = reader.frame(i).keyframe;
+  bool queued = false;
   {
     const std::lock_guard<std::mutex> lock(mutex);
-    for (std::uint32_t j = i.value() + 1; j < end; ++j) {
+    for (std::uint32_t j = i.value() + 1; j < end && queue.size() < kDepth; ++j) {
       const KeyframeIndex k = reader.frame(FrameIndex(j)).keyframe;
       if (k == current || k == loading) continue;
       if (std::find(queue.begin(), queue.end(), k) != queue.end()) continue;
@@ -285,10 +289,10 @@ void Decoder::Impl::queue_prefetch(FrameIndex i) {
       for (const auto& kf : cache) present |= kf->index == k;
       if (present || !keyframe_ready(k).ok()) continue;
       queue.push_back(k);
-      break;  // the next keyframe needed: one decode at a time, in timeline order
+      queued = true;
     }
   }
-  wake.notify_one();
+  if (queued) wake.notify_one();
 }
 
 Status Decoder::Impl::keyframe_ready(KeyframeIndex k) const {
