@@ -355,5 +355,33 @@ TEST(Prefetch, WorkerAndExplicitCallsDecodeTheSameFrames) {
   }
 }
 
+// The worker prefetches while bytes are still arriving: playback in order as frames become
+// ready gives the whole file's frames.
+TEST(Prefetch, DuringAPushStream) {
+  for (const char* name : {"faststart.t3dv", "atlas.t3dv"}) {
+    SCOPED_TRACE(name);
+    const Reference ref = reference((kVectors / name).string());
+    DecoderOptions options;
+    options.prefetch_frames = 8;
+    Decoder dec = Decoder::open_stream(options);
+    DecodedFrame frame;
+    std::uint32_t next = 0;
+    for (std::size_t at = 0; at < ref.bytes.size(); at += 1024) {
+      const std::size_t n = std::min<std::size_t>(1024, ref.bytes.size() - at);
+      ASSERT_TRUE(dec.push({ref.bytes.data() + at, n}).ok());
+      while (next < ref.frames.size() && dec.ready(FrameIndex(next)).ok()) {
+        ASSERT_TRUE(dec.decode(FrameIndex(next), frame).ok());
+        EXPECT_EQ(frame.canonical_bytes(), ref.frames[next]) << next;
+        ++next;
+      }
+    }
+    ASSERT_TRUE(dec.end_of_input().ok());
+    for (; next < ref.frames.size(); ++next) {
+      ASSERT_TRUE(dec.decode(FrameIndex(next), frame).ok());
+      EXPECT_EQ(frame.canonical_bytes(), ref.frames[next]) << next;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace t3dv
