@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "t3dv/mesh.h"
 
@@ -49,6 +50,18 @@ bool rotation_bits_valid(std::uint64_t bits);
 /// c_i = c_{i−1} · (s² − i²) / (i (2i + 1)) (Horner, float32, the order in the spec); the result is
 /// normalised. Exact at t = 0 and t = 1 up to normalisation; accurate to ~1e-6 elsewhere.
 Quat slerp(const Quat& a, const Quat& b, float t);
+
+/// spec/reconstruction.md §3: the parameter of frame i between stored frames a < i < b,
+/// float32(i − a) / float32(b − a).
+float interpolation_parameter(std::uint32_t i, std::uint32_t a, std::uint32_t b);
+
+/// spec/reconstruction.md §3: per node, slerp(a, b, t) of the rotations and (1 − t)·a + t·b of
+/// the translations, in float32 in that order. `out` is resized to a.size(). Precondition:
+/// a.size() == b.size(). The one implementation of the rule: the decoder, the encoder's
+/// interpolation error and the skim transcoder's materialised frames all call it.
+void interpolate_transforms(const std::vector<RigidTransform>& a,
+                            const std::vector<RigidTransform>& b, float t,
+                            std::vector<RigidTransform>& out);
 
 /// Normalises in float32: q / sqrt(((w·w + x·x) + y·y) + z·z). Precondition: q non-zero.
 Quat normalized(const Quat& q);

@@ -362,14 +362,8 @@ Status Decoder::Impl::transforms_of(FrameIndex i, const Keyframe& kf,
     return corrupt(frame_at(i) + " (XFRM): an interpolation anchor uses another keyframe");
   T3DV_RETURN_IF_ERROR(stored_transforms(a, kf, anchor_a));
   T3DV_RETURN_IF_ERROR(stored_transforms(b, kf, anchor_b));
-  const float t = float(i.value() - a.value()) / float(b.value() - a.value());
-  const float s = 1.0f - t;
-  out.resize(anchor_a.size());
-  for (std::size_t n = 0; n < out.size(); ++n) {
-    out[n].rotation = slerp(anchor_a[n].rotation, anchor_b[n].rotation, t);
-    for (int c = 0; c < 3; ++c)
-      out[n].translation[c] = s * anchor_a[n].translation[c] + t * anchor_b[n].translation[c];
-  }
+  interpolate_transforms(anchor_a, anchor_b,
+                         interpolation_parameter(i.value(), a.value(), b.value()), out);
   return {};
 }
 

@@ -125,6 +125,22 @@ Quat slerp(const Quat& a, const Quat& b0, float t) {
   return normalized(r);
 }
 
+float interpolation_parameter(std::uint32_t i, std::uint32_t a, std::uint32_t b) {
+  return float(i - a) / float(b - a);
+}
+
+void interpolate_transforms(const std::vector<RigidTransform>& a,
+                            const std::vector<RigidTransform>& b, float t,
+                            std::vector<RigidTransform>& out) {
+  const float s = 1.0f - t;
+  out.resize(a.size());
+  for (std::size_t n = 0; n < out.size(); ++n) {
+    out[n].rotation = slerp(a[n].rotation, b[n].rotation, t);
+    for (int c = 0; c < 3; ++c)
+      out[n].translation[c] = s * a[n].translation[c] + t * b[n].translation[c];
+  }
+}
+
 Quat quat_from_eigen(const Eigen::Quaternionf& q) {
   return {q.w(), q.x(), q.y(), q.z()};
 }

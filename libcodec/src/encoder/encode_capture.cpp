@@ -140,16 +140,12 @@ double interpolation_error_mm(const EncodedKeyframe& kf, const TransformRecord& 
                               FrameIndex a, FrameIndex b) {
   const auto tf = dequantize_transforms(rf), ta = dequantize_transforms(ra),
              tb = dequantize_transforms(rb);
-  const float t = float(f.value() - a.value()) / float(b.value() - a.value());
-  const float s = 1.0f - t;
+  std::vector<RigidTransform> ti;
+  interpolate_transforms(ta, tb, interpolation_parameter(f.value(), a.value(), b.value()), ti);
   std::vector<BoneMatrix> mf(tf.size()), mi(tf.size());
   for (std::size_t n = 0; n < tf.size(); ++n) {
-    RigidTransform ti;
-    ti.rotation = slerp(ta[n].rotation, tb[n].rotation, t);
-    for (int c = 0; c < 3; ++c)
-      ti.translation[c] = s * ta[n].translation[c] + t * tb[n].translation[c];
     mf[n] = bone_matrix(tf[n], kf.skin.bone_pivots[n]);
-    mi[n] = bone_matrix(ti, kf.skin.bone_pivots[n]);
+    mi[n] = bone_matrix(ti[n], kf.skin.bone_pivots[n]);
   }
   double worst = 0;
   for (std::uint32_t v : kf.sample) {

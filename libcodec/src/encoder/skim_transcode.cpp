@@ -234,14 +234,8 @@ Result<std::vector<std::uint8_t>> Transcoder::transform_record(std::uint32_t k, 
   T3DV_ASSIGN_OR_RETURN(TransformRecord ra, stored_record(a));
   T3DV_ASSIGN_OR_RETURN(TransformRecord rb, stored_record(b));
   const std::vector<RigidTransform> ta = dequantize_transforms(ra), tb = dequantize_transforms(rb);
-  const float t = float(src - a) / float(b - a);
-  const float s = 1.0f - t;
-  std::vector<RigidTransform> out(ta.size());
-  for (std::size_t n = 0; n < out.size(); ++n) {
-    out[n].rotation = slerp(ta[n].rotation, tb[n].rotation, t);
-    for (int c = 0; c < 3; ++c)
-      out[n].translation[c] = s * ta[n].translation[c] + t * tb[n].translation[c];
-  }
+  std::vector<RigidTransform> out;
+  interpolate_transforms(ta, tb, interpolation_parameter(src, a, b), out);
   auto q = quantize_transforms(out, ra.translation_step);
   if (!q.ok()) return q.status().with_context(frame_at(src) + " (XFRM, materialised)");
   *stored = true;
