@@ -84,8 +84,8 @@ struct SkinBuildOptions {
   /// (the largest), which takes the remainder so that every vertex sums to exactly
   /// kSkinWeightSum. Coarser weights compress better; 9 gives 64 levels.
   int weight_step_bits = 9;
-  /// Most bones per keyframe (format::BaselineProfile::max_bones).
-  std::uint32_t max_bones = 256;
+  /// Most bones per keyframe.
+  std::uint32_t max_bones = format::BaselineProfile::max_bones;
 };
 
 /// Bone b of a keyframe binding is the finest-level node graph.level_offset[R] + b.

@@ -9,13 +9,15 @@
 #include <span>
 #include <vector>
 
+#include "t3dv/format.h"
 #include "t3dv/mesh.h"
 #include "t3dv/rigid_transform.h"
 #include "t3dv/status.h"
 
 namespace t3dv {
 
-inline constexpr int kSkinWeightBits = 15;
+/// The SKIN chunk's weight precision (spec/t3dv-format.md §7.2), as the skinning math uses it.
+inline constexpr int kSkinWeightBits = int(format::kSkinWeightBits);
 inline constexpr std::uint32_t kSkinWeightSum = 1u << kSkinWeightBits;
 inline constexpr int kMaxBonesPerVertex = 4;
 
