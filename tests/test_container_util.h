@@ -276,6 +276,55 @@ inline std::uint32_t walked_index(const std::vector<std::uint8_t>& b, std::uint3
   return f::kNone;
 }
 
+/// The faststart layout of the format-1.0 writer, which valid_faststart.t3dv was frozen with:
+/// the standard layout with INDX moved to chunk 1 (data chunks in the same order), made from a
+/// standard-layout file. (Today's writer orders faststart data chunks by segment.)
+inline std::vector<std::uint8_t> index_moved_to_chunk1(const std::vector<std::uint8_t>& b) {
+  const auto chunks = walk_chunks(b);
+  const std::uint32_t idx = walked_index(b, f::kChunkIndex);
+  const WalkedChunk index = chunks[idx];
+  const std::uint64_t index_bytes =
+      f::kChunkHeaderBytes + index.payload_bytes + ((8 - (index.payload_bytes & 7)) & 7);
+  const std::uint64_t data = chunks[1].offset;  // after HEAD
+  std::vector<std::uint8_t> out(b.begin(), b.begin() + std::ptrdiff_t(data));
+  const std::uint64_t head = f::kPreambleBytes + f::kChunkHeaderBytes;
+  put_u32(out, head, get_u32(out, head) | f::kFileFlagFaststart);
+  std::vector<std::uint8_t> indx(b.begin() + std::ptrdiff_t(index.offset),
+                                 b.begin() + std::ptrdiff_t(index.offset + index_bytes));
+  const std::uint64_t table = f::kChunkHeaderBytes + f::kIndexPrefixBytes;
+  const std::uint32_t count = get_u32(indx, f::kChunkHeaderBytes);
+  std::vector<std::uint8_t> entries(indx.begin() + std::ptrdiff_t(table),
+                                    indx.begin() + std::ptrdiff_t(table + count * 24ull));
+  auto entry = [&](std::uint32_t i) { return entries.begin() + std::ptrdiff_t(i * 24ull); };
+  std::uint64_t at = table;
+  auto put_entry = [&](std::uint32_t i, std::uint64_t offset) {
+    std::copy(entry(i), entry(i) + 24, indx.begin() + std::ptrdiff_t(at));
+    put_u64(indx, at + 8, offset);
+    at += 24;
+  };
+  put_entry(0, get_u64(entries, 8));
+  put_entry(idx, data);
+  for (std::uint32_t i = 1; i < idx; ++i)
+    put_entry(i, get_u64(entries, i * 24ull + 8) + index_bytes);
+  put_entry(idx + 1, get_u64(entries, (idx + 1) * 24ull + 8));
+  // Record references name chunks by index: the data chunks moved up by one.
+  const std::uint32_t frames = get_u32(indx, f::kChunkHeaderBytes + 4);
+  const std::uint32_t slots = get_u32(indx, f::kChunkHeaderBytes + 8);
+  const std::uint64_t entry_bytes = f::kFrameEntryPrefixBytes + slots * f::kRecordRefBytes;
+  for (std::uint32_t i = 0; i < frames; ++i) {
+    for (std::uint32_t s = 0; s < slots; ++s) {
+      const std::uint64_t ref = at + i * entry_bytes + f::kFrameEntryPrefixBytes + s * 24ull;
+      if (get_u32(indx, ref) != f::kNone) put_u32(indx, ref, get_u32(indx, ref) + 1);
+    }
+  }
+  out.insert(out.end(), indx.begin(), indx.end());
+  out.insert(out.end(), b.begin() + std::ptrdiff_t(data), b.begin() + std::ptrdiff_t(index.offset));
+  out.insert(out.end(), b.begin() + std::ptrdiff_t(index.offset + index_bytes), b.end());
+  put_u64(out, out.size() - f::kTrailerPayloadBytes, data);  // the trailer's index_offset
+  reseal(out);
+  return out;
+}
+
 /// Every golden case, generated from the sample (the generator of tests/data/container/).
 inline std::vector<GoldenCase> golden_cases() {
   std::vector<GoldenCase> out;
@@ -299,7 +348,9 @@ inline std::vector<GoldenCase> golden_cases() {
     out.push_back(std::move(g));
   };
   accept("valid", base);
-  accept("valid_faststart", sample_bytes({.faststart = true}));
+  accept("valid_faststart", index_moved_to_chunk1(base));
+  // Today's faststart writer: 100 frames in four segments of 30 (chunks in first-use order).
+  accept("valid_faststart_segments", sample_bytes({.frames = 100, .faststart = true}));
   accept("unknown_ancillary", sample_bytes({.unknown_ancillary = true}));
   {
     // A newer minor version: unknown file flags, reserved HEAD bytes and frame flags are ignored.

@@ -229,12 +229,16 @@ class ContainerWriter {
   ~ContainerWriter();
 
   /// Appends a whole chunk (KFRM, TEXR, SKIN, dict, skim, or any valid type other than HEAD,
-  /// INDX, TRLR). Returns its index in the chunk table. Errors: kInvalidArgument (reserved or
-  /// malformed type, payload over limits.max_chunk_bytes, too many chunks), kIoError.
+  /// INDX, TRLR). Returns its ordinal among the chunks of its type (0 for the first KFRM, ...):
+  /// keyframe k is the k-th KFRM added and texture t the t-th TEXR in every layout, while its
+  /// index in the chunk table is fixed only at finish() in the faststart layout, which reorders
+  /// chunks. Errors: kInvalidArgument (reserved or malformed type, payload over
+  /// limits.max_chunk_bytes, too many chunks), kIoError.
   Result<std::uint32_t> add_chunk(std::uint32_t type, std::span<const std::uint8_t> payload);
 
   /// Opens a record stream of chunks of `type` (XFRM, RESD, ...). Several may be open at once;
-  /// each buffers up to stream_chunk_bytes in memory.
+  /// each buffers up to stream_chunk_bytes in memory (faststart: records go straight to the
+  /// temporary data file and are grouped into per-segment chunks at finish()).
   Result<StreamHandle> begin_stream(std::uint32_t type);
   /// Appends one record (at most limits.max_chunk_bytes and < 4 GiB) to a stream.
   Result<RecordHandle> append_record(StreamHandle stream, std::span<const std::uint8_t> record);
@@ -256,6 +260,29 @@ class ContainerWriter {
   explicit ContainerWriter(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+/// The segments of the faststart layout (spec/t3dv-format.md §11, informative): frames
+/// [s·S, (s+1)·S) form segment s, and each record stream is written as per-segment chunks placed
+/// with the keyframes and textures first needed in that segment.
+struct FaststartSegmentRequest {
+  std::uint32_t frame_count = 0;
+  std::uint32_t fps_num = 25;
+  std::uint32_t fps_den = 1;
+  std::uint32_t streams = 0;  ///< record streams (begin_stream calls)
+  std::uint32_t other_chunks =
+      0;  ///< every chunk that is not a stream chunk, HEAD/INDX/TRLR included
+  DecoderLimits limits = {};
+};
+/// S: about one second of frames (ceil(fps)), grown so that other_chunks plus, per stream, two
+/// chunks per segment and one for unreferenced records fit in limits.max_chunk_count (for any
+/// frame_count up to limits.max_frames with the baseline profile's chunk limit). When not even one
+/// segment fits that bound, S covers all frames (one segment per stream, as the standard layout);
+/// the writer then fails if the chunks it actually needs exceed the limit. Pure. Errors:
+/// kInvalidArgument (fps 0).
+Result<std::uint32_t> faststart_segment_frames(const FaststartSegmentRequest& request);
+/// The chunk-count bound faststart_segment_frames keeps: other_chunks + streams·(2·segments + 1).
+std::uint64_t faststart_chunk_bound(const FaststartSegmentRequest& request,
+                                    std::uint32_t segment_frames);
 
 // --- payload parsers of the chunks this layer defines -----------------------------------------
 

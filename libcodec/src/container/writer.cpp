@@ -1,13 +1,16 @@
 // ContainerWriter: streams chunks to a temporary file beside the target and renames it on
 // finish(). The file checksum is accumulated while writing (XXH3 streaming state), so the data is
-// written once; the faststart layout copies the data chunks once, after the index.
+// written once; the faststart layout writes whole chunks and records to a second temporary file
+// and copies them once, after the index, in segment order (finish_faststart).
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <xxhash.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <map>
 
 #include "../core/temp_files.h"
 #include "bytes.h"
@@ -47,7 +50,58 @@ bool reserved_type(std::uint32_t t) {
   return t == f::kChunkHeader || t == f::kChunkIndex || t == f::kChunkTrailer;
 }
 
+std::uint64_t chunk_bytes(std::uint64_t payload) {
+  return f::kChunkHeaderBytes + payload + padding_after(payload);
+}
+
+std::uint32_t le32(std::span<const std::uint8_t> b, std::size_t at) {
+  return std::uint32_t(b[at]) | std::uint32_t(b[at + 1]) << 8 | std::uint32_t(b[at + 2]) << 16 |
+         std::uint32_t(b[at + 3]) << 24;
+}
+
+/// The `to` anchor of an interpolated XFRM record (spec §7.3), or kNone: the faststart layout
+/// places the anchor's record no later than the first frame interpolated towards it.
+std::uint32_t interpolation_target(std::uint32_t stream_type, std::span<const std::uint8_t> rec) {
+  if (stream_type != f::kChunkTransforms || rec.size() != f::kTransformInterpolatedBytes ||
+      rec[0] != f::kTransformInterpolated) {
+    return f::kNone;
+  }
+  return le32(rec, 8);
+}
+
+/// Suffix minimum in place: v[k] = min(v[k..]). Chunks of one type keep their relative order (the
+/// k-th KFRM is keyframe k), so each is placed by the earliest use of itself or a later one.
+void suffix_min(std::vector<std::uint32_t>& v) {
+  for (std::size_t k = v.size(); k-- > 1;) v[k - 1] = std::min(v[k - 1], v[k]);
+}
+
 }  // namespace
+
+std::uint64_t faststart_chunk_bound(const FaststartSegmentRequest& r,
+                                    std::uint32_t segment_frames) {
+  const std::uint64_t s = std::max<std::uint32_t>(segment_frames, 1);
+  const std::uint64_t segments = (std::uint64_t(r.frame_count) + s - 1) / s;
+  return std::uint64_t(r.other_chunks) + std::uint64_t(r.streams) * (2 * segments + 1);
+}
+
+Result<std::uint32_t> faststart_segment_frames(const FaststartSegmentRequest& r) {
+  if (r.fps_num == 0 || r.fps_den == 0)
+    return invalid_argument("frame rate terms must be positive");
+  const std::uint64_t second = (std::uint64_t(r.fps_num) + r.fps_den - 1) / r.fps_den;
+  std::uint64_t s = std::max<std::uint64_t>(second, 1);
+  if (r.streams == 0 || r.frame_count == 0) return std::uint32_t(std::min<std::uint64_t>(s, ~0u));
+  // Per stream: one chunk for the unreferenced records, two per segment (a split).
+  const std::uint64_t fixed = std::uint64_t(r.other_chunks) + r.streams;
+  const std::uint64_t room =
+      r.limits.max_chunk_count > fixed ? r.limits.max_chunk_count - fixed : 0;
+  const std::uint64_t max_segments = room / (2ull * r.streams);
+  // No room even for one segment: one segment, as the standard layout; the writer then reports
+  // the chunk count it actually needs if that exceeds the limit.
+  if (max_segments == 0)
+    return std::max<std::uint32_t>(r.frame_count, std::uint32_t(std::min<std::uint64_t>(s, ~0u)));
+  s = std::max(s, (std::uint64_t(r.frame_count) + max_segments - 1) / max_segments);
+  return std::uint32_t(std::min<std::uint64_t>(s, ~0u));
+}
 
 struct ContainerWriter::Impl {
   std::string path;
@@ -73,10 +127,19 @@ struct ContainerWriter::Impl {
     std::uint64_t offset = 0;
     std::uint64_t xxh3 = 0;
     std::uint32_t stream = 0;
+    std::uint32_t interpolated_to = f::kNone;  // faststart: the `to` anchor frame (XFRM kind 1)
+    std::uint64_t data_offset = 0;             // faststart: where its bytes are in `data`
   };
   std::vector<Stream> streams;
   std::vector<Record> records;
   std::vector<FrameRecordSpec> frames;
+  std::map<std::uint32_t, std::uint32_t> type_counts;  // chunks added per type (add_chunk)
+  /// Faststart: the textures each KFRM's materials name, in add order (unparseable: all).
+  struct KeyframeTextures {
+    bool all = false;
+    std::vector<std::uint32_t> textures;
+  };
+  std::vector<KeyframeTextures> keyframe_textures;
 
   ~Impl() {
     if (hash) XXH3_freeState(hash);
@@ -96,23 +159,30 @@ struct ContainerWriter::Impl {
     return {};
   }
 
+  /// Writes header, payload and padding to `fd` and advances `pos` (hashed: part of `out`).
+  Status emit_chunk(int fd, std::uint64_t& pos, std::uint32_t type,
+                    std::span<const std::uint8_t> payload, bool hashed) {
+    const auto h = chunk_header(type, 0, payload);
+    static constexpr std::uint8_t kZeros[8] = {};
+    const std::uint64_t pad = padding_after(payload.size());
+    T3DV_RETURN_IF_ERROR(emit(fd, h, hashed));
+    T3DV_RETURN_IF_ERROR(emit(fd, payload, hashed));
+    T3DV_RETURN_IF_ERROR(emit(fd, {kZeros, std::size_t(pad)}, hashed));
+    pos += h.size() + payload.size() + pad;
+    return {};
+  }
+
   /// Writes one chunk (header, payload, padding) to `out`, or to `data` when faststart.
   Status write_chunk(std::uint32_t type, std::span<const std::uint8_t> payload) {
     const bool to_data = opt.faststart && !reserved_type(type);
     const int fd = to_data ? data.fd() : out.fd();
     std::uint64_t& pos = to_data ? data_pos : out_pos;
-    const auto h = chunk_header(type, 0, payload);
     ChunkInfo c;
     c.type = type;
     c.offset = pos;
     c.payload_bytes = payload.size();
     c.payload_xxh3 = xxh3_64(payload);
-    static constexpr std::uint8_t kZeros[8] = {};
-    const std::uint64_t pad = padding_after(payload.size());
-    T3DV_RETURN_IF_ERROR(emit(fd, h, !to_data));
-    T3DV_RETURN_IF_ERROR(emit(fd, payload, !to_data));
-    T3DV_RETURN_IF_ERROR(emit(fd, {kZeros, std::size_t(pad)}, !to_data));
-    pos += h.size() + payload.size() + pad;
+    T3DV_RETURN_IF_ERROR(emit_chunk(fd, pos, type, payload, !to_data));
     chunks.push_back(c);
     return {};
   }
@@ -242,9 +312,72 @@ struct ContainerWriter::Impl {
   }
 
   Status finish();
+  Status write_trailer_and_rename(std::uint64_t index_offset, std::uint32_t chunk_count,
+                                  std::uint64_t trailer_offset);
+
+  // --- faststart layout -----------------------------------------------------------------------
+  /// One chunk of the faststart data, in final order: a chunk added whole (`added`, its index in
+  /// `chunks`), or `count` records of a stream from position `first` of `stream_records`.
+  struct Placed {
+    std::uint32_t added = f::kNone;
+    std::uint32_t stream = 0;
+    std::size_t first = 0;
+    std::size_t count = 0;
+    std::uint64_t payload_bytes = 0;
+  };
+  std::vector<std::vector<std::uint32_t>> stream_records;  // per stream, records in chunk order
+
+  void note_keyframe_textures(std::span<const std::uint8_t> kfrm) {
+    // Texture references are checked by readers against the final count; here any is accepted.
+    auto parsed = parse_keyframe_chunk(kfrm, f::kNone, opt.limits, f::Reserved::kIgnore);
+    KeyframeTextures t;
+    t.all = !parsed.ok();
+    if (parsed.ok())
+      for (const SubmeshEntry& s : parsed->submeshes)
+        if (s.texture != f::kNone) t.textures.push_back(s.texture);
+    keyframe_textures.push_back(std::move(t));
+  }
+
+  /// Faststart: a record goes straight to the data file; its chunk is chosen at finish().
+  Result<RecordHandle> append_to_data(std::uint32_t stream, std::span<const std::uint8_t> rec) {
+    if (records.size() + 1 >= f::kNone) return invalid_argument(path + ": too many records");
+    Record r;
+    r.stream = stream;
+    r.bytes = std::uint32_t(rec.size());
+    r.xxh3 = xxh3_64(rec);
+    r.interpolated_to = interpolation_target(streams[stream].type, rec);
+    r.data_offset = data_pos;
+    Status s = emit(data.fd(), rec, false);
+    if (!s.ok()) return fail(s);
+    data_pos += rec.size();
+    records.push_back(r);
+    return RecordHandle{std::uint32_t(records.size() - 1)};
+  }
+
+  Status read_data(std::uint64_t offset, std::size_t n, std::uint8_t* out) const {
+    while (n > 0) {
+      const ssize_t got = ::pread(data.fd(), out, n, off_t(offset));
+      if (got < 0 && errno == EINTR) continue;
+      if (got <= 0) return io_error(path + ": reading back the temporary data file failed");
+      out += got;
+      offset += std::uint64_t(got);
+      n -= std::size_t(got);
+    }
+    return {};
+  }
+
+  std::vector<std::uint32_t> record_first_use() const;
+  std::vector<std::uint32_t> keyframe_first_use() const;
+  std::vector<std::uint32_t> texture_first_use(const std::vector<std::uint32_t>& keyframe) const;
+  std::vector<Placed> pack_stream(std::uint32_t stream, const std::vector<std::uint32_t>& segment,
+                                  std::vector<std::uint32_t>& chunk_segment);
+  Result<std::vector<Placed>> plan_faststart(std::uint32_t segment_frames);
+  Status emit_placed(const Placed& p, std::vector<std::uint8_t>& buf);
+  Status finish_faststart();
 };
 
 Status ContainerWriter::Impl::finish() {
+  if (opt.faststart) return finish_faststart();
   for (std::uint32_t i = 0; i < streams.size(); ++i) {
     T3DV_RETURN_IF_ERROR(flush_stream(i));
     streams[i].open = false;
@@ -255,8 +388,7 @@ Status ContainerWriter::Impl::finish() {
                             std::to_string(opt.frame_count));
   }
   T3DV_RETURN_IF_ERROR(check_frames());
-  // Chunk table: everything written so far, then INDX (unless faststart: already placed at 1),
-  // then TRLR.
+  // Chunk table: everything written so far, then INDX, then TRLR.
   const auto chunk_count = std::uint32_t(chunks.size() + 2);
   const std::uint64_t index_payload_bytes =
       f::kIndexPrefixBytes + std::uint64_t(chunk_count) * f::kChunkEntryBytes +
@@ -267,46 +399,22 @@ Status ContainerWriter::Impl::finish() {
   }
   const std::uint64_t index_chunk_bytes =
       f::kChunkHeaderBytes + index_payload_bytes + padding_after(index_payload_bytes);
-  std::uint64_t index_offset;
-  if (opt.faststart) {
-    // Data chunks move down by the index's size; INDX becomes entry 1.
-    index_offset = out_pos;
-    for (std::size_t i = 1; i < chunks.size(); ++i) chunks[i].offset += out_pos + index_chunk_bytes;
-    ChunkInfo idx{f::kChunkIndex, 0, index_offset, index_payload_bytes, 0, true};
-    chunks.insert(chunks.begin() + 1, idx);
-    // Record references name chunks by index: those after HEAD shift by one.
-    for (Record& r : records) ++r.chunk;
-  } else {
-    index_offset = out_pos;
-    chunks.push_back({f::kChunkIndex, 0, index_offset, index_payload_bytes, 0, true});
-  }
-  const std::uint64_t trailer_offset =
-      index_offset + index_chunk_bytes + (opt.faststart ? data_pos : 0);
+  const std::uint64_t index_offset = out_pos;
+  chunks.push_back({f::kChunkIndex, 0, index_offset, index_payload_bytes, 0, true});
+  const std::uint64_t trailer_offset = index_offset + index_chunk_bytes;
   chunks.push_back({f::kChunkTrailer, 0, trailer_offset, f::kTrailerPayloadBytes, 0, true});
 
   std::vector<std::uint8_t> index = index_payload(chunk_count);
   append_frames(index);
   chunks.pop_back();  // write_chunk records INDX and TRLR again; keep the table exact
-  if (opt.faststart) {
-    chunks.erase(chunks.begin() + 1);
-  } else {
-    chunks.pop_back();
-  }
+  chunks.pop_back();
   T3DV_RETURN_IF_ERROR(write_chunk(f::kChunkIndex, index));
-  if (opt.faststart) {
-    // Copy the data chunks after the index, hashing them into the file checksum.
-    std::vector<std::uint8_t> buf(1u << 20);
-    for (std::uint64_t done = 0; done < data_pos;) {
-      const std::size_t n = std::size_t(std::min<std::uint64_t>(buf.size(), data_pos - done));
-      const ssize_t got = ::pread(data.fd(), buf.data(), n, off_t(done));
-      if (got < 0 && errno == EINTR) continue;
-      if (got <= 0) return io_error(path + ": reading back the temporary data file failed");
-      T3DV_RETURN_IF_ERROR(emit(out.fd(), {buf.data(), std::size_t(got)}, true));
-      done += std::uint64_t(got);
-    }
-    out_pos += data_pos;
-    data.discard();
-  }
+  return write_trailer_and_rename(index_offset, chunk_count, trailer_offset);
+}
+
+Status ContainerWriter::Impl::write_trailer_and_rename(std::uint64_t index_offset,
+                                                       std::uint32_t chunk_count,
+                                                       std::uint64_t trailer_offset) {
   std::vector<std::uint8_t> trailer;
   FieldWriter w(trailer);
   w.u64(index_offset);
@@ -314,7 +422,7 @@ Status ContainerWriter::Impl::finish() {
   w.u64(trailer_offset + f::kTrailerChunkBytes);
   w.u64(XXH3_64bits_digest(hash));
   w.bytes(f::kEndMarker);
-  T3DV_RETURN_IF_ERROR(write_chunk(f::kChunkTrailer, trailer));
+  T3DV_RETURN_IF_ERROR(emit_chunk(out.fd(), out_pos, f::kChunkTrailer, trailer, true));
   if (out_pos != trailer_offset + f::kTrailerChunkBytes) {
     return internal_error(path + ": writer layout mismatch");
   }
@@ -322,6 +430,223 @@ Status ContainerWriter::Impl::finish() {
   T3DV_RETURN_IF_ERROR(out.close_and_rename(path));
   finished = true;
   return {};
+}
+
+// --- faststart layout -------------------------------------------------------------------------
+
+/// The first frame that needs each record: its own slots, and for a stored anchor the first
+/// frame interpolated towards it (the `from` anchor precedes the frame). kNone: unreferenced.
+std::vector<std::uint32_t> ContainerWriter::Impl::record_first_use() const {
+  std::vector<std::uint32_t> first(records.size(), f::kNone);
+  auto use = [&](RecordHandle h, std::uint32_t frame) {
+    if (h.valid()) first[h.id] = std::min(first[h.id], frame);
+  };
+  for (std::uint32_t i = 0; i < frames.size(); ++i)
+    for (RecordHandle h : frames[i].records) use(h, i);
+  for (std::uint32_t i = 0; i < frames.size(); ++i) {
+    const std::vector<RecordHandle>& rs = frames[i].records;
+    if (rs.empty() || !rs[0].valid()) continue;
+    const std::uint32_t to = records[rs[0].id].interpolated_to;
+    if (to < frames.size() && !frames[to].records.empty()) use(frames[to].records[0], i);
+  }
+  return first;
+}
+
+/// Per keyframe (KFRM ordinal), the first frame by which it must have arrived: its own first
+/// use, or an earlier one of a later keyframe (order within the type is kept). kNone: never.
+std::vector<std::uint32_t> ContainerWriter::Impl::keyframe_first_use() const {
+  const auto it = type_counts.find(f::kChunkKeyframe);
+  std::vector<std::uint32_t> first(it == type_counts.end() ? 0 : it->second, f::kNone);
+  for (std::uint32_t i = 0; i < frames.size(); ++i) {
+    const std::uint32_t k = frames[i].keyframe.value();
+    first[k] = std::min(first[k], i);  // k < keyframes: check_frames
+  }
+  suffix_min(first);
+  return first;
+}
+
+/// Per texture (TEXR ordinal), the first frame by which it must have arrived: the earliest
+/// keyframe whose materials name it, then made monotone like the keyframes.
+std::vector<std::uint32_t> ContainerWriter::Impl::texture_first_use(
+    const std::vector<std::uint32_t>& keyframe) const {
+  const auto it = type_counts.find(f::kChunkTexture);
+  std::vector<std::uint32_t> first(it == type_counts.end() ? 0 : it->second, f::kNone);
+  for (std::size_t k = 0; k < keyframe.size() && k < keyframe_textures.size(); ++k) {
+    if (keyframe[k] == f::kNone) continue;
+    const KeyframeTextures& kt = keyframe_textures[k];
+    if (kt.all) {
+      for (std::uint32_t& t : first) t = std::min(t, keyframe[k]);
+      continue;
+    }
+    for (std::uint32_t t : kt.textures)
+      if (t < first.size()) first[t] = std::min(first[t], keyframe[k]);
+  }
+  suffix_min(first);
+  return first;
+}
+
+/// Splits one stream into chunks: its records grouped by segment (append order within one), a
+/// chunk closed at a segment change or before it would exceed the chunk size. Sets each record's
+/// payload offset; chunk_segment receives the segment of each chunk returned.
+std::vector<ContainerWriter::Impl::Placed> ContainerWriter::Impl::pack_stream(
+    std::uint32_t stream, const std::vector<std::uint32_t>& segment,
+    std::vector<std::uint32_t>& chunk_segment) {
+  std::vector<std::uint32_t>& ids = stream_records[stream];
+  for (std::uint32_t r = 0; r < records.size(); ++r)
+    if (records[r].stream == stream) ids.push_back(r);
+  std::stable_sort(ids.begin(), ids.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return segment[a] < segment[b]; });
+  const std::uint64_t limit = std::min(opt.stream_chunk_bytes, opt.limits.max_chunk_bytes);
+  std::vector<Placed> out;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    Record& r = records[ids[i]];
+    const bool fresh = out.empty() || segment[ids[i]] != chunk_segment.back() ||
+                       (out.back().payload_bytes > 0 && out.back().payload_bytes + r.bytes > limit);
+    if (fresh) {
+      out.push_back({f::kNone, stream, i, 0, 0});
+      chunk_segment.push_back(segment[ids[i]]);
+    }
+    r.offset = out.back().payload_bytes;
+    out.back().payload_bytes += r.bytes;
+    ++out.back().count;
+  }
+  return out;
+}
+
+/// The data chunks in faststart order: per segment its first-needed textures, then keyframes
+/// with their skin bindings, then its stream chunks; then the never-needed chunks' segment
+/// (unused keyframes, unreferenced records); then the ancillary and other chunks, in add order.
+Result<std::vector<ContainerWriter::Impl::Placed>> ContainerWriter::Impl::plan_faststart(
+    std::uint32_t segment_frames) {
+  const auto segments = std::uint32_t((frames.size() + segment_frames - 1) / segment_frames);
+  const std::uint32_t tail = segments;  // chunks no frame needs
+  auto segment_of = [&](std::uint32_t frame) {
+    return frame == f::kNone ? tail : frame / segment_frames;
+  };
+  std::vector<std::vector<Placed>> textures(tail + 1), keyframes(tail + 1), stream_chunks(tail + 1);
+  std::vector<Placed> others;
+  const std::vector<std::uint32_t> key_first = keyframe_first_use();
+  const std::vector<std::uint32_t> tex_first = texture_first_use(key_first);
+  std::map<std::uint32_t, std::uint32_t> ordinal;
+  for (std::uint32_t i = 1; i < chunks.size(); ++i) {
+    const ChunkInfo& c = chunks[i];
+    const std::uint32_t n = ordinal[c.type]++;
+    const Placed p{i, 0, 0, 0, c.payload_bytes};
+    if (c.type == f::kChunkTexture) {
+      textures[segment_of(tex_first[n])].push_back(p);
+    } else if (c.type == f::kChunkKeyframe) {
+      keyframes[segment_of(key_first[n])].push_back(p);
+    } else if (c.type == f::kChunkSkin) {
+      keyframes[segment_of(n < key_first.size() ? key_first[n] : f::kNone)].push_back(p);
+    } else {
+      others.push_back(p);
+    }
+  }
+  std::vector<std::uint32_t> record_segment = record_first_use();
+  for (std::uint32_t& s : record_segment) s = segment_of(s);
+  stream_records.assign(streams.size(), {});
+  for (std::uint32_t s = 0; s < streams.size(); ++s) {
+    std::vector<std::uint32_t> chunk_segment;
+    const std::vector<Placed> packed = pack_stream(s, record_segment, chunk_segment);
+    for (std::size_t c = 0; c < packed.size(); ++c)
+      stream_chunks[chunk_segment[c]].push_back(packed[c]);
+  }
+  std::vector<Placed> order;
+  for (std::uint32_t s = 0; s <= tail; ++s) {
+    for (const auto* group : {&textures[s], &keyframes[s], &stream_chunks[s]})
+      order.insert(order.end(), group->begin(), group->end());
+  }
+  order.insert(order.end(), others.begin(), others.end());
+  return order;
+}
+
+/// Copies one placed chunk to `out`: a whole chunk byte for byte from `data`, or a stream chunk
+/// assembled from its records (adjacent records read at once).
+Status ContainerWriter::Impl::emit_placed(const Placed& p, std::vector<std::uint8_t>& buf) {
+  if (p.added != f::kNone) {
+    const ChunkInfo& c = chunks[p.added];
+    const std::uint64_t n = chunk_bytes(c.payload_bytes);
+    buf.resize(std::size_t(std::min<std::uint64_t>(n, 1u << 20)));
+    for (std::uint64_t done = 0; done < n;) {
+      const auto step = std::size_t(std::min<std::uint64_t>(buf.size(), n - done));
+      T3DV_RETURN_IF_ERROR(read_data(c.offset + done, step, buf.data()));
+      T3DV_RETURN_IF_ERROR(emit(out.fd(), {buf.data(), step}, true));
+      done += step;
+    }
+    out_pos += n;
+    return {};
+  }
+  buf.resize(std::size_t(p.payload_bytes));
+  const std::vector<std::uint32_t>& ids = stream_records[p.stream];
+  for (std::size_t i = p.first; i < p.first + p.count;) {
+    const Record& r = records[ids[i]];
+    std::uint64_t run = r.bytes;
+    std::size_t j = i + 1;
+    for (; j < p.first + p.count; ++j) {
+      const Record& q = records[ids[j]];
+      if (q.data_offset != r.data_offset + run || q.offset != r.offset + run) break;
+      run += q.bytes;
+    }
+    T3DV_RETURN_IF_ERROR(read_data(r.data_offset, std::size_t(run), buf.data() + r.offset));
+    i = j;
+  }
+  return emit_chunk(out.fd(), out_pos, streams[p.stream].type, buf, true);
+}
+
+/// Faststart: HEAD, INDX, then the data in segment order (plan_faststart), then TRLR.
+Status ContainerWriter::Impl::finish_faststart() {
+  for (Stream& s : streams) s.open = false;
+  if (frames.size() != opt.frame_count) {
+    return invalid_argument(path + ": " + std::to_string(frames.size()) +
+                            " frames added, the header announces " +
+                            std::to_string(opt.frame_count));
+  }
+  T3DV_RETURN_IF_ERROR(check_frames());
+  FaststartSegmentRequest request{opt.frame_count,
+                                  opt.fps_num,
+                                  opt.fps_den,
+                                  std::uint32_t(streams.size()),
+                                  std::uint32_t(chunks.size() + 2),
+                                  opt.limits};
+  auto segment_frames = faststart_segment_frames(request);
+  if (!segment_frames.ok())
+    return invalid_argument(path + ": " + segment_frames.status().message());
+  T3DV_ASSIGN_OR_RETURN(std::vector<Placed> order, plan_faststart(*segment_frames));
+  if (order.size() + 3 > opt.limits.max_chunk_count) {
+    return invalid_argument(path + ": more than " + std::to_string(opt.limits.max_chunk_count) +
+                            " chunks");
+  }
+  const auto chunk_count = std::uint32_t(order.size() + 3);
+  const std::uint64_t index_payload_bytes =
+      f::kIndexPrefixBytes + std::uint64_t(chunk_count) * f::kChunkEntryBytes +
+      frames.size() * (f::kFrameEntryPrefixBytes + f::kRecordSlots * f::kRecordRefBytes);
+  if (index_payload_bytes > opt.limits.max_chunk_bytes) {
+    return invalid_argument(path + ": the index of " + std::to_string(index_payload_bytes) +
+                            " bytes exceeds the chunk size limit");
+  }
+  // The final chunk table; `added` keeps the data file's offsets of the chunks added whole.
+  std::vector<ChunkInfo> added = std::move(chunks);
+  chunks = {added[0], {f::kChunkIndex, 0, out_pos, index_payload_bytes, 0, true}};
+  std::uint64_t pos = out_pos + chunk_bytes(index_payload_bytes);
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const Placed& p = order[i];
+    const std::uint32_t type = p.added != f::kNone ? added[p.added].type : streams[p.stream].type;
+    chunks.push_back({type, 0, pos, p.payload_bytes, 0, true});
+    pos += chunk_bytes(p.payload_bytes);
+    for (std::size_t r = p.first; p.added == f::kNone && r < p.first + p.count; ++r)
+      records[stream_records[p.stream][r]].chunk = std::uint32_t(i + 2);
+  }
+  const std::uint64_t index_offset = out_pos, trailer_offset = pos;
+  chunks.push_back({f::kChunkTrailer, 0, trailer_offset, f::kTrailerPayloadBytes, 0, true});
+  std::vector<std::uint8_t> index = index_payload(chunk_count);
+  append_frames(index);
+  T3DV_RETURN_IF_ERROR(emit_chunk(out.fd(), out_pos, f::kChunkIndex, index, true));
+  index = {};
+  chunks = std::move(added);  // emit_placed reads the data file's offsets
+  std::vector<std::uint8_t> buf;
+  for (const Placed& p : order) T3DV_RETURN_IF_ERROR(emit_placed(p, buf));
+  data.discard();
+  return write_trailer_and_rename(index_offset, chunk_count, trailer_offset);
 }
 
 // --- public API -----------------------------------------------------------------------------
@@ -376,11 +701,10 @@ Result<std::uint32_t> ContainerWriter::add_chunk(std::uint32_t type,
   Impl& m = *impl_;
   if (m.failed || m.finished) return invalid_argument(m.path + ": writer is closed");
   T3DV_RETURN_IF_ERROR(m.check_chunk(type, payload.size()));
-  // Final chunk-table index: faststart inserts INDX at position 1 before the data chunks.
-  const auto index = std::uint32_t(m.chunks.size() + (m.opt.faststart ? 1 : 0));
   Status s = m.write_chunk(type, payload);
   if (!s.ok()) return m.fail(s);
-  return index;
+  if (m.opt.faststart && type == f::kChunkKeyframe) m.note_keyframe_textures(payload);
+  return m.type_counts[type]++;
 }
 
 Result<StreamHandle> ContainerWriter::begin_stream(std::uint32_t type) {
@@ -402,6 +726,7 @@ Result<RecordHandle> ContainerWriter::append_record(StreamHandle stream,
     return invalid_argument(m.path + ": record of " + std::to_string(record.size()) +
                             " bytes is too large");
   }
+  if (m.opt.faststart) return m.append_to_data(stream.id, record);
   Impl::Stream& s = m.streams[stream.id];
   if (!s.buf.empty() && s.buf.size() + record.size() >
                             std::min(m.opt.stream_chunk_bytes, m.opt.limits.max_chunk_bytes)) {
