@@ -444,6 +444,37 @@ TEST(FaststartLayout, TooManyChunksFailsClearly) {
   EXPECT_TRUE(std::filesystem::is_empty(dir.path));
 }
 
+TEST(FaststartLayout, FitsWheneverTheStandardLayoutFits) {
+  // Segments full of small chunks: the first plan needs more chunks than the standard layout,
+  // so the writer lengthens the segments (down to one, the standard packing) until they fit.
+  Shape s;
+  s.frames = 100;
+  s.fps_num = 25;
+  s.keyframes = 3;
+  s.keyframe_of = [](std::uint32_t i) { return (i / 30) % 3; };
+  s.residuals = true;
+  s.stream_chunk_bytes = 100;
+  TempDir dir;
+  ASSERT_TRUE(write_shape(dir.file("standard.t3dv"), s, false).ok());
+  auto standard = ContainerReader::open(dir.file("standard.t3dv"));
+  ASSERT_TRUE(standard.ok());
+  const auto count = std::uint32_t(standard->chunks().size());
+  s.limits.max_chunk_count = count;
+  const Status st = write_shape(dir.file("fast.t3dv"), s, true);
+  ASSERT_TRUE(st.ok()) << st.to_string();
+  auto fast = ContainerReader::open(dir.file("fast.t3dv"), s.limits);
+  ASSERT_TRUE(fast.ok()) << fast.status().to_string();
+  EXPECT_LE(fast->chunks().size(), count);
+  EXPECT_TRUE(fast->verify().ok());
+  expect_same_content(*standard, *fast);
+  // With room for the per-second plan, it is used: more, per-segment stream chunks.
+  s.limits = {};
+  ASSERT_TRUE(write_shape(dir.file("fast2.t3dv"), s, true).ok());
+  auto roomy = ContainerReader::open(dir.file("fast2.t3dv"));
+  ASSERT_TRUE(roomy.ok());
+  EXPECT_GT(roomy->chunks().size(), count);
+}
+
 /// Measurement helper: T3DV_FASTSTART_MEASURE=FILE prints, for frame 0 and the middle frame, the
 /// fraction of the file's bytes that must have arrived before the frame is decodable.
 TEST(FaststartMeasure, FractionOfTheFileBeforeAFrameIsDecodable) {

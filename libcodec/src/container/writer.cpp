@@ -515,7 +515,9 @@ std::vector<ContainerWriter::Impl::Placed> ContainerWriter::Impl::pack_stream(
 
 /// The data chunks in faststart order: per segment its first-needed textures, then keyframes
 /// with their skin bindings, then its stream chunks; then the never-needed chunks' segment
-/// (unused keyframes, unreferenced records); then the ancillary and other chunks, in add order.
+/// (unused keyframes, unreferenced records); then the ancillary and other chunks, in add order:
+/// playback needs none of them (dict is large; skim is small but only a skim player reads it,
+/// and it can seek to it through the index), and an unknown type has no known first use.
 Result<std::vector<ContainerWriter::Impl::Placed>> ContainerWriter::Impl::plan_faststart(
     std::uint32_t segment_frames) {
   const auto segments = std::uint32_t((frames.size() + segment_frames - 1) / segment_frames);
@@ -611,7 +613,14 @@ Status ContainerWriter::Impl::finish_faststart() {
   auto segment_frames = faststart_segment_frames(request);
   if (!segment_frames.ok())
     return invalid_argument(path + ": " + segment_frames.status().message());
-  T3DV_ASSIGN_OR_RETURN(std::vector<Placed> order, plan_faststart(*segment_frames));
+  std::uint32_t segment = *segment_frames;
+  T3DV_ASSIGN_OR_RETURN(std::vector<Placed> order, plan_faststart(segment));
+  // The bound counts two chunks per segment and stream; segments holding more than twice the
+  // stream chunk size need more: longer segments until the chunks fit, or one segment.
+  while (order.size() + 3 > opt.limits.max_chunk_count && segment < frames.size()) {
+    segment = std::uint32_t(std::min<std::uint64_t>(2ull * segment, frames.size()));
+    T3DV_ASSIGN_OR_RETURN(order, plan_faststart(segment));
+  }
   if (order.size() + 3 > opt.limits.max_chunk_count) {
     return invalid_argument(path + ": more than " + std::to_string(opt.limits.max_chunk_count) +
                             " chunks");
