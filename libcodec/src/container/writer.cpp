@@ -106,12 +106,13 @@ Result<std::uint32_t> faststart_segment_frames(const FaststartSegmentRequest& r)
 struct ContainerWriter::Impl {
   std::string path;
   WriterOptions opt;
-  temp_files::TempEntry out;      // the file that becomes `path`
-  temp_files::TempEntry data;     // faststart only: the data chunks, copied after the index
-  XXH3_state_t* hash = nullptr;   // file checksum of `out`, bytes [0, trailer)
-  std::uint64_t out_pos = 0;      // bytes written to `out`
-  std::uint64_t data_pos = 0;     // bytes written to the data file (faststart)
-  std::vector<ChunkInfo> chunks;  // final offsets, except data chunks of faststart (relative)
+  temp_files::TempEntry out;           // the file that becomes `path`
+  temp_files::TempEntry data;          // faststart only: the data chunks, copied after the index
+  XXH3_state_t* hash = nullptr;        // file checksum of `out`, bytes [0, trailer)
+  std::uint64_t out_pos = 0;           // bytes written to `out`
+  std::uint64_t data_pos = 0;          // bytes written to the data file (faststart)
+  std::vector<std::uint8_t> data_buf;  // faststart: records not yet written, ending at data_pos
+  std::vector<ChunkInfo> chunks;       // final offsets, except data chunks of faststart (relative)
   bool failed = false;
   bool finished = false;
 
@@ -175,6 +176,7 @@ struct ContainerWriter::Impl {
   /// Writes one chunk (header, payload, padding) to `out`, or to `data` when faststart.
   Status write_chunk(std::uint32_t type, std::span<const std::uint8_t> payload) {
     const bool to_data = opt.faststart && !reserved_type(type);
+    if (to_data) T3DV_RETURN_IF_ERROR(flush_data());
     const int fd = to_data ? data.fd() : out.fd();
     std::uint64_t& pos = to_data ? data_pos : out_pos;
     ChunkInfo c;
@@ -326,6 +328,7 @@ struct ContainerWriter::Impl {
     std::uint64_t payload_bytes = 0;
   };
   std::vector<std::vector<std::uint32_t>> stream_records;  // per stream, records in chunk order
+  std::vector<std::uint8_t> span_buf;                      // emit_placed: records read at once
 
   void note_keyframe_textures(std::span<const std::uint8_t> kfrm) {
     // Texture references are checked by readers against the final count; here any is accepted.
@@ -347,11 +350,22 @@ struct ContainerWriter::Impl {
     r.xxh3 = xxh3_64(rec);
     r.interpolated_to = interpolation_target(streams[stream].type, rec);
     r.data_offset = data_pos;
-    Status s = emit(data.fd(), rec, false);
-    if (!s.ok()) return fail(s);
+    // Records are small and many: batched into large writes (as the standard layout's streams).
+    data_buf.insert(data_buf.end(), rec.begin(), rec.end());
     data_pos += rec.size();
+    if (data_buf.size() >= kDataBufferBytes) {
+      Status s = flush_data();
+      if (!s.ok()) return fail(s);
+    }
     records.push_back(r);
     return RecordHandle{std::uint32_t(records.size() - 1)};
+  }
+
+  static constexpr std::size_t kDataBufferBytes = 1u << 20;
+  Status flush_data() {
+    T3DV_RETURN_IF_ERROR(emit(data.fd(), data_buf, false));
+    data_buf.clear();
+    return {};
   }
 
   Status read_data(std::uint64_t offset, std::size_t n, std::uint8_t* out) const {
@@ -580,6 +594,22 @@ Status ContainerWriter::Impl::emit_placed(const Placed& p, std::vector<std::uint
   }
   buf.resize(std::size_t(p.payload_bytes));
   const std::vector<std::uint32_t>& ids = stream_records[p.stream];
+  if (p.count == 0) return emit_chunk(out.fd(), out_pos, streams[p.stream].type, buf, true);
+  // A chunk's records are in append order, so ascending in `data`, interleaved with the other
+  // streams' records: one read of the span when it is not much larger than the payload.
+  const Record& first = records[ids[p.first]];
+  const Record& last = records[ids[p.first + p.count - 1]];
+  const std::uint64_t span = last.data_offset + last.bytes - first.data_offset;
+  if (span <= 2 * p.payload_bytes + (64u << 10)) {
+    span_buf.resize(std::size_t(span));
+    T3DV_RETURN_IF_ERROR(read_data(first.data_offset, span_buf.size(), span_buf.data()));
+    for (std::size_t i = p.first; i < p.first + p.count; ++i) {
+      const Record& r = records[ids[i]];
+      std::memcpy(buf.data() + r.offset, span_buf.data() + (r.data_offset - first.data_offset),
+                  r.bytes);
+    }
+    return emit_chunk(out.fd(), out_pos, streams[p.stream].type, buf, true);
+  }
   for (std::size_t i = p.first; i < p.first + p.count;) {
     const Record& r = records[ids[i]];
     std::uint64_t run = r.bytes;
@@ -598,6 +628,7 @@ Status ContainerWriter::Impl::emit_placed(const Placed& p, std::vector<std::uint
 /// Faststart: HEAD, INDX, then the data in segment order (plan_faststart), then TRLR.
 Status ContainerWriter::Impl::finish_faststart() {
   for (Stream& s : streams) s.open = false;
+  T3DV_RETURN_IF_ERROR(flush_data());
   if (frames.size() != opt.frame_count) {
     return invalid_argument(path + ": " + std::to_string(frames.size()) +
                             " frames added, the header announces " +
