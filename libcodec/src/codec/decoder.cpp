@@ -271,13 +271,17 @@ void Decoder::Impl::worker_loop() {
 
 void Decoder::Impl::queue_prefetch(FrameIndex i) {
   if (!worker.joinable()) return;
+  // A few keyframes ahead, in timeline order, keep the worker busy through runs of short
+  // keyframe spans (fast motion switches keyframe every frame or two).
+  constexpr std::size_t kDepth = 4;
   const std::uint32_t n = reader.header().frame_count;
   const std::uint32_t end = std::uint32_t(
       std::min<std::uint64_t>(n, std::uint64_t(i.value()) + 1 + options.prefetch_frames));
   const KeyframeIndex current = reader.frame(i).keyframe;
+  bool queued = false;
   {
     const std::lock_guard<std::mutex> lock(mutex);
-    for (std::uint32_t j = i.value() + 1; j < end; ++j) {
+    for (std::uint32_t j = i.value() + 1; j < end && queue.size() < kDepth; ++j) {
       const KeyframeIndex k = reader.frame(FrameIndex(j)).keyframe;
       if (k == current || k == loading) continue;
       if (std::find(queue.begin(), queue.end(), k) != queue.end()) continue;
@@ -285,10 +289,10 @@ void Decoder::Impl::queue_prefetch(FrameIndex i) {
       for (const auto& kf : cache) present |= kf->index == k;
       if (present || !keyframe_ready(k).ok()) continue;
       queue.push_back(k);
-      break;  // the next keyframe needed: one decode at a time, in timeline order
+      queued = true;
     }
   }
-  wake.notify_one();
+  if (queued) wake.notify_one();
 }
 
 Status Decoder::Impl::keyframe_ready(KeyframeIndex k) const {
@@ -358,14 +362,8 @@ Status Decoder::Impl::transforms_of(FrameIndex i, const Keyframe& kf,
     return corrupt(frame_at(i) + " (XFRM): an interpolation anchor uses another keyframe");
   T3DV_RETURN_IF_ERROR(stored_transforms(a, kf, anchor_a));
   T3DV_RETURN_IF_ERROR(stored_transforms(b, kf, anchor_b));
-  const float t = float(i.value() - a.value()) / float(b.value() - a.value());
-  const float s = 1.0f - t;
-  out.resize(anchor_a.size());
-  for (std::size_t n = 0; n < out.size(); ++n) {
-    out[n].rotation = slerp(anchor_a[n].rotation, anchor_b[n].rotation, t);
-    for (int c = 0; c < 3; ++c)
-      out[n].translation[c] = s * anchor_a[n].translation[c] + t * anchor_b[n].translation[c];
-  }
+  interpolate_transforms(anchor_a, anchor_b,
+                         interpolation_parameter(i.value(), a.value(), b.value()), out);
   return {};
 }
 
