@@ -133,6 +133,19 @@ Status check_units(const AnalysisFile& analysis, const Capture& capture) {
   return {};
 }
 
+/// The file number of each keyframe: in order of the first frame using it, unused ones last in
+/// their own order.
+std::vector<std::uint32_t> keyframes_in_first_use_order(const std::vector<std::uint32_t>& key_of,
+                                                        std::size_t keyframe_count) {
+  std::vector<std::uint32_t> number(keyframe_count, format::kNone);
+  std::uint32_t next = 0;
+  for (std::uint32_t k : key_of)
+    if (number[k] == format::kNone) number[k] = next++;
+  for (std::uint32_t& k : number)
+    if (k == format::kNone) k = next++;
+  return number;
+}
+
 /// RMS normal distance (mm) between the sampled vertices skinned by f's own quantised transforms
 /// and by the transforms interpolated from stored frames a and b (decoder arithmetic).
 double interpolation_error_mm(const EncodedKeyframe& kf, const TransformRecord& rf,
@@ -553,9 +566,15 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   for (std::size_t t = 0; t < e.textures.payloads().size(); ++t)
     if (e.texture_order[t] != format::kNone)
       T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkTexture, e.textures.payloads()[t]).status());
-  for (const auto& k : e.keyframes) {
-    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkKeyframe, k.kfrm).status());
-    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkin, k.skin_payload).status());
+  // Keyframes are numbered in the order frames first use them, so that a faststart file can
+  // place each one just before its first frame (keyframe k is the k-th KFRM, §2.2).
+  const std::vector<std::uint32_t> file_keyframe =
+      keyframes_in_first_use_order(e.key_of, e.keyframes.size());
+  std::vector<std::uint32_t> write_order(e.keyframes.size());
+  for (std::uint32_t k = 0; k < write_order.size(); ++k) write_order[file_keyframe[k]] = k;
+  for (std::uint32_t k : write_order) {
+    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkKeyframe, e.keyframes[k].kfrm).status());
+    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkin, e.keyframes[k].skin_payload).status());
   }
   T3DV_ASSIGN_OR_RETURN(StreamHandle xfrm, w.begin_stream(format::kChunkTransforms));
   T3DV_ASSIGN_OR_RETURN(StreamHandle resd, w.begin_stream(format::kChunkResiduals));
@@ -631,7 +650,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
       chain_length = 0;
     }
     FrameRecordSpec spec;
-    spec.keyframe = KeyframeIndex(e.key_of[f]);
+    spec.keyframe = KeyframeIndex(file_keyframe[e.key_of[f]]);
     spec.records.resize(format::kRecordSlots);
     const FrameResult& fr = e.frames[f];
     if (e.stored[f]) {
