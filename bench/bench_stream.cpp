@@ -74,13 +74,17 @@ bool play_real_time(const std::string& path, std::uint32_t prefetch, PlayResult&
   return true;
 }
 
+// Frame 0 is the open latency (its keyframe cannot be prefetched): reported apart.
 void print_play(const char* name, const PlayResult& r) {
+  const std::vector<double> after(r.call_ms.begin() + (r.call_ms.empty() ? 0 : 1), r.call_ms.end());
+  const auto over_2ms =
+      std::count_if(after.begin(), after.end(), [](double ms) { return ms > 2.0; });
   std::printf(
-      "  %-22s p50 %6.3f ms  p99 %6.3f ms  max %6.3f ms  late %3u  switches %4llu  loads "
-      "%4llu  peak cache %6.1f MiB\n",
-      name, percentile(r.call_ms, 0.5), percentile(r.call_ms, 0.99), percentile(r.call_ms, 1.0),
-      r.late, (unsigned long long)r.switches, (unsigned long long)r.loads,
-      double(r.peak_cache) / (1 << 20));
+      "  %-22s frame 0 %6.2f ms; then p50 %6.3f ms  p99 %6.3f ms  max %6.3f ms  >2 ms %3ld  "
+      "late %3u  switches %4llu  loads %4llu  peak cache %6.1f MiB\n",
+      name, r.call_ms.empty() ? 0.0 : r.call_ms[0], percentile(after, 0.5), percentile(after, 0.99),
+      percentile(after, 1.0), long(over_2ms), r.late, (unsigned long long)r.switches,
+      (unsigned long long)r.loads, double(r.peak_cache) / (1 << 20));
 }
 
 // Pushes the file at `rate` bytes per second in pieces; reports when frames 0 and mid become
