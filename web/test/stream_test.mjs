@@ -6,8 +6,8 @@
 // Encodes a short capture of six actions with --faststart (at least five keyframes), serves it
 // throttled (web/serve.mjs --rate) and asserts: the page streams it (fetch body → the worker's
 // push stream), opens it (index and textures, controls live) before half of its bytes have been
-// sent, shows the first frame once its chunks have arrived with the C decoder's digest, and
-// plays and seeks once the stream has ended.
+// sent, shows the first frame with at most half of them received and the C decoder's digest,
+// and plays and seeks once the stream has ended.
 // It prints the share of the file received when the first frame was on screen against the
 // issue's target (at most half): with the writer's current faststart layout (every keyframe
 // before the XFRM and RESD streams) frame 0 needs ~95 % of the file, so that target is reported,
@@ -96,9 +96,8 @@ try {
   check(shownAt !== null && got !== null,
         `first frame on screen with ${got} bytes received (${pct(got, size)}), ${shownAt} sent ` +
         `(${elapsed()})`);
-  console.log(`note  issue target, first frame with at most half the bytes: ` +
-              `${got !== null && got <= size / 2 ? 'met' : 'not met'} (${pct(got, size)}; the ` +
-              'faststart writer puts every keyframe before the XFRM and RESD streams)');
+  check(got !== null && got <= size / 2,
+        `first frame on screen with at most half of the file received (${pct(got, size)})`);
   const d0 = await page.evaluate(() => window.t3dvTest.digest());
   check(d0 === nativeDigest(0), `frame 0 from the stream: digest ${d0.slice(0, 16)}… = C decoder`);
   await page.waitForFunction(() => window.t3dvTest.stream.done, { timeout: 60000 });
