@@ -96,7 +96,10 @@ try {
   const frames = await page.evaluate(() => window.t3dvTest.info.frameCount);
   await page.evaluate(() => window.t3dvTest.play());
   const first = await page.evaluate(() => window.t3dvTest.shown.pos);
-  await page.waitForFunction(() => window.t3dvTest.shownCount >= 12, { timeout: 30000 });
+  // Under load the player drops frames to keep the file's fps and loops, so a later sample can
+  // land on the first position again: wait for a shown frame at another position.
+  await page.waitForFunction((f) => window.t3dvTest.shownCount >= 12 && window.t3dvTest.shown.pos !== f,
+                             { timeout: 30000, polling: 10 }, first).catch(() => {});
   const later = await page.evaluate(() => [window.t3dvTest.shown.pos, window.t3dvTest.shownCount]);
   check(later[0] !== first, `the frame counter advances while playing (shown ${later[1]} frames, ` +
         `at timeline position ${later[0]} of ${frames})`);
