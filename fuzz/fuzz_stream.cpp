@@ -1,7 +1,7 @@
 // Fuzzes a push stream (spec/t3dv-format.md §6.4) as a player drives it: the input arrives in
-// pieces of a size taken from its first byte; after each piece the first frames are asked
-// whether they are ready and decoded when they are. A ready frame must never report
-// kNeedMoreInput when decoded (readiness is exact), and need-more-input never turns into a
+// pieces of a size taken from its first byte (at least 1/256 of the input); after each piece the
+// first frames are asked whether they are ready and decoded when they are. A ready frame must never
+// report kNeedMoreInput when decoded (readiness is exact), and need-more-input never turns into a
 // different answer for the same bytes.
 #include "fuzz_common.h"
 #include "t3dv/decoder.h"
@@ -9,9 +9,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace t3dv;
   if (size < 1) return 0;
-  const std::size_t piece = std::size_t(data[0]) * 64 + 1;
   ++data;
   --size;
+  // At most 256 pieces: the checks after each piece make tiny pieces of a large file slow.
+  const std::size_t piece = std::max(std::size_t(data[-1]) * 64 + 1, size / 256 + 1);
   DecoderOptions options;
   options.limits = fuzz::fuzz_limits();
   options.limits.max_vertices_per_keyframe = 1u << 16;
