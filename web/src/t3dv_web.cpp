@@ -1,8 +1,9 @@
 // The web build's codec hooks and the flat helpers web/t3dv.js calls.
 //
-// Compiled by emscripten in place of libcodec/src/codec/codec_hooks.cpp (which links the Draco
-// and zstd libraries, absent from Debian's emscripten): this file defines the same three
-// functions of t3dv/codec_hooks.h, with defaults that call JavaScript:
+// Compiled by emscripten in place of libcodec/src/codec/codec_hooks_library.cpp (which links the
+// Draco and zstd libraries, absent from Debian's emscripten): this file defines the build's
+// default_codec_hooks() (the registry, codec_hooks.cpp, is shared), with hooks that call
+// JavaScript:
 // - Draco: the draco3d npm package's WASM decoder (Module.t3dvDraco, set by web/t3dv.js);
 // - zstd: the frame header and block walk are parsed here, in C++, exactly as libzstd's
 //   ZSTD_getFrameContentSize and ZSTD_findFrameCompressedSize do (RFC 8878; libzstd 1.5's
@@ -223,11 +224,6 @@ Status zstd_decompress_web(std::span<const std::uint8_t> frame, std::span<std::u
   return {};
 }
 
-CodecHooks& installed() {
-  static CodecHooks hooks = default_codec_hooks();
-  return hooks;
-}
-
 }  // namespace
 
 CodecHooks default_codec_hooks() {
@@ -236,18 +232,6 @@ CodecHooks default_codec_hooks() {
   h.zstd_frame_info = zstd_frame_info_web;
   h.zstd_decompress = zstd_decompress_web;
   return h;
-}
-
-const CodecHooks& codec_hooks() {
-  return installed();
-}
-
-void set_codec_hooks(const CodecHooks& hooks) {
-  const CodecHooks d = default_codec_hooks();
-  CodecHooks& h = installed();
-  h.draco_decode = hooks.draco_decode ? hooks.draco_decode : d.draco_decode;
-  h.zstd_frame_info = hooks.zstd_frame_info ? hooks.zstd_frame_info : d.zstd_frame_info;
-  h.zstd_decompress = hooks.zstd_decompress ? hooks.zstd_decompress : d.zstd_decompress;
 }
 
 }  // namespace t3dv

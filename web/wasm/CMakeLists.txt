@@ -4,7 +4,7 @@
 #
 # Inputs (cache variables set by the main build):
 #   T3DV_WEB_SOURCES      the decoder modules' sources (libcodec/src/{core,...,capi}), without
-#                         codec/codec_hooks.cpp, which web/src/t3dv_web.cpp replaces
+#                         codec/codec_hooks_library.cpp (Draco and zstd), which web/src/t3dv_web.cpp replaces
 #   T3DV_SOURCE_ROOT      the repository
 #   T3DV_GENERATED_INCLUDE  the main build's generated headers (t3dv/version.h)
 #   T3DV_WEB_OUT          where t3dv_core.js and t3dv_core.wasm go (build/<preset>/web)
