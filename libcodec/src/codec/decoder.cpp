@@ -654,6 +654,9 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
     return invalid_argument("frame " + std::to_string(i.value()) + " of " +
                             std::to_string(frame_count()));
   const FrameEntry entry = m.reader.frame(i);
+  // Queued before this frame's own work, so that the worker decodes the next keyframes while
+  // this thread decodes (or skins) this one.
+  m.queue_prefetch(i);
   T3DV_ASSIGN_OR_RETURN(std::shared_ptr<const Keyframe> kf, m.keyframe(entry.keyframe));
   if (m.last_keyframe != entry.keyframe) {
     const std::lock_guard<std::mutex> lock(m.mutex);
@@ -714,7 +717,6 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
   out.keyframe = entry.keyframe;
   out.interpolated = interpolated;
   out.residual = residual;
-  m.queue_prefetch(i);
   return {};
 }
 
