@@ -170,6 +170,32 @@ TEST(ReportCli, PageWithReferenceAddsPsnrAndAFrameMatrix) {
   EXPECT_EQ(embedded_images(html)[0].width, 16);
 }
 
+TEST(ReportCli, PlayerLinkOnlyWhenAsked) {
+  const SmallEncoding& e = small_encoding();
+  const fs::path dir = report_temp_dir("player");
+  const fs::path out = dir / "r.html";
+  ToolRun r = run_tool("report \"" + e.file.string() + "\" -o \"" + out.string() +
+                       "\" --player http://127.0.0.1:8080/index.html --max-thumbnails 0");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string html = read_text(out);
+  const std::string rel = fs::relative(fs::absolute(e.file), fs::absolute(dir)).generic_string();
+  EXPECT_NE(html.find("<a href=\"http://127.0.0.1:8080/index.html?src=" + rel + "\">"),
+            std::string::npos)
+      << rel;
+  EXPECT_EQ(html.find("<script"), std::string::npos);  // still a script-free page
+  // A URL that names its own src is kept as given (what `node web/serve.mjs` prints).
+  r = run_tool("report \"" + e.file.string() + "\" -o \"" + out.string() +
+               "\" --player \"http://h/index.html?src=/data/a%20b.t3dv\" --max-thumbnails 0");
+  ASSERT_EQ(r.status, 0) << r.err;
+  html = read_text(out);
+  EXPECT_NE(html.find("href=\"http://h/index.html?src=/data/a%20b.t3dv\""), std::string::npos);
+  r = run_tool("report \"" + e.file.string() + "\" -o \"" + out.string() + "\" --max-thumbnails 0");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(read_text(out).find("web player"), std::string::npos);
+  r = run_tool("report \"" + e.file.string() + "\" -o \"" + out.string() + "\" --player \"\"");
+  EXPECT_EQ(r.status, 2) << r.err;
+}
+
 TEST(ReportCli, LongInputsAreSampledAndThePageSaysSo) {
   const SmallEncoding& e = small_encoding();
   const fs::path out = report_temp_dir("sampled") / "r.html";

@@ -8,6 +8,7 @@
 #include <tbb/info.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -29,10 +30,42 @@ struct ReportOptions {
   std::string input;
   std::string output;
   std::string reference;
+  std::string player;  // the web player page to link to (--player), or empty
   int max_matrix = 500;
   int max_psnr_frames = 200;
   int max_thumbnails = 64;
 };
+
+/// RFC 3986 percent-encoding of everything but the unreserved characters and '/'.
+std::string percent_encoded(const std::string& text) {
+  static const char* kHex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : text) {
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/') {
+      out += char(c);
+    } else {
+      out += '%';
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    }
+  }
+  return out;
+}
+
+/// The player link: --player as given when it already names its ?src=, else the page with the
+/// input's path relative to the report's directory (a player served beside the report and the
+/// file opens it).
+std::string player_link(const ReportOptions& o) {
+  if (o.player.find("src=") != std::string::npos) return o.player;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir =
+      o.output == "-" ? fs::current_path(ec) : fs::absolute(o.output, ec).parent_path();
+  fs::path src = fs::relative(fs::absolute(o.input, ec), dir, ec);
+  if (ec || src.empty()) src = o.input;
+  return o.player + (o.player.find('?') == std::string::npos ? "?" : "&") +
+         "src=" + percent_encoded(src.generic_string());
+}
 
 std::string summary_html(const ReportOptions& o, const ContainerReader& file, const Model& m) {
   using report::html_escape;
@@ -59,6 +92,8 @@ std::string summary_html(const ReportOptions& o, const ContainerReader& file, co
   row("keyframes", std::to_string(file.keyframe_count()) + " (" +
                        std::to_string(file.texture_count()) + " textures)");
   if (!o.reference.empty()) row("reference", "<code>" + html_escape(o.reference) + "</code>");
+  if (!o.player.empty())
+    row("play", "<a href=\"" + html_escape(player_link(o)) + "\">open in the web player</a>");
   s += "</table>\n";
   return s;
 }
@@ -198,6 +233,11 @@ CommandRegistration reg("report", [](CLI::App& root, const CommonOptions& common
   sub->add_option("--reference", opts->reference,
                   "the capture the file was encoded from: PSNR plot and a frame × frame "
                   "similarity matrix");
+  sub->add_option("--player", opts->player,
+                  "link the summary to this web player page (build/<preset>/web/index.html, "
+                  "served): URL?src=the file's path relative to the report, or URL as given "
+                  "when it names its ?src=")
+      ->check(check::non_empty());
   sub->add_option("--max-matrix", opts->max_matrix,
                   "similarity matrix items sampled evenly beyond this (default 500)")
       ->check(check::integer(2, 100'000));
