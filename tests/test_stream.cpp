@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "conformance_vectors.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
 #include "t3dv/t3dv.h"
@@ -24,20 +25,9 @@ namespace {
 namespace fs = std::filesystem;
 namespace f = format;
 
-const fs::path kVectors = fs::path(T3DV_SOURCE_DIR) / "conformance" / "vectors";
-
-std::vector<std::string> valid_vectors() {
-  std::vector<std::string> v;
-  for (const auto& e : fs::directory_iterator(kVectors))
-    if (e.path().extension() == ".t3dv") v.push_back(e.path().string());
-  std::sort(v.begin(), v.end());
-  return v;
-}
-
-std::vector<std::uint8_t> file_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using test::file_bytes;
+using test::kVectors;
+using test::valid_vectors;
 
 std::uint32_t u32_at(const std::vector<std::uint8_t>& b, std::size_t at) {
   return std::uint32_t(b[at]) | std::uint32_t(b[at + 1]) << 8 | std::uint32_t(b[at + 2]) << 16 |

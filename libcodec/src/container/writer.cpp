@@ -388,6 +388,18 @@ struct ContainerWriter::Impl {
   Result<std::vector<Placed>> plan_faststart(std::uint32_t segment_frames);
   Status emit_placed(const Placed& p, std::vector<std::uint8_t>& buf);
   Status finish_faststart();
+  /// INDX's payload size for `chunk_count` chunks and the frames added (spec §6.1); an error
+  /// when it exceeds the chunk size limit.
+  Result<std::uint64_t> checked_index_payload_bytes(std::uint32_t chunk_count) const {
+    const std::uint64_t bytes =
+        f::kIndexPrefixBytes + std::uint64_t(chunk_count) * f::kChunkEntryBytes +
+        frames.size() * (f::kFrameEntryPrefixBytes + f::kRecordSlots * f::kRecordRefBytes);
+    if (bytes > opt.limits.max_chunk_bytes) {
+      return invalid_argument(path + ": the index of " + std::to_string(bytes) +
+                              " bytes exceeds the chunk size limit");
+    }
+    return bytes;
+  }
 };
 
 Status ContainerWriter::Impl::finish() {
@@ -404,13 +416,8 @@ Status ContainerWriter::Impl::finish() {
   T3DV_RETURN_IF_ERROR(check_frames());
   // Chunk table: everything written so far, then INDX, then TRLR.
   const auto chunk_count = std::uint32_t(chunks.size() + 2);
-  const std::uint64_t index_payload_bytes =
-      f::kIndexPrefixBytes + std::uint64_t(chunk_count) * f::kChunkEntryBytes +
-      frames.size() * (f::kFrameEntryPrefixBytes + f::kRecordSlots * f::kRecordRefBytes);
-  if (index_payload_bytes > opt.limits.max_chunk_bytes) {
-    return invalid_argument(path + ": the index of " + std::to_string(index_payload_bytes) +
-                            " bytes exceeds the chunk size limit");
-  }
+  T3DV_ASSIGN_OR_RETURN(const std::uint64_t index_payload_bytes,
+                        checked_index_payload_bytes(chunk_count));
   const std::uint64_t index_chunk_bytes =
       f::kChunkHeaderBytes + index_payload_bytes + padding_after(index_payload_bytes);
   const std::uint64_t index_offset = out_pos;
@@ -657,13 +664,8 @@ Status ContainerWriter::Impl::finish_faststart() {
                             " chunks");
   }
   const auto chunk_count = std::uint32_t(order.size() + 3);
-  const std::uint64_t index_payload_bytes =
-      f::kIndexPrefixBytes + std::uint64_t(chunk_count) * f::kChunkEntryBytes +
-      frames.size() * (f::kFrameEntryPrefixBytes + f::kRecordSlots * f::kRecordRefBytes);
-  if (index_payload_bytes > opt.limits.max_chunk_bytes) {
-    return invalid_argument(path + ": the index of " + std::to_string(index_payload_bytes) +
-                            " bytes exceeds the chunk size limit");
-  }
+  T3DV_ASSIGN_OR_RETURN(const std::uint64_t index_payload_bytes,
+                        checked_index_payload_bytes(chunk_count));
   // The final chunk table; `added` keeps the data file's offsets of the chunks added whole.
   std::vector<ChunkInfo> added = std::move(chunks);
   chunks = {added[0], {f::kChunkIndex, 0, out_pos, index_payload_bytes, 0, true}};
