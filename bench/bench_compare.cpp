@@ -135,6 +135,7 @@ int main(int argc, char** argv) {
   std::uint32_t max_frames = 0;
   int threads = 2;
   std::uint32_t reps = 3;
+  double keyframe_error_mm = -1;
   bool json = false, keep = false;
   app.add_option("captures", capture_paths,
                  "capture directories, frame lists or meshes (several: one after the other, then "
@@ -149,6 +150,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_option("--work", work_arg, "directory for the encoded files (default: a temp dir)");
   app.add_flag("--keep", keep, "keep the encoded files");
+  app.add_option("--keyframe-error", keyframe_error_mm,
+                 "t3dv keyframe simplification bound, mm (0: off; default: the encoder's)")
+      ->check(CLI::Range(0.0, 100.0));
   app.add_option("--reps", reps, "playback runs per mode (the median run is reported)")
       ->check(CLI::Range(1, 100));
   CLI11_PARSE(app, argc, argv);
@@ -272,6 +276,7 @@ int main(int argc, char** argv) {
       opt.quality = m.param;
       opt.threads = threads;
       opt.analysis_path = analysis_path;
+      opt.keyframe_error_mm = keyframe_error_mm;
       std::string stage;
       double stage_start = wall_ms();
       auto end_stage = [&] {
@@ -498,16 +503,17 @@ int main(int argc, char** argv) {
       c.detail = buf;
       checks.push_back(c);
     }
-    if (const Mode* q0 = find_t3dv(0)) {
-      for (const Mode& m : modes) {
-        if (!m.t3dv || m.param == 0) continue;
-        std::uint32_t worse = 0;
-        for (std::uint32_t f = 0; f < frames; ++f) worse += m.psnr[f] < q0->psnr[f];
-        Check c{"no frame worse with residuals than without (" + m.name + " vs q0)", true,
-                worse == 0, ""};
-        c.detail = std::to_string(worse) + " frames worse";
-        checks.push_back(c);
-      }
+    // The residual guard, end to end: every decoded frame at least as good as its skinned
+    // keyframe alone (the encoder's measurement of the same file). Paper mode is no reference
+    // for this: each quality simplifies its keyframes to its own bound.
+    for (const Mode& m : modes) {
+      if (!m.t3dv || m.param == 0) continue;
+      std::uint32_t worse = 0;
+      for (std::uint32_t f = 0; f < frames && f < m.summary.psnr_without_residual_db.size(); ++f)
+        worse += m.psnr[f] < m.summary.psnr_without_residual_db[f];
+      Check c{"no frame worse with residuals than without (" + m.name + ")", true, worse == 0, ""};
+      c.detail = std::to_string(worse) + " frames worse";
+      checks.push_back(c);
     }
     {
       // No overlap means t3dv never reaches Draco's quality range (or the reverse): the goal is

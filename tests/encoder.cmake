@@ -17,3 +17,7 @@ target_include_directories(test_segment_trials PRIVATE ${PROJECT_SOURCE_DIR}/lib
 # The encoder's per-frame cache (internal encoder header).
 t3dv_add_test(test_frame_cache SOURCES test_frame_cache.cpp MODULES core)
 target_include_directories(test_frame_cache PRIVATE ${PROJECT_SOURCE_DIR}/libcodec/src/encoder)
+# Keyframe simplification (internal encoder header): the bound, UVs, seams and borders.
+t3dv_add_test(test_keyframe_simplify SOURCES test_keyframe_simplify.cpp
+              MODULES ${T3DV_ENCODER_TEST_MODULES})
+target_include_directories(test_keyframe_simplify PRIVATE ${PROJECT_SOURCE_DIR}/libcodec/src/encoder)

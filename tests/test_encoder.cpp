@@ -104,14 +104,19 @@ TEST(Encoder, RoundTripMatchesTheEncodersMeasurement) {
 #ifdef T3DV_ENCODER_SLOW_TESTS
 TEST(Encoder, ResidualsNeverMakeAFrameWorse) {
   const fs::path dir = temp_dir("residuals");
-  EncoderOptions paper;
+  // The same keyframe meshes in both (each quality has its own simplification bound).
+  EncoderOptions paper, q5;
   paper.quality = 0;
+  paper.keyframe_error_mm = q5.keyframe_error_mm = 0.5;
   const EncodeSummary s0 = encode(small_capture(), dir / "q0.t3dv", paper);
-  const EncodeSummary s5 = encode(small_capture(), dir / "q5.t3dv");
+  const EncodeSummary s5 = encode(small_capture(), dir / "q5.t3dv", q5);
   ASSERT_EQ(s0.psnr_db.size(), s5.psnr_db.size());
+  ASSERT_EQ(s5.psnr_without_residual_db.size(), s5.psnr_db.size());
   double m0 = 0, m5 = 0;
   for (std::size_t f = 0; f < s0.psnr_db.size(); ++f) {
     EXPECT_GE(s5.psnr_db[f], s0.psnr_db[f]) << f;
+    EXPECT_GE(s5.psnr_db[f], s5.psnr_without_residual_db[f]) << f;  // the guard, per frame
+    EXPECT_EQ(s0.psnr_without_residual_db[f], s0.psnr_db[f]) << f;  // no residual layer
     m0 += s0.psnr_db[f];
     m5 += s5.psnr_db[f];
   }
@@ -347,6 +352,39 @@ TEST(Encoder, BadCapturesFailBeforeAnyFileAppears) {
   EncoderOptions q;
   q.quality = 10;
   expect_fails(good, q, "quality must be in 0..9");
+  for (double bad : {-2.0, std::nan(""), double(INFINITY)}) {
+    EncoderOptions k;
+    k.keyframe_error_mm = bad;
+    expect_fails(good, k, "keyframe error must be");
+  }
+}
+
+TEST(Encoder, SimplifiedKeyframesCostLessAndStayClose) {
+  // A 2 mm bound (0.4 of the metric's 5 mm voxel) against every vertex kept:
+  // fewer keyframe vertices, fewer KFRM, SKIN and RESD bytes, and the frames still close.
+  const fs::path dir = temp_dir("simplify");
+  EncoderOptions all, fewer;
+  all.keyframe_error_mm = 0;
+  fewer.keyframe_error_mm = 2;
+  const EncodeSummary s_all = encode(small_capture(), dir / "all.t3dv", all);
+  const EncodeSummary s_fewer = encode(small_capture(), dir / "fewer.t3dv", fewer);
+  for (const char* chunk : {"KFRM", "SKIN", "RESD"})
+    EXPECT_LT(s_fewer.chunk_bytes.at(chunk), s_all.chunk_bytes.at(chunk)) << chunk;
+  auto vertices = [](const fs::path& file) {
+    auto d = Decoder::open(file.string());
+    EXPECT_TRUE(d.ok());
+    DecodedFrame out;
+    EXPECT_TRUE(d->decode(FrameIndex(0), out, false).ok());
+    return out.positions.size();
+  };
+  EXPECT_LT(vertices(dir / "fewer.t3dv"), vertices(dir / "all.t3dv"));
+  auto mean = [](const EncodeSummary& s) {
+    double m = 0;
+    for (double p : s.psnr_db) m += std::min(p, 100.0);
+    return m / double(s.psnr_db.size());
+  };
+  EXPECT_GT(mean(s_fewer), mean(s_all) - 3.0) << mean(s_all);
+  fs::remove_all(dir);
 }
 #endif
 

@@ -151,6 +151,11 @@ CommandRegistration reg("encode", [](CLI::App& root, const CommonOptions& common
                   "qualities at or above this subdivide the residual layer once where it helps "
                   "(10: never)")
       ->check(check::integer(1, kMaxQuality + 1));
+  sub->add_option("--keyframe-error", o->encoder.keyframe_error_mm,
+                  "keyframes are simplified while their surface stays within this many mm of "
+                  "the frame's (0: keep every vertex; default: half the residual step, or half "
+                  "of Draco's position step at --quality 0)")
+      ->check(check::real(0.0, 100.0));
   sub->add_flag("--faststart", o->encoder.faststart, "put the index before the data");
   sub->add_flag("--json", o->json, "print a JSON summary");
   return [o, &common]() -> int { return run_encode(*o, common); };

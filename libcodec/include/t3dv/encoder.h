@@ -71,6 +71,13 @@ struct EncoderOptions {
   /// Keyframe bitstreams: 11-bit positions and 10-bit UVs (Draco's defaults: qp 11 ≈ 0.9 mm
   /// over a 1.8 m body, corrected further by the residual layer), compression level 7.
   KeyframeEncodeOptions keyframe{11, 10, 7};
+  /// Keyframe simplification bound, mm: a keyframe's mesh is simplified by edge collapses while
+  /// its surface stays within this distance of the frame's (UV seams and borders kept). Every
+  /// vertex costs the keyframe's Draco bits, its skin binding and a residual value in each frame
+  /// it serves, so a vertex is kept only where dropping it moves the surface by more than the
+  /// coding already allows. −1 (the default): half the residual step (the residual layer's own
+  /// quantisation error), or in paper mode half of Draco's position step; 0 keeps every vertex.
+  double keyframe_error_mm = -1;
   float translation_step = 2e-5f;  ///< metres per translation unit
   /// Qualities at or above this subdivide the residual layer once (spec/reconstruction.md
   /// §4.1) where that makes the frame better (a per-frame guard), with midpoint residuals of
@@ -106,6 +113,10 @@ struct EncodeSummary {
   /// Per frame: the metric PSNR of the decoded frame against its source, measured while
   /// encoding (NaN for frames that are interpolated, whose output is not known then).
   std::vector<double> psnr_db;
+  /// Per frame: the same without its residual record (the skinned keyframe alone; equal to
+  /// psnr_db for a frame without one). The encoder keeps a residual only where it makes the
+  /// frame better, so psnr_db >= this on every stored frame.
+  std::vector<double> psnr_without_residual_db;
   /// (frame, PSNR dB vs the source frame) of the sampled frames; mean over them.
   std::vector<std::pair<std::uint32_t, double>> sampled_psnr;
   double sampled_psnr_db = 0;

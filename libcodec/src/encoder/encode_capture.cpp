@@ -91,6 +91,9 @@ Status check_options(const EncoderOptions& o) {
   if (!(o.tail_margin_db >= 0) || !std::isfinite(o.tail_margin_db) || !(o.tail_share >= 0) ||
       !(o.tail_share <= 1))
     return invalid_argument("tail margin must be finite and >= 0, tail share in [0, 1]");
+  if (!(o.keyframe_error_mm >= 0 || o.keyframe_error_mm == -1) ||
+      !std::isfinite(o.keyframe_error_mm))
+    return invalid_argument("keyframe error must be a finite value >= 0 mm (or -1: automatic)");
   if (!(o.merge_bytes_per_db_frame >= 0) || !std::isfinite(o.merge_bytes_per_db_frame))
     return invalid_argument("merge bytes per dB must be a finite value >= 0");
   return {};
@@ -580,6 +583,7 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
   T3DV_ASSIGN_OR_RETURN(StreamHandle resd, w.begin_stream(format::kChunkResiduals));
   EncodeSummary summary;
   summary.psnr_db.assign(n, std::numeric_limits<double>::quiet_NaN());
+  summary.psnr_without_residual_db = summary.psnr_db;
   auto run_start = [&](std::uint32_t f) {
     return f == 0 || e.dict.frame_class[f] != e.dict.frame_class[f - 1] ||
            e.key_of[f] != e.key_of[f - 1];
@@ -659,6 +663,8 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
       ++summary.stored_frames;
       summary.fit_error_mm.push_back(fr.fit_error_mm);
       summary.psnr_db[f] = fr.psnr_db;
+      summary.psnr_without_residual_db[f] =
+          fr.residual.empty() ? fr.psnr_db : fr.psnr_without_residual_db;
       if (!fr.residual.empty()) {
         // predicted_bytes is empty unless residual_base (the chain's base) is valid.
         const bool predicted = chain_length < o.intra_period && !predicted_bytes[f].empty() &&

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstring>
 
+#include "keyframe_simplify.h"
 #include "t3dv/codec_payloads.h"
 #include "t3dv/container.h"
 #include "t3dv/fitting.h"
@@ -67,6 +68,13 @@ void canonicalize_slots(SkinBinding& b) {
       b.bones[v][k] = s[k].second;
     }
   }
+}
+
+/// The simplification bound of a keyframe submesh, metres (EncoderOptions::keyframe_error_mm).
+double keyframe_simplify_error(const Mesh& sub, const EncoderOptions& o) {
+  if (o.keyframe_error_mm >= 0) return o.keyframe_error_mm / 1000.0;
+  if (o.quality > 0) return residual_step_mm(o.quality) / 2.0 / 1000.0;
+  return draco_half_step(sub, o.keyframe.position_bits);
 }
 
 }  // namespace
@@ -171,7 +179,8 @@ Result<PreparedKeyframe> prepare_keyframe(const Mesh& mesh, const std::string& m
   limits.material_count = 1;
   for (const Submesh& sm : subs) {
     if (sm.triangle_count == 0) continue;
-    const Mesh sub = extract_submesh(mesh, sm.first_triangle, sm.triangle_count);
+    Mesh sub = extract_submesh(mesh, sm.first_triangle, sm.triangle_count);
+    sub = simplify_keyframe_mesh(sub, keyframe_simplify_error(sub, options));
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> draco,
                           encode_keyframe_mesh(sub, options.keyframe));
     // The decoder's view of it: what the skin binding and the fit must index.
