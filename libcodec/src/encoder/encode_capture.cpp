@@ -293,323 +293,362 @@ Status compact_keyframes(Encoded& e) {
   return {};
 }
 
-Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
-                          const EncoderOptions& o) {
-  ProgressReporter progress(o);
-  Encoded e;
-  const std::uint32_t n = std::uint32_t(capture.frame_paths.size());
-  if (n == 0) return invalid_argument(capture.source + ": capture has no frames");
-  if (n > format::BaselineProfile::max_frames)
-    return limit_exceeded(capture.source + ": " + std::to_string(n) +
-                          " frames, over the baseline profile's " +
-                          std::to_string(format::BaselineProfile::max_frames));
+/// One encode, stage by stage (docs/architecture.md "Data flow"). Each stage reads what the
+/// earlier ones left in `e_` and adds its own part; run() is the sequence.
+class CaptureEncoder {
+ public:
+  CaptureEncoder(const Capture& capture, const std::string& out_path, const EncoderOptions& o)
+      : capture_(capture),
+        out_path_(out_path),
+        o_(o),
+        progress_(o),
+        n_(std::uint32_t(capture.frame_paths.size())),
+        references_(kReferenceCacheBytes,
+                    [](const FrameReference& r) { return r.voxels.memory_bytes(); }),
+        targets_(kTargetCacheBytes, [](const SurfaceTarget& t) { return t.memory_bytes(); }) {}
 
-  // Labels first: a bad labels file fails before any expensive work.
-  std::vector<std::string> labels;
-  if (!o.labels_path.empty()) {
-    T3DV_ASSIGN_OR_RETURN(CaptureLabels l, read_capture_labels(o.labels_path));
-    if (l.labels.size() != n)
-      return invalid_argument(o.labels_path + ": " + std::to_string(l.labels.size()) +
-                              " labelled frames for a capture of " + std::to_string(n));
-    labels = std::move(l.labels);
+  Result<EncodeSummary> run() {
+    T3DV_RETURN_IF_ERROR(check_frame_count());
+    T3DV_RETURN_IF_ERROR(read_labels());  // a bad labels file fails before any expensive work
+    T3DV_RETURN_IF_ERROR(analyse());
+    T3DV_RETURN_IF_ERROR(learn_dictionary_of_poses());
+    T3DV_RETURN_IF_ERROR(prepare_keyframes());
+    T3DV_RETURN_IF_ERROR(fit_frames());
+    T3DV_RETURN_IF_ERROR(refine());
+    T3DV_RETURN_IF_ERROR(merge());
+    T3DV_RETURN_IF_ERROR(lift_the_tail());
+    // No more trials: the per-frame caches (up to 1.5 GB) are not needed by the stages below.
+    references_.clear();
+    targets_.clear();
+    T3DV_RETURN_IF_ERROR(compact_keyframes(e_));
+    T3DV_RETURN_IF_ERROR(compute_skim_tables());
+    EncodeSummary summary;
+    T3DV_RETURN_IF_ERROR(write(summary));
+    T3DV_RETURN_IF_ERROR(summarise(summary));
+    return summary;
   }
 
-  // 1. Analysis.
-  if (!o.analysis_path.empty()) {
-    T3DV_ASSIGN_OR_RETURN(e.analysis, read_analysis(o.analysis_path));
-    const Status match = check_analysis_matches(e.analysis, capture);
-    if (!match.ok()) return match.with_context(o.analysis_path);
-    if (e.analysis.levels != o.levels)
-      return invalid_argument(o.analysis_path + ": analysed with " +
-                              std::to_string(e.analysis.levels) + " levels, --levels is " +
-                              std::to_string(o.levels));
-  } else {
-    progress.stage("analyse", n);
-    CaptureAnalysisOptions ao;
-    ao.topology.levels = o.levels;
-    ao.threads = o.threads;
-    ao.on_frame = [&] { progress.step(); };
-    T3DV_ASSIGN_OR_RETURN(e.analysis, analyze_capture(capture, ao));
+ private:
+  Status check_frame_count() const {
+    if (n_ == 0) return invalid_argument(capture_.source + ": capture has no frames");
+    if (n_ > format::BaselineProfile::max_frames)
+      return limit_exceeded(capture_.source + ": " + std::to_string(n_) +
+                            " frames, over the baseline profile's " +
+                            std::to_string(format::BaselineProfile::max_frames));
+    return {};
   }
-  T3DV_RETURN_IF_ERROR(check_units(e.analysis, capture));
-  std::vector<const ReebGraph*> graphs;
-  for (const auto& f : e.analysis.frames) graphs.push_back(&f.graph);
 
-  // 2. Dictionary.
-  progress.stage("dictionary", 1);
-  ReebOracle oracle(graphs);
-  DictionaryOptions dopt;
-  dopt.clustering.tau = o.tau;
-  dopt.fps = capture.fps;
-  T3DV_ASSIGN_OR_RETURN(e.dict, learn_dictionary(oracle, dopt));
-  if (!labels.empty()) T3DV_RETURN_IF_ERROR(annotate_classes(e.dict, labels));
-  for (auto& c : e.dict.classes) {
-    T3DV_ASSIGN_OR_RETURN(c.leader_descriptor,
-                          serialize_reeb_descriptor(*graphs[c.leader.value()]));
+  Status read_labels() {
+    if (o_.labels_path.empty()) return {};
+    T3DV_ASSIGN_OR_RETURN(CaptureLabels l, read_capture_labels(o_.labels_path));
+    if (l.labels.size() != n_)
+      return invalid_argument(o_.labels_path + ": " + std::to_string(l.labels.size()) +
+                              " labelled frames for a capture of " + std::to_string(n_));
+    labels_ = std::move(l.labels);
+    return {};
   }
-  progress.step();
 
-  // 3. Keyframes: each class's most central frame, prepared in parallel; their textures join
-  // the table in keyframe order (texture ordinals follow it).
-  e.keyframe_frame = central_frames(e.dict, graphs);
-  progress.stage("keyframes", e.keyframe_frame.size());
-  {
-    const std::size_t count = e.keyframe_frame.size();
+  /// 1. Every frame's Reeb graph, or a stored analysis of the same capture.
+  Status analyse() {
+    if (!o_.analysis_path.empty()) {
+      T3DV_ASSIGN_OR_RETURN(e_.analysis, read_analysis(o_.analysis_path));
+      const Status match = check_analysis_matches(e_.analysis, capture_);
+      if (!match.ok()) return match.with_context(o_.analysis_path);
+      if (e_.analysis.levels != o_.levels)
+        return invalid_argument(o_.analysis_path + ": analysed with " +
+                                std::to_string(e_.analysis.levels) + " levels, --levels is " +
+                                std::to_string(o_.levels));
+    } else {
+      progress_.stage("analyse", n_);
+      CaptureAnalysisOptions ao;
+      ao.topology.levels = o_.levels;
+      ao.threads = o_.threads;
+      ao.on_frame = [&] { progress_.step(); };
+      T3DV_ASSIGN_OR_RETURN(e_.analysis, analyze_capture(capture_, ao));
+    }
+    T3DV_RETURN_IF_ERROR(check_units(e_.analysis, capture_));
+    for (const auto& f : e_.analysis.frames) graphs_.push_back(&f.graph);
+    return {};
+  }
+
+  /// 2. The topology dictionary, its labels and every class leader's descriptor.
+  Status learn_dictionary_of_poses() {
+    progress_.stage("dictionary", 1);
+    oracle_.emplace(graphs_);
+    DictionaryOptions dopt;
+    dopt.clustering.tau = o_.tau;
+    dopt.fps = capture_.fps;
+    T3DV_ASSIGN_OR_RETURN(e_.dict, learn_dictionary(*oracle_, dopt));
+    if (!labels_.empty()) T3DV_RETURN_IF_ERROR(annotate_classes(e_.dict, labels_));
+    for (auto& c : e_.dict.classes) {
+      T3DV_ASSIGN_OR_RETURN(c.leader_descriptor,
+                            serialize_reeb_descriptor(*graphs_[c.leader.value()]));
+    }
+    progress_.step();
+    return {};
+  }
+
+  /// 3. Each class's most central frame, prepared in parallel; their textures join the table
+  /// in keyframe order (texture ordinals follow it).
+  Status prepare_keyframes() {
+    e_.keyframe_frame = central_frames(e_.dict, graphs_);
+    progress_.stage("keyframes", e_.keyframe_frame.size());
+    const std::size_t count = e_.keyframe_frame.size();
     std::vector<std::optional<Result<PreparedKeyframe>>> prepared(count);
-    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    tbb::task_arena arena(o_.threads > 0 ? o_.threads : tbb::task_arena::automatic);
     arena.execute([&] {
       tbb::parallel_for(std::size_t(0), count, [&](std::size_t i) {
-        const FrameIndex kf = e.keyframe_frame[i];
-        const std::string& path = capture.frame_paths[kf.value()];
+        const FrameIndex kf = e_.keyframe_frame[i];
+        const std::string& path = capture_.frame_paths[kf.value()];
         Result<Mesh> mesh = read_mesh(path);
         if (!mesh.ok()) {
           prepared[i] = mesh.status();
         } else {
-          prepared[i] = prepare_keyframe(*mesh, path, *graphs[kf.value()], o);
+          prepared[i] = prepare_keyframe(*mesh, path, *graphs_[kf.value()], o_);
         }
-        progress.step();
+        progress_.step();
       });
     });
     for (std::size_t i = 0; i < count; ++i) {  // the first error in keyframe order
       if (!prepared[i]->ok()) return prepared[i]->status();
       T3DV_ASSIGN_OR_RETURN(EncodedKeyframe k,
-                            finish_keyframe(std::move(*prepared[i]).value(), e.textures));
-      k.frame = e.keyframe_frame[i];
-      e.keyframes.push_back(std::move(k));
+                            finish_keyframe(std::move(*prepared[i]).value(), e_.textures));
+      k.frame = e_.keyframe_frame[i];
+      e_.keyframes.push_back(std::move(k));
     }
+    return {};
   }
 
-  // 4. Frames. Segments (consecutive frames with one keyframe) are independent: each frame
-  // starts from the previous one's fit. Frames the class keyframe cannot reach (its fit stays
-  // below min_fit_psnr_db) are then served by a neighbouring run's keyframe or a keyframe of
-  // their own: the codec measures what SIM only predicts.
-  e.key_of.resize(n);
-  for (std::uint32_t f = 0; f < n; ++f) e.key_of[f] = e.dict.frame_class[f].value();
-  e.frames.resize(n);
-  progress.stage("fit", n);
-  FrameCache<FrameReference> references(
-      kReferenceCacheBytes, [](const FrameReference& r) { return r.voxels.memory_bytes(); });
-  FrameCache<SurfaceTarget> targets(kTargetCacheBytes,
-                                    [](const SurfaceTarget& t) { return t.memory_bytes(); });
-  auto fit_segments = [&](const std::vector<Segment>& segs, std::vector<FrameResult>& out,
-                          Coding coding) -> Status {
-    if (coding == Coding::kFinish && o.quality <= 0) return {};  // no residual layer to add
-    std::vector<FirstError> status(segs.size());
-    // Within a segment the fits are sequential (each starts from the previous frame's), but
-    // the rest of a frame's coding (metric, residual) depends only on its own fit: a pipeline
-    // fits frame f + 1 while frame f is finished, so even one long segment uses two cores.
-    auto code_segment = [&](std::size_t s) {
-      const Segment& seg = segs[s];
-      const EncodedKeyframe& kf = e.keyframes[seg.key];
-      const ReebGraph& key_graph = *graphs[kf.frame.value()];
-      struct Fitted {
-        std::uint32_t frame = 0;
-        std::optional<Mesh> mesh;  // read only when the frame's target or reference is not cached
-        std::shared_ptr<const SurfaceTarget> target;
-      };
-      // The frame's mesh, read on first use (a read error names the file).
-      auto mesh_of = [&](Fitted& item) -> Result<const Mesh*> {
-        if (!item.mesh) {
-          T3DV_ASSIGN_OR_RETURN(Mesh m, read_mesh(capture.frame_paths[item.frame]));
-          item.mesh = std::move(m);
-        }
-        return &*item.mesh;
-      };
-      std::uint32_t next = seg.first;
-      std::vector<RigidTransform> previous;
-      auto fit_next = [&](tbb::flow_control& fc) -> std::shared_ptr<Fitted> {
-        if (next > seg.last || status[s].failed()) {
-          fc.stop();
-          return nullptr;
-        }
-        auto item = std::make_shared<Fitted>();
-        item->frame = next++;
-        const std::uint32_t f = item->frame;
-        auto target = targets.get(f, [&]() -> Result<SurfaceTarget> {
-          T3DV_ASSIGN_OR_RETURN(const Mesh* mesh, mesh_of(*item));
-          auto built = SurfaceTarget::build(*mesh);
-          if (!built.ok()) return built.status().with_context(capture.frame_paths[f]);
-          return built;
-        });
-        if (!target.ok()) {
-          status[s].set(f, target.status());
-          fc.stop();
-          return nullptr;
-        }
-        item->target = std::move(target).value();
-        if (coding == Coding::kFinish) return item;  // out[f] holds the fit
-        auto res = fit_frame(*item->target, *graphs[f], kf, key_graph,
-                             f > seg.first ? &previous : nullptr, o);
-        if (!res.ok()) {
-          status[s].set(f, res.status().with_context(capture.frame_paths[f]));
-          fc.stop();
-          return nullptr;
-        }
-        previous = res->fitted;
-        out[f] = std::move(res).value();
-        return item;
-      };
-      auto finish = [&](std::shared_ptr<Fitted> item) {
-        if (!item) return;
-        const std::uint32_t f = item->frame;
-        auto ref = references.get(f, [&]() -> Result<FrameReference> {
-          T3DV_ASSIGN_OR_RETURN(const Mesh* mesh, mesh_of(*item));
-          auto made = frame_reference(*mesh);
-          if (!made.ok()) return made.status().with_context(capture.frame_paths[f]);
-          return made;
-        });
-        if (!ref.ok()) {
-          status[s].set(f, ref.status());
-          return;
-        }
-        const Status st =
-            coding == Coding::kFull      ? finish_frame(*item->target, **ref, kf, o, out[f])
-            : coding == Coding::kFitOnly ? measure_plain(**ref, kf, out[f])
-                                         : add_residual(*item->target, **ref, kf, o, out[f]);
-        if (!st.ok()) {
-          status[s].set(f, st.with_context(capture.frame_paths[f]));
-          return;
-        }
-        if (coding != Coding::kFinish) progress.step();  // finishing completes a counted trial
-      };
-      tbb::parallel_pipeline(kFramesInFlight, tbb::make_filter<void, std::shared_ptr<Fitted>>(
-                                                  tbb::filter_mode::serial_in_order, fit_next) &
-                                                  tbb::make_filter<std::shared_ptr<Fitted>, void>(
-                                                      tbb::filter_mode::parallel, finish));
+  /// A keyframe of frame f's own, appended (refinement and the tail guard try them).
+  Result<std::uint32_t> new_keyframe(FrameIndex f) {
+    const std::string& path = capture_.frame_paths[f.value()];
+    T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
+    T3DV_ASSIGN_OR_RETURN(EncodedKeyframe k,
+                          encode_keyframe(mesh, path, *graphs_[f.value()], o_, e_.textures));
+    k.frame = f;
+    e_.keyframes.push_back(std::move(k));
+    return std::uint32_t(e_.keyframes.size() - 1);
+  }
+
+  /// Codes the frames of `seg` with its keyframe into out[f]. Within a segment the fits are
+  /// sequential (each starts from the previous frame's), but the rest of a frame's coding
+  /// (metric, residual) depends only on its own fit: a pipeline fits frame f + 1 while frame f
+  /// is finished, so even one long segment uses two cores.
+  void code_segment(const Segment& seg, std::vector<FrameResult>& out, Coding coding,
+                    FirstError& status) {
+    const EncodedKeyframe& kf = e_.keyframes[seg.key];
+    const ReebGraph& key_graph = *graphs_[kf.frame.value()];
+    struct Fitted {
+      std::uint32_t frame = 0;
+      std::optional<Mesh> mesh;  // read only when the frame's target or reference is not cached
+      std::shared_ptr<const SurfaceTarget> target;
     };
-    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    // The frame's mesh, read on first use (a read error names the file).
+    auto mesh_of = [&](Fitted& item) -> Result<const Mesh*> {
+      if (!item.mesh) {
+        T3DV_ASSIGN_OR_RETURN(Mesh m, read_mesh(capture_.frame_paths[item.frame]));
+        item.mesh = std::move(m);
+      }
+      return &*item.mesh;
+    };
+    std::uint32_t next = seg.first;
+    std::vector<RigidTransform> previous;
+    auto fit_next = [&](tbb::flow_control& fc) -> std::shared_ptr<Fitted> {
+      if (next > seg.last || status.failed()) {
+        fc.stop();
+        return nullptr;
+      }
+      auto item = std::make_shared<Fitted>();
+      item->frame = next++;
+      const std::uint32_t f = item->frame;
+      auto target = targets_.get(f, [&]() -> Result<SurfaceTarget> {
+        T3DV_ASSIGN_OR_RETURN(const Mesh* mesh, mesh_of(*item));
+        auto built = SurfaceTarget::build(*mesh);
+        if (!built.ok()) return built.status().with_context(capture_.frame_paths[f]);
+        return built;
+      });
+      if (!target.ok()) {
+        status.set(f, target.status());
+        fc.stop();
+        return nullptr;
+      }
+      item->target = std::move(target).value();
+      if (coding == Coding::kFinish) return item;  // out[f] holds the fit
+      auto res = fit_frame(*item->target, *graphs_[f], kf, key_graph,
+                           f > seg.first ? &previous : nullptr, o_);
+      if (!res.ok()) {
+        status.set(f, res.status().with_context(capture_.frame_paths[f]));
+        fc.stop();
+        return nullptr;
+      }
+      previous = res->fitted;
+      out[f] = std::move(res).value();
+      return item;
+    };
+    auto finish = [&](std::shared_ptr<Fitted> item) {
+      if (!item) return;
+      const std::uint32_t f = item->frame;
+      auto ref = references_.get(f, [&]() -> Result<FrameReference> {
+        T3DV_ASSIGN_OR_RETURN(const Mesh* mesh, mesh_of(*item));
+        auto made = frame_reference(*mesh);
+        if (!made.ok()) return made.status().with_context(capture_.frame_paths[f]);
+        return made;
+      });
+      if (!ref.ok()) {
+        status.set(f, ref.status());
+        return;
+      }
+      const Status st = coding == Coding::kFull ? finish_frame(*item->target, **ref, kf, o_, out[f])
+                        : coding == Coding::kFitOnly
+                            ? measure_plain(**ref, kf, out[f])
+                            : add_residual(*item->target, **ref, kf, o_, out[f]);
+      if (!st.ok()) {
+        status.set(f, st.with_context(capture_.frame_paths[f]));
+        return;
+      }
+      if (coding != Coding::kFinish) progress_.step();  // finishing completes a counted trial
+    };
+    tbb::parallel_pipeline(kFramesInFlight, tbb::make_filter<void, std::shared_ptr<Fitted>>(
+                                                tbb::filter_mode::serial_in_order, fit_next) &
+                                                tbb::make_filter<std::shared_ptr<Fitted>, void>(
+                                                    tbb::filter_mode::parallel, finish));
+  }
+
+  /// Segments (consecutive frames with one keyframe) are independent: coded in parallel.
+  Status fit_segments(const std::vector<Segment>& segs, std::vector<FrameResult>& out,
+                      Coding coding) {
+    if (coding == Coding::kFinish && o_.quality <= 0) return {};  // no residual layer to add
+    std::vector<FirstError> status(segs.size());
+    tbb::task_arena arena(o_.threads > 0 ? o_.threads : tbb::task_arena::automatic);
     arena.execute([&] {
-      tbb::parallel_for(std::size_t(0), segs.size(), code_segment, tbb::simple_partitioner());
+      tbb::parallel_for(
+          std::size_t(0), segs.size(),
+          [&](std::size_t s) { code_segment(segs[s], out, coding, status[s]); },
+          tbb::simple_partitioner());
     });
     for (const FirstError& st : status) T3DV_RETURN_IF_ERROR(st.status());
     return {};
-  };
-  T3DV_RETURN_IF_ERROR(fit_segments(segments_of(e.key_of, e.dict), e.frames, Coding::kFull));
-  Assignment assignment{e.dict, e.key_of, e.frames};
-  const NewKeyframe new_keyframe = [&](FrameIndex f) -> Result<std::uint32_t> {
-    const std::string& path = capture.frame_paths[f.value()];
-    T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
-    T3DV_ASSIGN_OR_RETURN(EncodedKeyframe k,
-                          encode_keyframe(mesh, path, *graphs[f.value()], o, e.textures));
-    k.frame = f;
-    e.keyframes.push_back(std::move(k));
-    return std::uint32_t(e.keyframes.size() - 1);
-  };
-  T3DV_RETURN_IF_ERROR(refine_keyframes(assignment, o, new_keyframe, fit_segments, progress));
-  if (o.merge_rounds > 0) {
-    progress.stage("merge keyframes", 1);
+  }
+
+  FitSegments fit_function() {
+    return [this](const std::vector<Segment>& segs, std::vector<FrameResult>& out, Coding coding) {
+      return fit_segments(segs, out, coding);
+    };
+  }
+  NewKeyframe new_keyframe_function() {
+    return [this](FrameIndex f) { return new_keyframe(f); };
+  }
+  Assignment assignment() { return Assignment{e_.dict, e_.key_of, e_.frames}; }
+
+  /// 4. Every frame against its class's keyframe.
+  Status fit_frames() {
+    e_.key_of.resize(n_);
+    for (std::uint32_t f = 0; f < n_; ++f) e_.key_of[f] = e_.dict.frame_class[f].value();
+    e_.frames.resize(n_);
+    progress_.stage("fit", n_);
+    return fit_segments(segments_of(e_.key_of, e_.dict), e_.frames, Coding::kFull);
+  }
+
+  /// Frames the class keyframe cannot reach (their fit stays below min_fit_psnr_db) are served
+  /// by a neighbouring run's keyframe or a keyframe of their own: the codec measures what SIM
+  /// only predicts.
+  Status refine() {
+    Assignment a = assignment();
+    return refine_keyframes(a, o_, new_keyframe_function(), fit_function(), progress_);
+  }
+
+  Status merge() {
+    if (o_.merge_rounds <= 0) return {};
+    progress_.stage("merge keyframes", 1);
     MergeOptions mo;
-    mo.bytes_per_db_frame = o.merge_bytes_per_db_frame > 0
-                                ? o.merge_bytes_per_db_frame
-                                : 2000.0 * std::exp2(double(o.quality) / 2.5);
+    mo.bytes_per_db_frame = o_.merge_bytes_per_db_frame > 0
+                                ? o_.merge_bytes_per_db_frame
+                                : 2000.0 * std::exp2(double(o_.quality) / 2.5);
     // The floor: the refinement bound, or 5 dB under the median frame when that is higher
     // (merging trades mean quality for bytes; it should not make the worst frames worse).
     std::vector<double> psnr;
-    for (const FrameResult& r : e.frames) psnr.push_back(std::min(r.psnr_db, 100.0));
+    for (const FrameResult& r : e_.frames) psnr.push_back(std::min(r.psnr_db, 100.0));
     std::nth_element(psnr.begin(), psnr.begin() + psnr.size() / 2, psnr.end());
-    mo.min_psnr_db = std::max(fit_bound(e.frames, o), psnr[psnr.size() / 2] - 5.0);
-    mo.rounds = o.merge_rounds;
+    mo.min_psnr_db = std::max(fit_bound(e_.frames, o_), psnr[psnr.size() / 2] - 5.0);
+    mo.rounds = o_.merge_rounds;
     T3DV_RETURN_IF_ERROR(
-        merge_keyframes(e.dict, e.keyframes, e.key_of, e.frames, fit_segments, mo).status());
-    progress.step();
+        merge_keyframes(e_.dict, e_.keyframes, e_.key_of, e_.frames, fit_function(), mo).status());
+    progress_.step();
+    return {};
   }
-  const int tail_rounds = o.tail_rounds >= 0 ? o.tail_rounds : (o.quality >= 1 ? 3 : 0);
-  if (tail_rounds > 0) {
+
+  Status lift_the_tail() {
+    const int tail_rounds = o_.tail_rounds >= 0 ? o_.tail_rounds : (o_.quality >= 1 ? 3 : 0);
+    if (tail_rounds <= 0) return {};
     // One keyframe may serve hard frames across the capture (a gait passes the same pose each
     // cycle); SIM predicts which, within the class threshold.
     const ShapeDistance distance{
-        [&](FrameIndex a, FrameIndex b) { return oracle.dissimilarity(a, b); }, o.tau};
+        [&](FrameIndex a, FrameIndex b) { return oracle_->dissimilarity(a, b); }, o_.tau};
     TailOptions to;
-    to.margin_db = o.tail_margin_db;
-    to.share = o.tail_share;
+    to.margin_db = o_.tail_margin_db;
+    to.share = o_.tail_share;
     to.rounds = tail_rounds;
-    T3DV_RETURN_IF_ERROR(lift_tail(assignment, to, new_keyframe, fit_segments, distance,
-                                   [&](int round, std::size_t frames) {
-                                     progress.stage("tail " + std::to_string(round + 1),
-                                                    2 * frames);
-                                   })
-                             .status());
+    Assignment a = assignment();
+    return lift_tail(a, to, new_keyframe_function(), fit_function(), distance,
+                     [&](int round, std::size_t frames) {
+                       progress_.stage("tail " + std::to_string(round + 1), 2 * frames);
+                     })
+        .status();
   }
-  // No more trials: the per-frame caches (up to 1.5 GB) are not needed by the stages below.
-  references.clear();
-  targets.clear();
-  T3DV_RETURN_IF_ERROR(compact_keyframes(e));
 
-  // 5. Skims with the real interpolation error.
-  SkimOptions sopt;
-  sopt.max_error = o.max_interpolation_error_mm;
-  std::vector<ClusterIndex> interpolation_runs(n);
-  {
+  /// 5. Skims with the real interpolation error.
+  Status compute_skim_tables() {
+    SkimOptions sopt;
+    sopt.max_error = o_.max_interpolation_error_mm;
+    std::vector<ClusterIndex> interpolation_runs(n_);
     std::uint32_t id = 0;
-    for (const Segment& s : segments_of(e.key_of, e.dict)) {
+    for (const Segment& s : segments_of(e_.key_of, e_.dict)) {
       for (std::uint32_t f = s.first; f <= s.last; ++f) interpolation_runs[f] = ClusterIndex(id);
       ++id;
     }
+    sopt.interpolation_runs = &interpolation_runs;
+    auto error = [&](FrameIndex f, FrameIndex a, FrameIndex b) {
+      const EncodedKeyframe& kf = e_.keyframes[e_.key_of[f.value()]];
+      return interpolation_error_mm(kf, e_.frames[f.value()].record, e_.frames[a.value()].record,
+                                    e_.frames[b.value()].record, f, a, b);
+    };
+    T3DV_ASSIGN_OR_RETURN(e_.skims, compute_skims(e_.dict, sopt, error, &*oracle_));
+    e_.stored.assign(n_, o_.store_level == 0);
+    if (o_.store_level == 1)
+      for (FrameIndex f : e_.skims.levels[1].stored) e_.stored[f.value()] = true;
+    return {};
   }
-  sopt.interpolation_runs = &interpolation_runs;
-  auto error = [&](FrameIndex f, FrameIndex a, FrameIndex b) {
-    const EncodedKeyframe& kf = e.keyframes[e.key_of[f.value()]];
-    const double err =
-        interpolation_error_mm(kf, e.frames[f.value()].record, e.frames[a.value()].record,
-                               e.frames[b.value()].record, f, a, b);
-    return err;
-  };
-  T3DV_ASSIGN_OR_RETURN(e.skims, compute_skims(e.dict, sopt, error, &oracle));
-  e.stored.assign(n, o.store_level == 0);
-  if (o.store_level == 1)
-    for (FrameIndex f : e.skims.levels[1].stored) e.stored[f.value()] = true;
 
-  // 6. Write.
-  progress.stage("write", n);
-  WriterOptions wo;
-  std::tie(wo.fps_num, wo.fps_den) = fps_ratio(capture.fps);
-  wo.frame_count = n;
-  wo.faststart = o.faststart;
-  T3DV_ASSIGN_OR_RETURN(ContainerWriter w, ContainerWriter::create(out_path, wo));
-  for (std::size_t t = 0; t < e.textures.payloads().size(); ++t)
-    if (e.texture_order[t] != format::kNone)
-      T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkTexture, e.textures.payloads()[t]).status());
-  // Keyframes are numbered in the order frames first use them, so that a faststart file can
-  // place each one just before its first frame (keyframe k is the k-th KFRM, §2.2).
-  const std::vector<std::uint32_t> file_keyframe =
-      keyframes_in_first_use_order(e.key_of, e.keyframes.size());
-  std::vector<std::uint32_t> write_order(e.keyframes.size());
-  for (std::uint32_t k = 0; k < write_order.size(); ++k) write_order[file_keyframe[k]] = k;
-  for (std::uint32_t k : write_order) {
-    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkKeyframe, e.keyframes[k].kfrm).status());
-    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkin, e.keyframes[k].skin_payload).status());
+  bool run_start(std::uint32_t f) const {
+    return f == 0 || e_.dict.frame_class[f] != e_.dict.frame_class[f - 1] ||
+           e_.key_of[f] != e_.key_of[f - 1];
   }
-  T3DV_ASSIGN_OR_RETURN(StreamHandle xfrm, w.begin_stream(format::kChunkTransforms));
-  T3DV_ASSIGN_OR_RETURN(StreamHandle resd, w.begin_stream(format::kChunkResiduals));
-  EncodeSummary summary;
-  summary.psnr_db.assign(n, std::numeric_limits<double>::quiet_NaN());
-  summary.psnr_without_residual_db = summary.psnr_db;
-  auto run_start = [&](std::uint32_t f) {
-    return f == 0 || e.dict.frame_class[f] != e.dict.frame_class[f - 1] ||
-           e.key_of[f] != e.key_of[f - 1];
+
+  /// Both codings of every stored residual: intra, and predicted from the previous stored
+  /// residual of the run (the base the chain would use) when its step is the same and every
+  /// difference fits (else empty).
+  struct ResidualCodings {
+    std::vector<std::vector<std::uint8_t>> intra, predicted;
   };
-  // Both codings of every residual, in parallel: intra, and predicted from the previous stored
-  // residual of the run (the base the chain below would use) when its step is the same and
-  // every difference fits.
-  std::vector<FrameIndex> residual_base(n);
-  {
+  Result<ResidualCodings> code_residuals() const {
+    std::vector<FrameIndex> base(n_);
     FrameIndex prev;
-    for (std::uint32_t f = 0; f < n; ++f) {
+    for (std::uint32_t f = 0; f < n_; ++f) {
       if (run_start(f)) prev = FrameIndex::invalid();
-      if (!e.stored[f] || e.frames[f].residual.empty()) continue;
-      if (prev.valid() && e.frames[prev.value()].residual_step == e.frames[f].residual_step)
-        residual_base[f] = prev;
+      if (!e_.stored[f] || e_.frames[f].residual.empty()) continue;
+      if (prev.valid() && e_.frames[prev.value()].residual_step == e_.frames[f].residual_step)
+        base[f] = prev;
       prev = FrameIndex(f);
     }
-  }
-  std::vector<std::vector<std::uint8_t>> intra_bytes(n), predicted_bytes(n);
-  std::vector<FirstError> coding_status(n);
-  {
-    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    ResidualCodings out;
+    out.intra.resize(n_);
+    out.predicted.resize(n_);
+    std::vector<FirstError> status(n_);
+    tbb::task_arena arena(o_.threads > 0 ? o_.threads : tbb::task_arena::automatic);
     arena.execute([&] {
-      tbb::parallel_for(std::uint32_t(0), n, [&](std::uint32_t f) {
-        const FrameResult& fr = e.frames[f];
-        if (!e.stored[f] || fr.residual.empty()) return;
+      tbb::parallel_for(std::uint32_t(0), n_, [&](std::uint32_t f) {
+        const FrameResult& fr = e_.frames[f];
+        if (!e_.stored[f] || fr.residual.empty()) return;
         ResidualRecord intra;
         intra.kind = format::kResidualIntra;
         intra.step = fr.residual_step;
@@ -620,130 +659,178 @@ Result<EncodeSummary> run(const Capture& capture, const std::string& out_path,
           intra.midpoints = fr.midpoints;
         }
         auto bytes = encode_residual_record(intra);
-        if (!bytes.ok()) return coding_status[f].set(f, bytes.status());
-        intra_bytes[f] = std::move(bytes).value();
-        if (!residual_base[f].valid()) return;
+        if (!bytes.ok()) return status[f].set(f, bytes.status());
+        out.intra[f] = std::move(bytes).value();
+        if (!base[f].valid()) return;
         ResidualRecord pr;
         pr.kind = format::kResidualPredicted;
         pr.step = fr.residual_step;
-        pr.base = residual_base[f];
+        pr.base = base[f];
         pr.subdivision = intra.subdivision;
         pr.midpoint_step = intra.midpoint_step;
         pr.midpoints = std::move(intra.midpoints);
         pr.values.resize(fr.residual.size());
-        const auto& base = e.frames[residual_base[f].value()].residual;
+        const auto& base_values = e_.frames[base[f].value()].residual;
         for (std::size_t v = 0; v < pr.values.size(); ++v) {
-          pr.values[v] = fr.residual[v] - base[v];
+          pr.values[v] = fr.residual[v] - base_values[v];
           if (std::abs(pr.values[v]) > format::kResidualMaxUnits) return;  // intra only
         }
         auto pbytes = encode_residual_record(pr);
-        if (!pbytes.ok()) return coding_status[f].set(f, pbytes.status());
-        predicted_bytes[f] = std::move(pbytes).value();
+        if (!pbytes.ok()) return status[f].set(f, pbytes.status());
+        out.predicted[f] = std::move(pbytes).value();
       });
     });
+    for (const FirstError& st : status) T3DV_RETURN_IF_ERROR(st.status());
+    return out;
   }
-  for (const FirstError& st : coding_status) T3DV_RETURN_IF_ERROR(st.status());
-  // Residual chains: within a run, a stored frame's residual predicts from the previous stored
-  // frame's (same step: residual_base) unless the chain is intra_period long or intra codes
-  // smaller.
-  FrameIndex chain_intra;
-  std::uint32_t chain_length = 0;
-  for (std::uint32_t f = 0; f < n; ++f) {
-    if (run_start(f)) {
-      chain_intra = FrameIndex::invalid();
-      chain_length = 0;
-    }
-    FrameRecordSpec spec;
-    spec.keyframe = KeyframeIndex(file_keyframe[e.key_of[f]]);
-    spec.records.resize(format::kRecordSlots);
-    const FrameResult& fr = e.frames[f];
-    if (e.stored[f]) {
-      T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> rec, encode_transform_record(fr.record));
-      T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotTransforms], w.append_record(xfrm, rec));
-      ++summary.stored_frames;
-      summary.fit_error_mm.push_back(fr.fit_error_mm);
-      summary.psnr_db[f] = fr.psnr_db;
-      summary.psnr_without_residual_db[f] =
-          fr.residual.empty() ? fr.psnr_db : fr.psnr_without_residual_db;
-      if (!fr.residual.empty()) {
-        // predicted_bytes is empty unless residual_base (the chain's base) is valid.
-        const bool predicted = chain_length < o.intra_period && !predicted_bytes[f].empty() &&
-                               predicted_bytes[f].size() < intra_bytes[f].size();
-        const std::vector<std::uint8_t>& bytes = predicted ? predicted_bytes[f] : intra_bytes[f];
-        if (!predicted) {
-          chain_intra = FrameIndex(f);
-          chain_length = 0;
-        }
-        ++chain_length;
-        T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotResiduals], w.append_record(resd, bytes));
-        spec.residual_intra = chain_intra;
-        ++summary.residual_frames;
-      }
-    } else {
-      // Anchors: the nearest stored frames of the run (level 1 always stores run ends).
-      std::uint32_t a = f, b = f;
-      while (!e.stored[a]) --a;
-      while (!e.stored[b]) ++b;
-      TransformRecord rec;
-      rec.kind = format::kTransformInterpolated;
-      rec.from = FrameIndex(a);
-      rec.to = FrameIndex(b);
-      T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, encode_transform_record(rec));
-      T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotTransforms], w.append_record(xfrm, bytes));
-    }
-    T3DV_RETURN_IF_ERROR(w.add_frame(spec));
-    progress.step();
-  }
-  T3DV_RETURN_IF_ERROR(w.end_stream(xfrm));
-  T3DV_RETURN_IF_ERROR(w.end_stream(resd));
-  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> dict_bytes, encode_dictionary_chunk(e.dict));
-  T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkDictionary, dict_bytes).status());
-  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> skim_bytes, encode_skim_chunk(e.skims.levels));
-  T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkim, skim_bytes).status());
-  T3DV_RETURN_IF_ERROR(w.finish());
 
-  // 7. Summary, from the written file.
-  summary.frame_count = n;
-  summary.class_count = e.dict.class_count();
-  summary.keyframe_count = std::uint32_t(e.keyframes.size());
-  T3DV_ASSIGN_OR_RETURN(Decoder dec, Decoder::open(out_path));
-  summary.file_bytes = dec.container().file_bytes();
-  for (const ChunkInfo& c : dec.container().chunks())
-    if (c.type == format::kChunkTexture)
-      summary.texture_bytes += c.payload_bytes - format::kTexturePrefixBytes;
-  for (const ChunkInfo& c : dec.container().chunks())
-    summary.chunk_bytes[format::type_name(c.type)] += c.payload_bytes;
-  // The sampled check decodes the written file as a player would: one decoder per sample, in
-  // parallel; results by index.
-  const std::uint32_t samples = std::min(o.psnr_samples, n);
-  std::vector<std::optional<Result<FrameMetric>>> measured(samples);
-  auto sample_frame = [&](std::uint32_t s) {
-    return samples == 1 ? 0 : std::uint32_t(std::uint64_t(s) * (n - 1) / (samples - 1));
-  };
-  auto measure_sample = [&](std::uint32_t s) -> Result<FrameMetric> {
-    const std::uint32_t f = sample_frame(s);
-    T3DV_ASSIGN_OR_RETURN(Decoder d, Decoder::open(out_path));
-    DecodedFrame out;
-    T3DV_RETURN_IF_ERROR(d.decode(FrameIndex(f), out, false));
-    T3DV_ASSIGN_OR_RETURN(Mesh src, read_mesh(capture.frame_paths[f]));
-    return compare_meshes(src, out.to_mesh());
-  };
-  {
-    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+  /// Every frame's records: its transforms (or interpolation anchors) and its residual, which
+  /// predicts from the previous stored frame's within a run (same step) unless the chain is
+  /// intra_period long or intra codes smaller.
+  Status write_frames(ContainerWriter& w, const std::vector<std::uint32_t>& file_keyframe,
+                      const ResidualCodings& residuals, EncodeSummary& summary) {
+    T3DV_ASSIGN_OR_RETURN(StreamHandle xfrm, w.begin_stream(format::kChunkTransforms));
+    T3DV_ASSIGN_OR_RETURN(StreamHandle resd, w.begin_stream(format::kChunkResiduals));
+    summary.psnr_db.assign(n_, std::numeric_limits<double>::quiet_NaN());
+    summary.psnr_without_residual_db = summary.psnr_db;
+    FrameIndex chain_intra;
+    std::uint32_t chain_length = 0;
+    for (std::uint32_t f = 0; f < n_; ++f) {
+      if (run_start(f)) {
+        chain_intra = FrameIndex::invalid();
+        chain_length = 0;
+      }
+      FrameRecordSpec spec;
+      spec.keyframe = KeyframeIndex(file_keyframe[e_.key_of[f]]);
+      spec.records.resize(format::kRecordSlots);
+      const FrameResult& fr = e_.frames[f];
+      if (e_.stored[f]) {
+        T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> rec, encode_transform_record(fr.record));
+        T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotTransforms], w.append_record(xfrm, rec));
+        ++summary.stored_frames;
+        summary.fit_error_mm.push_back(fr.fit_error_mm);
+        summary.psnr_db[f] = fr.psnr_db;
+        summary.psnr_without_residual_db[f] =
+            fr.residual.empty() ? fr.psnr_db : fr.psnr_without_residual_db;
+        if (!fr.residual.empty()) {
+          // `predicted` is empty unless the chain's base is valid.
+          const std::vector<std::uint8_t>& predicted = residuals.predicted[f];
+          const std::vector<std::uint8_t>& intra = residuals.intra[f];
+          const bool use_predicted = chain_length < o_.intra_period && !predicted.empty() &&
+                                     predicted.size() < intra.size();
+          if (!use_predicted) {
+            chain_intra = FrameIndex(f);
+            chain_length = 0;
+          }
+          ++chain_length;
+          T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotResiduals],
+                                w.append_record(resd, use_predicted ? predicted : intra));
+          spec.residual_intra = chain_intra;
+          ++summary.residual_frames;
+        }
+      } else {
+        // Anchors: the nearest stored frames of the run (level 1 always stores run ends).
+        std::uint32_t a = f, b = f;
+        while (!e_.stored[a]) --a;
+        while (!e_.stored[b]) ++b;
+        TransformRecord rec;
+        rec.kind = format::kTransformInterpolated;
+        rec.from = FrameIndex(a);
+        rec.to = FrameIndex(b);
+        T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, encode_transform_record(rec));
+        T3DV_ASSIGN_OR_RETURN(spec.records[format::kSlotTransforms], w.append_record(xfrm, bytes));
+      }
+      T3DV_RETURN_IF_ERROR(w.add_frame(spec));
+      progress_.step();
+    }
+    T3DV_RETURN_IF_ERROR(w.end_stream(xfrm));
+    return w.end_stream(resd);
+  }
+
+  /// 6. The file: textures, keyframes and their skins, the frames' records, dictionary, skims.
+  Status write(EncodeSummary& summary) {
+    progress_.stage("write", n_);
+    WriterOptions wo;
+    std::tie(wo.fps_num, wo.fps_den) = fps_ratio(capture_.fps);
+    wo.frame_count = n_;
+    wo.faststart = o_.faststart;
+    T3DV_ASSIGN_OR_RETURN(ContainerWriter w, ContainerWriter::create(out_path_, wo));
+    for (std::size_t t = 0; t < e_.textures.payloads().size(); ++t)
+      if (e_.texture_order[t] != format::kNone)
+        T3DV_RETURN_IF_ERROR(
+            w.add_chunk(format::kChunkTexture, e_.textures.payloads()[t]).status());
+    // Keyframes are numbered in the order frames first use them, so that a faststart file can
+    // place each one just before its first frame (keyframe k is the k-th KFRM, §2.2).
+    const std::vector<std::uint32_t> file_keyframe =
+        keyframes_in_first_use_order(e_.key_of, e_.keyframes.size());
+    std::vector<std::uint32_t> write_order(e_.keyframes.size());
+    for (std::uint32_t k = 0; k < write_order.size(); ++k) write_order[file_keyframe[k]] = k;
+    for (std::uint32_t k : write_order) {
+      T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkKeyframe, e_.keyframes[k].kfrm).status());
+      T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkin, e_.keyframes[k].skin_payload).status());
+    }
+    T3DV_ASSIGN_OR_RETURN(const ResidualCodings residuals, code_residuals());
+    T3DV_RETURN_IF_ERROR(write_frames(w, file_keyframe, residuals, summary));
+    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> dict_bytes, encode_dictionary_chunk(e_.dict));
+    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkDictionary, dict_bytes).status());
+    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> skim_bytes, encode_skim_chunk(e_.skims.levels));
+    T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkim, skim_bytes).status());
+    return w.finish();
+  }
+
+  /// 7. The summary, from the written file. The sampled check decodes it as a player would:
+  /// one decoder per sample, in parallel; results by index.
+  Status summarise(EncodeSummary& summary) const {
+    summary.frame_count = n_;
+    summary.class_count = e_.dict.class_count();
+    summary.keyframe_count = std::uint32_t(e_.keyframes.size());
+    T3DV_ASSIGN_OR_RETURN(Decoder dec, Decoder::open(out_path_));
+    summary.file_bytes = dec.container().file_bytes();
+    for (const ChunkInfo& c : dec.container().chunks())
+      if (c.type == format::kChunkTexture)
+        summary.texture_bytes += c.payload_bytes - format::kTexturePrefixBytes;
+    for (const ChunkInfo& c : dec.container().chunks())
+      summary.chunk_bytes[format::type_name(c.type)] += c.payload_bytes;
+    const std::uint32_t samples = std::min(o_.psnr_samples, n_);
+    std::vector<std::optional<Result<FrameMetric>>> measured(samples);
+    auto sample_frame = [&](std::uint32_t s) {
+      return samples == 1 ? 0 : std::uint32_t(std::uint64_t(s) * (n_ - 1) / (samples - 1));
+    };
+    auto measure_sample = [&](std::uint32_t s) -> Result<FrameMetric> {
+      const std::uint32_t f = sample_frame(s);
+      T3DV_ASSIGN_OR_RETURN(Decoder d, Decoder::open(out_path_));
+      DecodedFrame out;
+      T3DV_RETURN_IF_ERROR(d.decode(FrameIndex(f), out, false));
+      T3DV_ASSIGN_OR_RETURN(Mesh src, read_mesh(capture_.frame_paths[f]));
+      return compare_meshes(src, out.to_mesh());
+    };
+    tbb::task_arena arena(o_.threads > 0 ? o_.threads : tbb::task_arena::automatic);
     arena.execute([&] {
       tbb::parallel_for(std::uint32_t(0), samples,
                         [&](std::uint32_t s) { measured[s] = measure_sample(s); });
     });
+    double sum = 0;
+    for (std::uint32_t s = 0; s < samples; ++s) {
+      if (!measured[s]->ok()) return measured[s]->status();
+      summary.sampled_psnr.push_back({sample_frame(s), (*measured[s])->psnr_db});
+      sum += (*measured[s])->psnr_db;
+    }
+    summary.sampled_psnr_db = samples ? sum / samples : 0;
+    return {};
   }
-  double sum = 0;
-  for (std::uint32_t s = 0; s < samples; ++s) {
-    if (!measured[s]->ok()) return measured[s]->status();
-    summary.sampled_psnr.push_back({sample_frame(s), (*measured[s])->psnr_db});
-    sum += (*measured[s])->psnr_db;
-  }
-  summary.sampled_psnr_db = samples ? sum / samples : 0;
-  return summary;
-}
+
+  const Capture& capture_;
+  const std::string& out_path_;
+  const EncoderOptions& o_;
+  ProgressReporter progress_;
+  const std::uint32_t n_;
+  Encoded e_;
+  std::vector<std::string> labels_;
+  std::vector<const ReebGraph*> graphs_;
+  std::optional<ReebOracle> oracle_;
+  FrameCache<FrameReference> references_;
+  FrameCache<SurfaceTarget> targets_;
+};
 
 }  // namespace
 
@@ -751,7 +838,7 @@ Result<EncodeSummary> encode_capture(const Capture& capture, const std::string& 
                                      const EncoderOptions& options) {
   T3DV_RETURN_IF_ERROR(check_options(options));
   T3DV_RETURN_IF_ERROR(check_output_path(out_path));
-  return run(capture, out_path, options);
+  return CaptureEncoder(capture, out_path, options).run();
 }
 
 }  // namespace t3dv
