@@ -9,35 +9,18 @@
 // - frame k's geometry digest in the page (window.t3dvTest.digest) equals the C decoder's
 //   (t3dv_c_decode → PLY → conformance/lib/canon.py), reached by sequential play and by a seek;
 // - a damaged file, a newer major version and a failed fetch show their error text.
-import { execFileSync } from 'node:child_process';
-import { copyFileSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { copyFileSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
 
 import { startServer } from '../serve.mjs';
+import { launchBrowser, makeTemp, nativeDigest as digestOf, parseOptions, run, tally }
+  from './common.mjs';
 
-const opt = {};
-for (let i = 2; i < process.argv.length; i += 2) opt[process.argv[i].slice(2)] = process.argv[i + 1];
-for (const k of ['web', 'deps', 't3dv', 'c-decode', 'source']) {
-  if (!opt[k]) {
-    console.error(`player_test.mjs: --${k} missing`);
-    process.exit(2);
-  }
-}
-const puppeteer = createRequire(resolve(opt.deps, 'package.json'))('puppeteer-core');
-
-let failures = 0;
-function check(ok, what) {
-  console.log(`${ok ? 'ok  ' : 'FAIL'}  ${what}`);
-  if (!ok) failures++;
-}
-const t0 = Date.now();
-const elapsed = () => `${((Date.now() - t0) / 1000).toFixed(1)} s`;
+const opt = parseOptions('player_test.mjs');
+const { check, elapsed, finish } = tally();
 
 // --- the clip -------------------------------------------------------------------------------
-const tmp = mkdtempSync(join(tmpdir(), 't3dv-web-test-'));
-const run = (cmd, args) => execFileSync(cmd, args, { stdio: ['ignore', 'pipe', 'inherit'] });
+const tmp = makeTemp('web-test');
 run(opt.t3dv, ['synth', '-o', join(tmp, 'cap'), '--frames', '40', '--triangles', '6000', '-q',
                '-j', '2']);
 run(opt.t3dv, ['encode', join(tmp, 'cap'), '-o', join(tmp, 'clip.t3dv'), '-q', '-j', '2']);
@@ -48,24 +31,11 @@ copyFileSync(join(opt.source, 'conformance/vectors/reject/r21_newer_major.t3dv')
              join(tmp, 'major.t3dv'));
 console.log(`clip: ${clip.length} bytes (${elapsed()})`);
 
-function nativeDigest(frame, skim = null) {
-  const ply = join(tmp, `native_${frame}_${skim}.ply`);
-  run(opt['c-decode'], [join(tmp, 'clip.t3dv'), String(frame), ply,
-                        ...(skim === null ? [] : ['--skim', String(skim)])]);
-  const py = 'import sys; sys.path.insert(0, sys.argv[1]); import canon; ' +
-             'print(canon.ply_digests(sys.argv[2])[0])';
-  return run('/usr/bin/python3', ['-c', py, join(opt.source, 'conformance/lib'), ply])
-    .toString().trim();
-}
+const nativeDigest = (frame, skim = null) => digestOf(opt, join(tmp, 'clip.t3dv'), frame, skim);
 
 // --- the browser ----------------------------------------------------------------------------
 const server = await startServer({ root: opt.web, data: tmp });
-const browser = await puppeteer.launch({
-  executablePath: process.env.T3DV_CHROMIUM || '/usr/bin/chromium',
-  headless: true,
-  args: ['--no-sandbox', '--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-         '--ignore-gpu-blocklist', '--window-size=800,600'],
-});
+const browser = await launchBrowser(opt.deps, ['--ignore-gpu-blocklist', '--window-size=800,600']);
 const pageErrors = [];
 async function openPage(src) {
   const page = await browser.newPage();
@@ -168,5 +138,4 @@ try {
   await server.close();
   rmSync(tmp, { recursive: true, force: true });
 }
-console.log(`${failures ? 'FAILED' : 'passed'} (${elapsed()})`);
-process.exit(failures ? 1 : 0);
+finish();

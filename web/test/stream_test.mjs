@@ -12,34 +12,18 @@
 // issue's target (at most half): with the writer's current faststart layout (every keyframe
 // before the XFRM and RESD streams) frame 0 needs ~95 % of the file, so that target is reported,
 // not asserted, until the writer interleaves the streams.
-import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
-import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
 
 import { startServer } from '../serve.mjs';
+import { launchBrowser, makeTemp, nativeDigest as digestOf, parseOptions, run, tally }
+  from './common.mjs';
 
-const opt = {};
-for (let i = 2; i < process.argv.length; i += 2) opt[process.argv[i].slice(2)] = process.argv[i + 1];
-for (const k of ['web', 'deps', 't3dv', 'c-decode', 'source']) {
-  if (!opt[k]) {
-    console.error(`stream_test.mjs: --${k} missing`);
-    process.exit(2);
-  }
-}
-const puppeteer = createRequire(resolve(opt.deps, 'package.json'))('puppeteer-core');
-let failures = 0;
-function check(ok, what) {
-  console.log(`${ok ? 'ok  ' : 'FAIL'}  ${what}`);
-  if (!ok) failures++;
-}
-const t0 = Date.now();
-const elapsed = () => `${((Date.now() - t0) / 1000).toFixed(1)} s`;
+const opt = parseOptions('stream_test.mjs');
+const { check, elapsed, finish } = tally();
 const pct = (a, b) => `${((100 * a) / b).toFixed(1)} %`;
 
-const tmp = mkdtempSync(join(tmpdir(), 't3dv-web-stream-'));
-const run = (cmd, args) => execFileSync(cmd, args, { stdio: ['ignore', 'pipe', 'inherit'] });
+const tmp = makeTemp('web-stream');
 writeFileSync(join(tmp, 'script.txt'),
               'stand 0.5\nraise_arms 0.5\nsquat 0.5\nbow 0.5\nkick 0.5\nturn 0.5\n');
 run(opt.t3dv, ['synth', '-o', join(tmp, 'cap'), '--script', join(tmp, 'script.txt'), '--frames',
@@ -49,21 +33,11 @@ run(opt.t3dv, ['encode', join(tmp, 'cap'), '-o', join(tmp, 'fast.t3dv'), '--fast
 const size = readFileSync(join(tmp, 'fast.t3dv')).length;
 console.log(`fast.t3dv: ${size} bytes (${elapsed()})`);
 
-function nativeDigest(frame) {
-  const ply = join(tmp, `native_${frame}.ply`);
-  run(opt['c-decode'], [join(tmp, 'fast.t3dv'), String(frame), ply]);
-  const py = 'import sys; sys.path.insert(0, sys.argv[1]); import canon; ' +
-             'print(canon.ply_digests(sys.argv[2])[0])';
-  return run('/usr/bin/python3', ['-c', py, join(opt.source, 'conformance/lib'), ply])
-    .toString().trim();
-}
+const nativeDigest = (frame) => digestOf(opt, join(tmp, 'fast.t3dv'), frame);
 
 const rate = 128 * 1024;  // bytes per second: the file takes ~8 s
 const server = await startServer({ root: opt.web, data: tmp, rate });
-const browser = await puppeteer.launch({
-  executablePath: process.env.T3DV_CHROMIUM || '/usr/bin/chromium', headless: true,
-  args: ['--no-sandbox', '--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-});
+const browser = await launchBrowser(opt.deps);
 try {
   const page = await browser.newPage();
   const errors = [];
@@ -116,5 +90,4 @@ try {
   await server.close();
   rmSync(tmp, { recursive: true, force: true });
 }
-console.log(`${failures ? 'FAILED' : 'passed'} (${elapsed()})`);
-process.exit(failures ? 1 : 0);
+finish();
