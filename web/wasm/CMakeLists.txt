@@ -20,7 +20,15 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+# -O3 with link-time optimisation (the hooks and the decoder inline across modules); no -g,
+# emscripten's assertions off (its default at -O1 and above, stated for the record).
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -flto")
+set(CMAKE_EXE_LINKER_FLAGS_RELEASE "-O3 -flto -sASSERTIONS=0")
+# WebAssembly SIMD (fixed-width simd128, not relaxed SIMD): the decoder's SSE2 paths compile
+# through emscripten's SSE2 headers, whose intrinsics map one to one onto simd128 operations
+# with the same IEEE results (add, mul, div, sqrt, compares, shuffles). OFF: the scalar paths
+# (T3DV_NO_SIMD), for engines without simd128.
+option(T3DV_WASM_SIMD "Build the WebAssembly decoder with simd128 (the SSE2 paths)" ON)
 
 # xxhash.h alone (header-only use), not the host's whole /usr/include.
 set(T3DV_WEB_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/include)
@@ -31,11 +39,17 @@ target_include_directories(t3dv_core PRIVATE ${T3DV_SOURCE_ROOT}/libcodec/includ
                                              ${T3DV_GENERATED_INCLUDE} ${T3DV_WEB_INCLUDE}
                                              /usr/include/eigen3)
 # Bit-exactness: no FMA contraction (WebAssembly has no fused multiply-add without relaxed
-# SIMD, which is not enabled: no -msimd128), the decoder's scalar paths (T3DV_NO_SIMD), XXH3's
-# scalar code.
-target_compile_definitions(t3dv_core PRIVATE T3DV_NO_SIMD XXH_INLINE_ALL XXH_VECTOR=0)
+# SIMD, which is never enabled), XXH3's scalar code, and Eigen scalar (EIGEN_DONT_VECTORIZE:
+# emscripten's -msse2 would otherwise switch on Eigen's SSE paths, which the decoder does not need).
+target_compile_definitions(t3dv_core PRIVATE XXH_INLINE_ALL XXH_VECTOR=0 EIGEN_DONT_VECTORIZE)
 target_compile_options(t3dv_core PRIVATE -ffp-contract=off -Wall -Wextra
                        -include ${T3DV_SOURCE_ROOT}/web/src/compat.h)
+if(T3DV_WASM_SIMD)
+  target_compile_options(t3dv_core PRIVATE -msimd128 -msse2)
+  target_link_options(t3dv_core PRIVATE -msimd128)
+else()
+  target_compile_definitions(t3dv_core PRIVATE T3DV_NO_SIMD)
+endif()
 set(T3DV_WEB_EXPORTS
     _malloc _free _t3dv_decoder_destroy _t3dv_decoder_error _t3dv_decoder_open_memory
     _t3dv_decoder_close _t3dv_frame_count _t3dv_fps _t3dv_get_frame_class _t3dv_get_class_label
