@@ -2,7 +2,8 @@
 //
 // The decoder is the library's own C++ (the decoder modules and the C interface, t3dv/t3dv.h)
 // compiled with emscripten, so it decodes bit-exactly; its Draco and zstd hooks call the
-// draco3d npm package's WASM decoder and fzstd (see web/src/t3dv_web.cpp).
+// draco3d npm package's WASM decoder and zstddec's (the zstd library's decoder in WebAssembly;
+// see web/src/t3dv_web.cpp).
 //
 //   import { loadT3dv } from './t3dv.js';
 //   const t3dv = await loadT3dv();                  // fetches t3dv_core.wasm etc. beside this file
@@ -12,7 +13,7 @@
 //
 // Files this module loads, relative to its own URL (or `options.base`): t3dv_core.js,
 // t3dv_core.wasm, vendor/draco/draco_decoder.cjs, vendor/draco/draco_decoder.wasm,
-// vendor/fzstd.mjs.
+// vendor/zstddec.mjs.
 
 /** The status codes of t3dv/t3dv.h. */
 export const Status = Object.freeze({
@@ -91,21 +92,22 @@ async function loadFactory(url, name) {
 export async function loadT3dv(options = {}) {
   const base = new URL(options.base ? String(options.base) : '.', import.meta.url);
   const u = (p) => new URL(p, base);
-  const [coreFactory, coreWasm, dracoFactory, dracoWasm, fzstd] = await Promise.all([
+  const [coreFactory, coreWasm, dracoFactory, dracoWasm, zstddec] = await Promise.all([
     loadFactory(u('t3dv_core.js'), 'createT3dvCore'),
     readBytes(u('t3dv_core.wasm')),
     loadFactory(u('vendor/draco/draco_decoder.cjs'), 'DracoDecoderModule'),
     readBytes(u('vendor/draco/draco_decoder.wasm')),
-    import(u('vendor/fzstd.mjs').href),
+    import(u('vendor/zstddec.mjs').href),
   ]);
-  const draco = await dracoFactory({ wasmBinary: dracoWasm });
+  const zstd = new zstddec.ZSTDDecoder();
+  const [draco] = await Promise.all([dracoFactory({ wasmBinary: dracoWasm }), zstd.init()]);
   const m = await coreFactory({
     wasmBinary: coreWasm,
     print: (s) => console.log(s),
     printErr: (s) => console.error(s),
   });
   m.t3dvDraco = draco;
-  m.t3dvZstd = (bytes) => fzstd.decompress(bytes);
+  m.t3dvZstd = (bytes, capacity) => zstd.decode(bytes, capacity);
   return new T3dv(m, options.cacheMiB || 0);
 }
 

@@ -1,6 +1,6 @@
 // JavaScript side of web/src/t3dv_web.cpp's codec hooks (an emscripten --js-library).
-// Module.t3dvDraco (the draco3d decoder module) and Module.t3dvZstd (fzstd's decompress)
-// are set by web/t3dv.js. On failure each leaves a message in Module.t3dvLastError.
+// Module.t3dvDraco (the draco3d decoder module) and Module.t3dvZstd (zstddec's decode: the
+// zstd library's decoder in WebAssembly) are set by web/t3dv.js. On failure each leaves a message in Module.t3dvLastError.
 mergeInto(LibraryManager.library, {
   t3dvw_js_draco_decode: function (ptr, size, out) {
     const draco = Module["t3dvDraco"];
@@ -107,7 +107,10 @@ mergeInto(LibraryManager.library, {
       return -1;
     }
     try {
-      const out = zstd(HEAPU8.slice(src, src + size));
+      // zstddec copies the input into its own heap (a view suffices) and returns at most `cap`
+      // bytes: ZSTD_decompress with that capacity. It reports no error codes: a frame libzstd
+      // rejects comes back empty, which the C++ side rejects against the frame's declared size.
+      const out = zstd(HEAPU8.subarray(src, src + size), cap);
       if (out.length > cap) return -2;
       HEAPU8.set(out, dst);
       return out.length;
@@ -115,7 +118,6 @@ mergeInto(LibraryManager.library, {
       Module["t3dvLastError"] = String(e && e.message ? e.message : e);
       return -1;
     }
-
   },
   t3dvw_js_last_error_length: function () {
     const m = Module["t3dvLastError"] || "";

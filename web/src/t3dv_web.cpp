@@ -7,7 +7,8 @@
 // - Draco: the draco3d npm package's WASM decoder (Module.t3dvDraco, set by web/t3dv.js);
 // - zstd: the frame header and block walk are parsed here, in C++, exactly as libzstd's
 //   ZSTD_getFrameContentSize and ZSTD_findFrameCompressedSize do (RFC 8878; libzstd 1.5's
-//   rules, 64-bit window limit), the blocks are decompressed by fzstd (Module.t3dvZstd) and the
+//   rules, 64-bit window limit), the frame is decompressed by zstddec (Module.t3dvZstd: the zstd
+//   library's decoder compiled to WebAssembly) into at most the caller's capacity, and the
 //   frame's content checksum, when present, is verified here with XXH64 as libzstd does.
 // Everything the spec says about the results stays in the library code that calls the hooks.
 #include <emscripten/emscripten.h>
@@ -33,7 +34,7 @@ int t3dvw_js_draco_decode(const std::uint8_t* ptr, int size, std::uint32_t* out)
 void t3dvw_js_draco_take(float* positions, float* uvs, std::uint16_t* materials,
                          std::uint32_t* faces);
 
-// Decompresses the zstd frame at `src` into `dst` (capacity `cap`) with fzstd; returns the
+// Decompresses the zstd frame at `src` into `dst` (capacity `cap`) with zstddec; returns the
 // bytes produced, or -1 (Module.t3dvLastError says why), -2 when the output exceeds `cap`.
 double t3dvw_js_zstd_decompress(const std::uint8_t* src, int size, std::uint8_t* dst, int cap);
 
@@ -212,7 +213,7 @@ Status zstd_decompress_web(std::span<const std::uint8_t> frame, std::span<std::u
   if (total == 0) return parse_error("Src size is incorrect");
   const double n = t3dvw_js_zstd_decompress(frame.data(), int(total), out.data(), int(out.size()));
   if (n == -2) return parse_error("Destination buffer is too small");
-  if (n < 0) return parse_error("Data corruption detected (fzstd: " + js_last_error() + ")");
+  if (n < 0) return parse_error("Data corruption detected (zstddec: " + js_last_error() + ")");
   const std::size_t produced = std::size_t(n);
   if (h.size_declared && produced != h.content) return parse_error("Data corruption detected");
   if (h.checksum) {
