@@ -51,7 +51,7 @@ try {
 const t3dv = await loadT3dv();
 let file, f;
 try {
-  file = t3dv.open(bytes);
+  file = t3dv.open(bytes, { name: input });
   let target = frame;
   if (skim !== null) {
     const { timeline } = file.skimTimeline(skim);

@@ -3,7 +3,7 @@
 // The decoder is the library's own C++ (the decoder modules and the C interface, t3dv/t3dv.h)
 // compiled with emscripten, so it decodes bit-exactly; its Draco and zstd hooks call the
 // draco3d npm package's WASM decoder and zstddec's (the zstd library's decoder in WebAssembly;
-// see web/src/t3dv_web.cpp).
+// see web/src/t3dv_web.cpp). Types: t3dv.d.ts beside this file.
 //
 //   import { loadT3dv } from './t3dv.js';
 //   const t3dv = await loadT3dv();                  // fetches t3dv_core.wasm etc. beside this file
@@ -33,7 +33,12 @@ export const Status = Object.freeze({
 const NONE = 0xffffffff;
 const DECODE_NORMALS = 1;
 
-/** A failed call: `status` is a t3dv_status code, `message` the decoder's message. */
+/**
+ * A failed call: `status` is a t3dv_status code, `message` the decoder's message (naming the
+ * file: the `name` given to open/openStream). OUT_OF_MEMORY with `fatal` true: the WebAssembly
+ * instance aborted (its heap could not grow), so every file of that T3dv is unusable; load a
+ * new one with loadT3dv.
+ */
 export class T3dvError extends Error {
   /** @param {number} status @param {string} message */
   constructor(status, message) {
@@ -41,8 +46,15 @@ export class T3dvError extends Error {
     this.name = 'T3dvError';
     /** @type {number} */
     this.status = status;
+    /** @type {boolean} */
+    this.fatal = false;
   }
 }
+
+// Names the file in a decoder message: the C interface calls inputs from memory "<memory>" and
+// push streams "<stream>".
+const named = (message, name) =>
+  name ? message.replace(/<memory>|<stream>/, () => name) : message;
 
 const isNode = typeof process !== 'undefined' && !!(process.versions && process.versions.node);
 
@@ -104,7 +116,8 @@ export async function loadT3dv(options = {}) {
   const m = await coreFactory({
     wasmBinary: coreWasm,
     print: (s) => console.log(s),
-    printErr: (s) => console.error(s),
+    // emscripten prints "Aborted(...)" before it throws: T3dv.guard reports it instead.
+    printErr: (s) => { if (!/^Aborted\(/.test(s)) console.error(s); },
   });
   m.t3dvDraco = draco;
   m.t3dvZstd = (bytes, capacity) => zstd.decode(bytes, capacity);
@@ -132,14 +145,50 @@ export class T3dv {
     this.cacheMiB = cacheMiB;
     /** The SDK version ("0.1.0"). */
     this.version = m.UTF8ToString(m._t3dv_version_string());
+    /** Set when the instance aborted (out of memory): the fatal T3dvError's message. */
+    this.failed = null;
+  }
+
+  /**
+   * Runs `fn` (calls into the WebAssembly instance). An abort of the instance (with C++
+   * exceptions off, a failed allocation aborts it) becomes a fatal T3dvError OUT_OF_MEMORY
+   * naming `what`, and every later call on this T3dv throws it again.
+   */
+  guard(what, fn) {
+    if (this.failed) throw this.fatalError(this.failed);
+    try {
+      return fn();
+    } catch (e) {
+      if (!(e instanceof WebAssembly.RuntimeError)) throw e;
+      const heapMiB = (this.m.HEAPU8.length / 1048576).toFixed(0);
+      const aborted = /^Aborted\(/.test(String(e.message));
+      this.failed = aborted ?
+        `out of memory ${what} (the WebAssembly heap could not grow past ${heapMiB} MiB; ` +
+        'the decoder is unusable: reload it)' :
+        `the WebAssembly decoder crashed ${what} (${e.message}); the decoder is unusable: ` +
+        'reload it';
+      throw this.fatalError(this.failed);
+    }
+  }
+
+  fatalError(message) {
+    const e = new T3dvError(Status.OUT_OF_MEMORY, message);
+    e.fatal = true;
+    return e;
   }
 
   /**
    * Opens a whole .t3dv file held in memory (copied into the decoder's heap).
    * @param {Uint8Array|ArrayBuffer} bytes
+   * @param {{name?: string}} [options] the file's name or URL, for messages
    * @returns {T3dvFile}
    */
-  open(bytes) {
+  open(bytes, options = {}) {
+    const name = options.name || '';
+    return this.guard(`opening ${name || 'a file'}`, () => this.openNow(bytes, name));
+  }
+
+  openNow(bytes, name) {
     const data = bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes);
     const m = this.m;
     const dec = m._t3dvw_create(this.cacheMiB);
@@ -155,9 +204,9 @@ export class T3dv {
       const msg = m.UTF8ToString(m._t3dv_decoder_error(dec));
       m._t3dv_decoder_destroy(dec);
       m._free(ptr);
-      throw new T3dvError(s, msg);
+      throw new T3dvError(s, named(msg, name));
     }
-    return new T3dvFile(this, dec, ptr, false);
+    return new T3dvFile(this, dec, ptr, false, name);
   }
 
   /**
@@ -165,9 +214,15 @@ export class T3dv {
    * then end(). `info` is null until the index has arrived (a faststart file's first chunks);
    * ready(frame) says when a frame can be decoded; other calls throw T3dvError with status
    * NEED_MORE_INPUT until the chunks they read have arrived.
+   * @param {{name?: string}} [options] the stream's URL or name, for messages
    * @returns {T3dvFile}
    */
-  openStream() {
+  openStream(options = {}) {
+    const name = options.name || '';
+    return this.guard(`opening ${name || 'a stream'}`, () => this.openStreamNow(name));
+  }
+
+  openStreamNow(name) {
     const m = this.m;
     const dec = m._t3dvw_create(this.cacheMiB);
     if (!dec) throw new T3dvError(Status.OUT_OF_MEMORY, 'out of memory: decoder handle');
@@ -175,9 +230,9 @@ export class T3dv {
     if (s !== Status.OK) {
       const msg = m.UTF8ToString(m._t3dv_decoder_error(dec));
       m._t3dv_decoder_destroy(dec);
-      throw new T3dvError(s, msg);
+      throw new T3dvError(s, named(msg, name));
     }
-    return new T3dvFile(this, dec, 0, true);
+    return new T3dvFile(this, dec, 0, true, name);
   }
 }
 
@@ -220,20 +275,31 @@ export class T3dv {
  * @property {boolean} residual
  * @property {boolean} subdivided
  * @property {number} decodeMs wall time of the decode call
+ * @property {boolean} view true when the arrays are views over the decoder's memory
  */
 
-/** An open .t3dv file. Calls must not overlap (one thread, as in the C interface). */
+/**
+ * An open .t3dv file. Calls must not overlap (one thread, as in the C interface). Every method
+ * throws the fatal T3dvError once the instance has aborted (T3dv.failed).
+ */
 export class T3dvFile {
-  constructor(t3dv, dec, ptr, streaming) {
+  constructor(t3dv, dec, ptr, streaming, name = '') {
     this.t3dv = t3dv;
     this.m = t3dv.m;
     this.dec = dec;
     this.ptr = ptr;
     /** True for a push stream (T3dv.openStream). */
     this.streaming = streaming;
+    /** The name or URL given when opening ('' when none), used in messages. */
+    this.name = name;
     this.scratch = this.m._malloc(128);
     this._info = null;
     if (!streaming) this.loadInfo();
+  }
+
+  guard(what, fn) {
+    return this.t3dv.guard(`${what} of ${this.name || (this.streaming ? 'the stream' : 'the file')}`,
+                           fn);
   }
 
   /**
@@ -245,14 +311,18 @@ export class T3dvFile {
   }
 
   loadInfo() {
+    return this.guard('reading the index', () => this.loadInfoNow());
+  }
+
+  loadInfoNow() {
     const d = this.m._malloc(12 * 8);
     const s = this.m._t3dvw_file_info(this.dec, d);
     const v = Array.from(new Float64Array(this.m.HEAPU8.buffer, d, 12));
     this.m._free(d);
     if (s === Status.NEED_MORE_INPUT && this.streaming && !this.ended) return null;
     if (s === Status.NEED_MORE_INPUT) {
-      throw new T3dvError(Status.PARSE, 'truncated: the stream ended before the file\'s index ' +
-                          `arrived (${this.bytesReceived} bytes received)`);
+      throw new T3dvError(Status.PARSE, `truncated: ${this.name || 'the stream'} ended before ` +
+                          `the file's index arrived (${this.bytesReceived} bytes received)`);
     }
     this.check(s);
     this._info = {
@@ -270,18 +340,23 @@ export class T3dvFile {
    */
   push(bytes) {
     const data = bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes);
-    const m = this.m;
-    const p = m._malloc(Math.max(1, data.length));
-    if (!p) throw new T3dvError(Status.OUT_OF_MEMORY, `out of memory: ${data.length} bytes`);
-    m.HEAPU8.set(data, p);
-    const s = m._t3dv_decoder_push(this.dec, p, data.length);
-    m._free(p);
-    this.check(s);
+    this.guard(`receiving byte ${this.bytesReceived}`, () => {
+      const m = this.m;
+      const p = m._malloc(Math.max(1, data.length));
+      if (!p) {
+        throw new T3dvError(Status.OUT_OF_MEMORY, `out of memory: ${data.length} bytes of ` +
+                            `${this.name || 'the stream'}`);
+      }
+      m.HEAPU8.set(data, p);
+      const s = m._t3dv_decoder_push(this.dec, p, data.length);
+      m._free(p);
+      this.check(s);
+    });
   }
 
   /** Ends a push stream (throws when the file has not fully arrived: truncated). */
   end() {
-    this.check(this.m._t3dv_decoder_push_end(this.dec));
+    this.guard('ending', () => this.check(this.m._t3dv_decoder_push_end(this.dec)));
     this.ended = true;
   }
 
@@ -292,10 +367,12 @@ export class T3dvFile {
    * @returns {boolean}
    */
   ready(frame) {
-    const s = this.m._t3dv_frame_ready(this.dec, frame >>> 0);
+    const s = this.guard(`checking frame ${frame}`,
+                         () => this.m._t3dv_frame_ready(this.dec, frame >>> 0));
     if (s === Status.NEED_MORE_INPUT && !this.ended) return false;
     if (s === Status.NEED_MORE_INPUT) {
-      throw new T3dvError(Status.PARSE, `truncated: frame ${frame}'s chunks never arrived`);
+      throw new T3dvError(Status.PARSE, `truncated: frame ${frame}'s chunks never arrived ` +
+                          `(${this.name || 'the stream'})`);
     }
     this.check(s);
     return true;
@@ -303,7 +380,7 @@ export class T3dvFile {
 
   /** The bytes a push stream has received (the file size for other inputs). */
   get bytesReceived() {
-    return this.m._t3dvw_stream_bytes(this.dec);
+    return this.t3dv.failed ? 0 : this.m._t3dvw_stream_bytes(this.dec);
   }
 
   /**
@@ -314,13 +391,16 @@ export class T3dvFile {
    * @returns {number}
    */
   prefetch(first, count) {
-    this.check(this.m._t3dv_prefetch(this.dec, first >>> 0, count >>> 0, this.scratch));
-    return this.u32(0);
+    return this.guard(`prefetching keyframes for frame ${first}`, () => {
+      this.check(this.m._t3dv_prefetch(this.dec, first >>> 0, count >>> 0, this.scratch));
+      return this.u32(0);
+    });
   }
 
   check(status) {
     if (status !== Status.OK) {
-      throw new T3dvError(status, this.m.UTF8ToString(this.m._t3dv_decoder_error(this.dec)));
+      throw new T3dvError(status, named(this.m.UTF8ToString(this.m._t3dv_decoder_error(this.dec)),
+                                        this.name));
     }
   }
 
@@ -329,37 +409,51 @@ export class T3dvFile {
   }
 
   /**
-   * Decodes frame `frame` (0-based, full timeline). The arrays are copies (transferable).
+   * Decodes frame `frame` (0-based, full timeline). The arrays are copies (transferable), or
+   * with `view: true` views over the decoder's memory (no copy: the fastest, as
+   * t3dv_get_frame_view), valid only until the next call on any file of this T3dv (a later call
+   * may move the memory; copy what must outlive it).
    * @param {number} frame
-   * @param {{normals?: boolean}} [options] normals default true
+   * @param {{normals?: boolean, view?: boolean}} [options] normals default true, view false
    * @returns {DecodedFrame}
    */
   decode(frame, options = {}) {
     const m = this.m;
     const normals = options.normals !== false;
+    const view = options.view === true;
     const t0 = performance.now();
-    this.check(m._t3dvw_decode(this.dec, frame >>> 0, normals ? DECODE_NORMALS : 0,
-                               this.scratch));
+    this.guard(`decoding frame ${frame}`, () => this.check(
+      m._t3dvw_decode(this.dec, frame >>> 0, normals ? DECODE_NORMALS : 0, this.scratch)));
     const decodeMs = performance.now() - t0;
     const nv = this.u32(2), nt = this.u32(3), ns = this.u32(4);
-    const f32 = (p, n) => new Float32Array(m.HEAPU8.buffer, p, n).slice();
+    const buffer = m.HEAPU8.buffer;
+    // Copies are new arrays filled with set(): in Chromium about 3x faster than slice() of a
+    // view over the WebAssembly memory.
+    const copy = (a) => {
+      const c = new a.constructor(a.length);
+      c.set(a);
+      return c;
+    };
+    const f32 = view ? (p, n) => new Float32Array(buffer, p, n) :
+      (p, n) => copy(new Float32Array(buffer, p, n));
+    const indices = new Uint32Array(buffer, this.u32(13), 3 * nt);
     const out = {
       frame: this.u32(0), keyframe: this.u32(1), vertexCount: nv, triangleCount: nt,
       positions: f32(this.u32(10), 3 * nv),
       normals: this.u32(6) ? f32(this.u32(11), 3 * nv) : null,
       uvs: this.u32(5) ? f32(this.u32(12), 2 * nv) : null,
-      indices: new Uint32Array(m.HEAPU8.buffer, this.u32(13), 3 * nt).slice(),
+      indices: view ? indices : copy(indices),
       submeshes: [],
       interpolated: this.u32(7) === 1, residual: this.u32(8) === 1, subdivided: this.u32(9) === 1,
-      decodeMs,
+      decodeMs, view,
     };
-    const sp = this.u32(14);
+    const words = new Uint32Array(buffer, this.u32(14), 6 * ns);
+    const floats = new Float32Array(buffer, this.u32(14), 6 * ns);
     for (let i = 0; i < ns; ++i) {
-      const w = new Uint32Array(m.HEAPU8.buffer, sp + 24 * i, 3);
-      const c = new Float32Array(m.HEAPU8.buffer, sp + 24 * i + 12, 3);
       out.submeshes.push({
-        firstTriangle: w[0], triangleCount: w[1], texture: w[2] === NONE ? null : w[2],
-        diffuse: Array.from(c),
+        firstTriangle: words[6 * i], triangleCount: words[6 * i + 1],
+        texture: words[6 * i + 2] === NONE ? null : words[6 * i + 2],
+        diffuse: [floats[6 * i + 3], floats[6 * i + 4], floats[6 * i + 5]],
       });
     }
     return out;
@@ -372,7 +466,8 @@ export class T3dvFile {
    */
   texture(texture) {
     const m = this.m;
-    this.check(m._t3dvw_texture(this.dec, texture >>> 0, this.scratch));
+    this.guard(`reading texture ${texture}`,
+               () => this.check(m._t3dvw_texture(this.dec, texture >>> 0, this.scratch)));
     const format = this.u32(0) === 2 ? 'jpeg' : 'png';
     return {
       format, mime: `image/${format}`, width: this.u32(1), height: this.u32(2),
@@ -385,7 +480,8 @@ export class T3dvFile {
    * @returns {{frameCount: number, classCount: number, labelCount: number}|null}
    */
   dictionaryInfo() {
-    const s = this.m._t3dvw_dictionary_info(this.dec, this.scratch);
+    const s = this.guard('reading the dictionary',
+                         () => this.m._t3dvw_dictionary_info(this.dec, this.scratch));
     if (s === Status.NOT_FOUND) return null;
     this.check(s);
     return { frameCount: this.u32(0), classCount: this.u32(1), labelCount: this.u32(2) };
@@ -398,7 +494,8 @@ export class T3dvFile {
    */
   frameClass(frame) {
     const m = this.m;
-    const s = m._t3dv_get_frame_class(this.dec, frame >>> 0, this.scratch, this.scratch + 4);
+    const s = this.guard(`reading frame ${frame}'s class`, () =>
+      m._t3dv_get_frame_class(this.dec, frame >>> 0, this.scratch, this.scratch + 4));
     if (s === Status.NOT_FOUND) return null;
     this.check(s);
     const classId = this.u32(0), label = this.u32(1);
@@ -411,7 +508,7 @@ export class T3dvFile {
    * @returns {number[]}
    */
   skimLevels() {
-    const s = this.m._t3dvw_skim_levels(this.dec, this.scratch);
+    const s = this.guard('reading the skims', () => this.m._t3dvw_skim_levels(this.dec, this.scratch));
     if (s === Status.NOT_FOUND) return [];
     this.check(s);
     return Array.from(new Uint32Array(this.m.HEAPU8.buffer, this.u32(0), this.u32(1)));
@@ -424,7 +521,8 @@ export class T3dvFile {
    */
   skimTimeline(level) {
     const m = this.m;
-    this.check(m._t3dvw_skim_timeline(this.dec, level >>> 0, this.scratch));
+    this.guard(`reading skim level ${level}`,
+               () => this.check(m._t3dvw_skim_timeline(this.dec, level >>> 0, this.scratch)));
     return {
       timeline: new Uint32Array(m.HEAPU8.buffer, this.u32(0), this.u32(1)).slice(),
       stored: new Uint32Array(m.HEAPU8.buffer, this.u32(2), this.u32(3)).slice(),
@@ -434,6 +532,10 @@ export class T3dvFile {
   /** Frees the decoder handle and the input. */
   close() {
     if (!this.dec) return;
+    if (this.t3dv.failed) {  // the instance is gone: nothing to free
+      this.dec = 0;
+      return;
+    }
     this.m._t3dv_decoder_destroy(this.dec);
     if (this.ptr) this.m._free(this.ptr);
     this.m._free(this.scratch);
