@@ -77,6 +77,10 @@ const st = {
   playing: false, posF: 0, shownPos: -1, requestedPos: -1, inflight: false, wantPos: null,
   lastFrame: null, shownCount: 0, waiters: [], shownTimes: [],
   streamed: false, bytesPushed: 0, firstShownBytes: null, fileBytes: 0, streamDone: false,
+  // Playback timing (t3dvTest.playStats): when each position fell due, frames shown while
+  // playing, those shown more than one frame interval after they fell due, and positions
+  // skipped (fell due but never shown: the player was behind).
+  due: new Map(), played: 0, late: 0, skipped: 0, lastDuePos: -1,
 };
 
 function showError(message) {
@@ -137,7 +141,7 @@ async function openBuffer(buffer, name) {
   setStatus(`decoding ${name}…`);
   ui.source.textContent = name;
   st.streamed = false;
-  const r = await request({ type: 'open', buffer }, [buffer]);
+  const r = await request({ type: 'open', buffer, name }, [buffer]);
   await applyOpened(r);
 }
 
@@ -237,7 +241,8 @@ function requestPos(pos) {
   const ahead = st.playing && aheadPos !== null ? st.timeline[aheadPos] : undefined;
   request({ type: 'decode', frame, ahead })
     .then((f) => show(pos, f))
-    .catch((e) => showError(`frame ${frame}: ${e.message}`))
+    .catch((e) => showError(/ of |frame \d/.test(e.message) ? e.message :
+                                                            `frame ${frame}: ${e.message}`))
     .finally(() => {
       st.inflight = false;
       if (st.wantPos !== null && st.state === 'ready') {
@@ -249,25 +254,66 @@ function requestPos(pos) {
     });
 }
 
+let topology = null;  // {key, indices, uvs} of the frames shown (worker.js sends it on change)
+let attrs = null;  // the shown geometry's position and normal attributes, refilled per frame
 function show(pos, f) {
-  const g = new THREE.BufferGeometry();
-  g.setAttribute('position', new THREE.BufferAttribute(f.positions, 3));
-  if (f.normals) g.setAttribute('normal', new THREE.BufferAttribute(f.normals, 3));
-  if (f.uvs) g.setAttribute('uv', new THREE.BufferAttribute(f.uvs, 2));
-  g.setIndex(new THREE.BufferAttribute(f.indices, 1));
-  const mats = [];
-  f.submeshes.forEach((s, i) => {
-    g.addGroup(3 * s.firstTriangle, 3 * s.triangleCount, i);
-    mats.push(materialFor(s));
-  });
-  if (!mesh) {
-    mesh = new THREE.Mesh(g, mats);
-    scene.add(mesh);
-  } else {
-    mesh.geometry.dispose();
-    mesh.geometry = g;
-    mesh.material = mats;
+  const due = st.due.get(pos);
+  if (due !== undefined) {
+    st.due.delete(pos);
+    // Positions that fell due before this one and were never shown: dropped, so late.
+    for (const [k, t] of st.due) {
+      if (t < due) {
+        st.due.delete(k);
+        st.skipped++;
+      }
+    }
+    st.played++;
+    if (performance.now() - due > 1000 / (st.info.fps * Number(ui.speed.value))) st.late++;
   }
+  const fresh = f.indices !== null;  // connectivity sent with this frame: a new geometry
+  if (fresh) topology = { key: f.topology, indices: f.indices, uvs: f.uvs };
+  if (!topology || topology.key !== f.topology) {
+    showError(`frame ${f.frame}: its connectivity was not received`);
+    return;
+  }
+  f.indices = topology.indices;
+  f.uvs = topology.uvs;
+  if (mesh && !fresh && mesh.userData.topology === f.topology && !!f.normals === !!attrs.normal) {
+    // Same connectivity: the new positions and normals into the existing buffers.
+    attrs.position.array.set(f.positions);
+    attrs.position.needsUpdate = true;
+    if (f.normals) {
+      attrs.normal.array.set(f.normals);
+      attrs.normal.needsUpdate = true;
+    }
+  } else {
+    const g = new THREE.BufferGeometry();
+    attrs = { position: new THREE.BufferAttribute(f.positions.slice(), 3),
+              normal: f.normals ? new THREE.BufferAttribute(f.normals.slice(), 3) : null };
+    attrs.position.setUsage(THREE.DynamicDrawUsage);
+    g.setAttribute('position', attrs.position);
+    if (attrs.normal) {
+      attrs.normal.setUsage(THREE.DynamicDrawUsage);
+      g.setAttribute('normal', attrs.normal);
+    }
+    if (f.uvs) g.setAttribute('uv', new THREE.BufferAttribute(f.uvs, 2));
+    g.setIndex(new THREE.BufferAttribute(f.indices, 1));
+    const mats = [];
+    f.submeshes.forEach((s, i) => {
+      g.addGroup(3 * s.firstTriangle, 3 * s.triangleCount, i);
+      mats.push(materialFor(s));
+    });
+    if (!mesh) {
+      mesh = new THREE.Mesh(g, mats);
+      scene.add(mesh);
+    } else {
+      mesh.geometry.dispose();
+      mesh.geometry = g;
+      mesh.material = mats;
+    }
+    mesh.userData.topology = f.topology;
+  }
+  const g = mesh.geometry;
   if (!fitted) {
     g.computeBoundingSphere();
     const s = g.boundingSphere;
@@ -330,6 +376,14 @@ function tick(now) {
       }
     }
     const pos = Math.floor(st.posF);
+    if (pos !== st.lastDuePos) {
+      // The moment pos fell due: when posF crossed it, within this tick.
+      const rate = st.info.fps * Number(ui.speed.value);
+      st.due.set(pos, now - ((st.posF - pos) / rate) * 1000);
+      if (st.lastDuePos >= 0 && pos > st.lastDuePos + 1) st.skipped += pos - st.lastDuePos - 1;
+      if (st.due.size > 64) st.due.delete(st.due.keys().next().value);
+      st.lastDuePos = pos;
+    }
     if (pos !== st.requestedPos && pos !== st.wantPos) requestPos(pos);
   }
   const fps = st.shownTimes.length > 1 ?
@@ -386,7 +440,7 @@ async function openUrl(src) {
   st.bytesPushed = 0;
   st.firstShownBytes = null;
   st.fileBytes = Number(r.headers.get('content-length')) || 0;
-  const opening = request({ type: 'stream' });
+  const opening = request({ type: 'stream', name: src });
   const reader = r.body.getReader();
   const pump = (async () => {
     for (;;) {
@@ -441,6 +495,16 @@ window.t3dvTest = {
   seek: (pos) => seek(pos),
   play: () => setPlaying(true),
   pause: () => setPlaying(false),
+  /** Playback timing since resetPlayStats: frames shown while playing, those shown more than
+   * one frame interval after they fell due, positions skipped. */
+  get playStats() { return { played: st.played, late: st.late, skipped: st.skipped }; },
+  resetPlayStats: () => {
+    st.due.clear();
+    st.played = st.late = st.skipped = 0;
+    st.lastDuePos = -1;
+  },
+  /** Memory of the page's decoder thread: its WebAssembly heaps (bytes). */
+  workerMemory: () => request({ type: 'memory' }),
   setLevel: (l) => {
     setLevel(l);
     return seek(0);

@@ -1,12 +1,15 @@
 // The player's decoder thread: owns the WASM decoder and the open file, answers the page's
-// requests in order, and transfers the decoded arrays (no per-frame copy on the way back).
+// requests in order, and transfers the decoded arrays: the frame is decoded in place (views
+// over the decoder's memory), its positions and normals copied once into buffers that are
+// transferred; its connectivity (indices, UVs) only when it differs from the last frame sent
+// (a new keyframe, or subdivision on or off), otherwise null with the same `topology` key.
 //
-// Requests:  {type: 'open', id, buffer}         -> {type: 'opened', id, info, ...}
-//            {type: 'decode', id, frame, ahead} -> {type: 'frame', id, frame...}
+// Requests:  {type: 'open', id, buffer, name}   -> {type: 'opened', id, info, ...}
+//            {type: 'decode', id, frame, ahead} -> {type: 'frame', id, frame, topology...}
 // `ahead` (optional) is a frame the play head reaches soon: decoded when the thread is idle and
 // thrown away, so that its keyframe is in the decoder's cache before it is needed (keyframe
 // loads are ~30x a cached frame's decode).
-//            {type: 'stream', id}               -> {type: 'opened', id, ...} once the index and
+//            {type: 'stream', id, name}         -> {type: 'opened', id, ...} once the index and
 //                                                  the textures have arrived
 //            {type: 'chunk', buffer}            (push stream bytes, in file order; no reply)
 //            {type: 'end'}                      (the transfer is complete)
@@ -16,6 +19,8 @@
 import { loadT3dv } from './t3dv.js';
 
 const ready = loadT3dv();
+let decoder = null;  // the loaded T3dv, for the memory request
+ready.then((t) => { decoder = t; }, () => {});
 let file = null;
 
 const NEED_MORE_INPUT = 10;
@@ -76,15 +81,25 @@ function opened(id) {
   return true;
 }
 
+let sentTopology = null;  // the topology key of the last frame sent
 function decode(id, frame) {
-  const f = file.decode(frame, { normals: true });
+  const v = file.decode(frame, { normals: true, view: true });
+  const topology = `${v.keyframe}:${v.subdivided}:${v.vertexCount}:${v.triangleCount}`;
+  const fresh = topology !== sentTopology;
+  const f = {
+    ...v, view: false, topology,
+    positions: v.positions.slice(), normals: v.normals ? v.normals.slice() : null,
+    uvs: fresh && v.uvs ? v.uvs.slice() : null, indices: fresh ? v.indices.slice() : null,
+  };
+  sentTopology = topology;
   let c = null;
   try {
     c = file.info.hasDictionary ? file.frameClass(frame) : null;
   } catch (e) {
     if (!later(e)) throw e;  // a stream's dictionary comes last
   }
-  const transfer = [f.positions.buffer, f.indices.buffer];
+  const transfer = [f.positions.buffer];
+  if (f.indices) transfer.push(f.indices.buffer);
   if (f.normals) transfer.push(f.normals.buffer);
   if (f.uvs) transfer.push(f.uvs.buffer);
   postMessage({ type: 'frame', id, ...f, classId: c ? c.classId : null,
@@ -99,7 +114,7 @@ function schedulePrefetch(frame) {
   prefetchTimer = setTimeout(() => {
     try {
       if (file && frame < file.info.frameCount && (!file.streaming || file.ready(frame))) {
-        file.decode(frame, { normals: false });
+        file.decode(frame, { normals: false, view: true });
         prefetched.add(frame);
         if (prefetched.size > 64) prefetched.clear();
       }
@@ -164,7 +179,8 @@ async function handle(msg) {
       if (file) file.close();
       file = null;
       prefetched.clear();
-      file = t3dv.open(new Uint8Array(msg.buffer));
+      sentTopology = null;
+      file = t3dv.open(new Uint8Array(msg.buffer), { name: msg.name });
       opened(msg.id);
     } else if (msg.type === 'stream') {
       if (file) file.close();
@@ -172,8 +188,12 @@ async function handle(msg) {
       prefetched.clear();
       metaSent = false;
       waiting = null;
-      file = t3dv.openStream();
+      sentTopology = null;
+      file = t3dv.openStream({ name: msg.name });
       streamId = msg.id;
+    } else if (msg.type === 'memory') {
+      postMessage({ type: 'memory', id: msg.id, core: decoder.m.HEAPU8.length,
+                    draco: decoder.m.t3dvDraco.HEAPU8.length });
     } else if (msg.type === 'decode') {
       if (!file) throw new Error('no file open');
       if (file.streaming && !file.ready(msg.frame)) {

@@ -118,8 +118,9 @@ try {
 
   // Errors are shown on the page.
   for (const [src, want, what] of [
-    ['/data/damaged.t3dv', /truncated|corrupt|parse/i, 'a damaged file'],
-    ['/data/major.t3dv', /unsupported/i, 'a newer major version'],
+    ['/data/damaged.t3dv', /(truncated|corrupt|parse).*\/data\/damaged\.t3dv/i,
+     'a damaged file (naming its URL)'],
+    ['/data/major.t3dv', /unsupported.*\/data\/major\.t3dv/i, 'a newer major version (naming its URL)'],
     ['/data/missing.t3dv', /cannot fetch .*404/i, 'a failed fetch'],
   ]) {
     const p = await openPage(src);
