@@ -1,7 +1,7 @@
 # The web parts (web/, cmake/t3dvWeb.cmake), release builds with emscripten, node and npm only.
 # web.conformance: the WebAssembly decoder's Node adapter (build/<preset>/web/decode.mjs) as a
 # decoder command of the conformance runner, over every frame of every vector (bit-exactness
-# with draco3d's and fzstd's decoders behind the codec hooks).
+# with draco3d's and zstddec's decoders behind the codec hooks).
 if(T3DV_WEB_ENABLED)
   add_test(NAME web.conformance
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/conformance/run --all --decoder
@@ -28,4 +28,20 @@ if(T3DV_WEB_ENABLED)
                    --t3dv $<TARGET_FILE:t3dv> --c-decode $<TARGET_FILE:t3dv_c_decode>
                    --source ${PROJECT_SOURCE_DIR})
   set_tests_properties(web.stream PROPERTIES LABELS "web" TIMEOUT 300)
+endif()
+# web.oom: a failed allocation in the WebAssembly decoder (exceptions off: the instance aborts)
+# becomes a fatal T3dvError OUT_OF_MEMORY naming the frame and the file (web/test/oom_test.mjs).
+if(T3DV_WEB_ENABLED)
+  add_test(NAME web.oom
+           COMMAND ${T3DV_NODE} ${PROJECT_SOURCE_DIR}/web/test/oom_test.mjs --web ${T3DV_WEB_DIR}
+                   --vector ${PROJECT_SOURCE_DIR}/conformance/vectors/single_mesh.t3dv)
+  set_tests_properties(web.oom PROPERTIES LABELS "web" TIMEOUT 120)
+endif()
+# web.types: web/t3dv.d.ts type-checks a typed example (web/test/types/example.ts) with the
+# pinned TypeScript compiler (tsc --strict --noEmit).
+if(T3DV_WEB_ENABLED)
+  add_test(NAME web.types
+           COMMAND ${T3DV_NODE} ${PROJECT_BINARY_DIR}/web-deps/node_modules/typescript/bin/tsc
+                   -p ${PROJECT_SOURCE_DIR}/web/test/types)
+  set_tests_properties(web.types PROPERTIES LABELS "web" TIMEOUT 120)
 endif()

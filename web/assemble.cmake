@@ -14,6 +14,7 @@ function(put from to)
   configure_file(${from} ${to} COPYONLY)  # copies only when changed
 endfunction()
 put(${SRC}/t3dv.js ${OUT}/t3dv.js)
+put(${SRC}/t3dv.d.ts ${OUT}/t3dv.d.ts)
 put(${SRC}/decode.mjs ${OUT}/decode.mjs)
 # Node treats the .js files here as ES modules (t3dv.js, the player's).
 file(WRITE ${OUT}/package.json.new "{\"type\": \"module\", \"private\": true}\n")
