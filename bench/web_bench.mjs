@@ -1,14 +1,23 @@
 #!/usr/bin/env node
-// The web decoder in headless Chromium against per-frame Draco (issue 22), run on demand:
+// The web decoder in headless Chromium against the native decoder and per-frame Draco (issue
+// 22), run on demand:
 //
-//   node bench/web_bench.mjs [--frames 60] [--triangles 30000] [--build build/release]
+//   node bench/web_bench.mjs [--frames 300] [--triangles 30000] [--play-seconds S]
+//                            [--viewport 800x600] [--build build/release]
 //
 // Makes a capture (t3dv synth), encodes it with t3dv (default quality) and every frame with
-// Debian's draco_encoder (cl 7, qp 11, qt 10: the README's Draco baseline), then in one
-// Chromium page, on the same frames: t3dv decode ms per frame with the keyframe cached,
-// keyframe load ms (the first frame of each keyframe in a fresh handle), and draco3d's WASM
-// decode ms per frame (arrays extracted, as the t3dv decode returns them). Prints medians and
-// the shipped sizes.
+// Debian's draco_encoder (cl 7, qp 11, qt 10: the README's Draco baseline), then, in one run:
+// - in a Chromium page (cross-origin isolated: 5 µs timers), on the same frames: t3dv decode ms
+//   per frame with the keyframe cached (medians over every such frame of 5 passes), in place
+//   (views over the decoder's memory, as t3dv_get_frame_view) and copied out, with and without
+//   normals; keyframe load ms (the first frame of each keyframe in a fresh handle); draco3d's
+//   WASM decode ms per frame (arrays extracted);
+// - the native decoder on the same file (bench_capi, normals off), and the ratios;
+// - the player page playing the file at its fps (looping, for --play-seconds, default one pass
+//   of the file): frames shown per second, frames shown more than one frame interval after they
+//   fell due, positions skipped; the page's memory (JS heaps of the page and its decoder
+//   thread, the WebAssembly heaps);
+// - the shipped sizes.
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readdirSync, rmSync, statSync } from 'node:fs';
 import { createRequire } from 'node:module';
@@ -17,7 +26,7 @@ import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const here = dirname(fileURLToPath(import.meta.url));
-const opt = { frames: '60', triangles: '30000', build: join(here, '..', 'build', 'release') };
+const opt = { frames: '300', triangles: '30000', build: join(here, '..', 'build', 'release') };
 for (let i = 2; i < process.argv.length; i += 2) opt[process.argv[i].slice(2)] = process.argv[i + 1];
 const build = resolve(opt.build);
 const web = join(build, 'web');
@@ -37,10 +46,11 @@ for (const f of objs) {
 }
 const drcBytes = objs.reduce((s, f) => s + statSync(join(tmp, f.replace('.obj', '.drc'))).size, 0);
 
-const server = await startServer({ root: web, data: tmp });
+const server = await startServer({ root: web, data: tmp, isolated: true });
 const browser = await puppeteer.launch({
   executablePath: '/usr/bin/chromium', headless: true,
-  args: ['--no-sandbox', '--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+  args: ['--no-sandbox', '--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+         '--enable-precise-memory-info', '--window-size=800,600'],
 });
 try {
   const page = await browser.newPage();
@@ -52,30 +62,56 @@ try {
     const bytes = new Uint8Array(await (await fetch('/data/clip.t3dv')).arrayBuffer());
     const file = t3dv.open(bytes);
     const n = file.info.frameCount;
-    // Passes of sequential decoding; a pass's time over its frames whose keyframe was the
-    // previous frame's (page timers are coarse: whole passes, not single calls, are timed).
+    // Passes of sequential decoding: every call timed (5 µs timers when isolated), the frames
+    // whose keyframe was the previous frame's kept.
     const first = {};
-    const pass = (normals) => {
-      let prev = -1, cachedMs = 0, cachedN = 0;
+    const pass = (options, into) => {
+      let prev = -1;
       for (let i = 0; i < n; ++i) {
         const t0 = performance.now();
-        const f = file.decode(i, { normals });
+        const f = file.decode(i, options);
         const dt = performance.now() - t0;
-        if (f.keyframe === prev) {
-          cachedMs += dt;
-          ++cachedN;
-        }
+        if (f.keyframe === prev) into.push(dt);
         prev = f.keyframe;
         if (!(f.keyframe in first)) first[f.keyframe] = i;
       }
-      return cachedMs / cachedN;
     };
-    pass(true);
-    const cached = [], cachedOff = [];
+    const modes = {
+      view: { normals: false, view: true }, copy: { normals: false },
+      viewNormals: { normals: true, view: true }, copyNormals: { normals: true },
+    };
+    const cached = {};
+    for (const k of Object.keys(modes)) cached[k] = [];
+    cached.into = [];
+    // In place, then copied into the caller's own arrays, reused from frame to frame (as
+    // bench_capi's decode+copies and a player refilling its vertex buffers do).
+    const own = {};
+    const into = (i) => {
+      const f = file.decode(i, modes.view);
+      for (const a of ['positions', 'uvs', 'indices']) {
+        if (!f[a]) continue;
+        if (!own[a] || own[a].length !== f[a].length) own[a] = new f[a].constructor(f[a].length);
+        own[a].set(f[a]);
+      }
+      return f;
+    };
+    const passInto = (out) => {
+      let prev = -1;
+      for (let i = 0; i < n; ++i) {
+        const t0 = performance.now();
+        const f = into(i);
+        const dt = performance.now() - t0;
+        if (f.keyframe === prev) out.push(dt);
+        prev = f.keyframe;
+      }
+    };
+    pass(modes.copy, []);
     for (let p = 0; p < 5; ++p) {
-      cached.push(pass(true));
-      cachedOff.push(pass(false));
+      for (const [k, o] of Object.entries(modes)) pass(o, cached[k]);
+      passInto(cached.into);
     }
+    const cachedN = cached.view.length;
+    for (const k of Object.keys(cached)) cached[k] = med(cached[k]);
     file.close();
     const loads = [];
     for (let rep = 0; rep < 3; ++rep) {
@@ -115,32 +151,89 @@ try {
         if (pass > 0) dms.push(performance.now() - t0);
       }
     }
-    return { n, keyframes: Object.keys(first).length, cached: med(cached), cachedN: cached.length,
-             cachedOff: med(cachedOff),
+    return { n, keyframes: Object.keys(first).length, cached, cachedN,
              load: med(loads), loadN: loads.length, draco: med(dms), dracoN: dms.length,
-             fileBytes: bytes.length, ua: navigator.userAgent };
+             fileBytes: bytes.length, ua: navigator.userAgent, isolated: crossOriginIsolated };
   }, objs.map((f) => f.replace('.obj', '.drc')));
+  await page.close();
+  const native = join(build, 'bin', 'bench_capi');
+  let nat = null;
+  if (statSync(native, { throwIfNoEntry: false })) {
+    const text = run(native, [join(tmp, 'clip.t3dv'), '5']).toString().trim();
+    const m = text.match(/C decode\+view ([0-9.]+).*C decode\+copies ([0-9.]+)/);
+    nat = { text, view: Number(m[1]), copy: Number(m[2]) };
+  }
+
+  // The player page playing the file at its fps.
+  const player = await browser.newPage();
+  const [vw, vh] = (opt.viewport || '800x600').split('x').map(Number);
+  await player.setViewport({ width: vw, height: vh });
+  await player.goto(`${server.url}index.html?src=/data/clip.t3dv`);
+  await player.waitForFunction(() => window.t3dvTest && window.t3dvTest.state === 'ready' &&
+                               window.t3dvTest.shownCount > 0, { timeout: 120000 });
+  const fps = await player.evaluate(() => window.t3dvTest.info.fps);
+  const seconds = Number(opt['play-seconds'] || r.n / fps);
+  await player.evaluate(() => {
+    document.getElementById('loop').checked = true;
+    window.t3dvTest.resetPlayStats();
+    // The page's own frame rate (requestAnimationFrame callbacks: each renders the scene).
+    window.benchRaf = 0;
+    const count = () => { window.benchRaf++; requestAnimationFrame(count); };
+    requestAnimationFrame(count);
+    window.t3dvTest.play();
+  });
+  const t0 = Date.now();
+  await new Promise((ok) => setTimeout(ok, 1000 * seconds));
+  const play = await player.evaluate(() => {
+    window.t3dvTest.pause();
+    return { ...window.t3dvTest.playStats, raf: window.benchRaf,
+             decodeMs: Number(document.getElementById('decode').textContent) };
+  });
+  const playS = (Date.now() - t0) / 1000;
+  const pageHeap = await (await player.target().createCDPSession()).send('Runtime.getHeapUsage');
+  const workers = player.workers();
+  const workerHeap = workers.length ? await workers[0].client.send('Runtime.getHeapUsage') : null;
+  const wasm = await player.evaluate(() => window.t3dvTest.workerMemory());
+  await player.close();
+
   const size = (f) => statSync(join(web, f)).size;
   const core = size('t3dv_core.wasm') + size('t3dv_core.js') + size('t3dv.js');
   const deps = size('vendor/draco/draco_decoder.wasm') + size('vendor/draco/draco_decoder.cjs') +
-               size('vendor/fzstd.mjs');
+               size('vendor/zstddec.mjs');
+  const mib = (b) => `${(b / 1048576).toFixed(1)} MiB`;
+  const c = r.cached;
   console.log(`${r.ua.match(/Chrome\/\S+/)[0]}, ${r.n} frames of ~${opt.triangles} triangles, ` +
-              `${r.keyframes} keyframes`);
-  console.log(`t3dv decode, keyframe cached (median of ${r.cachedN} passes): ` +
-              `${r.cached.toFixed(3)} ms/frame with normals, ${r.cachedOff.toFixed(3)} without`);
-  console.log(`t3dv keyframe load (median of ${r.loadN}):             ${r.load.toFixed(2)} ms`);
-  console.log(`draco3d decode per frame (median of ${r.dracoN}):       ${r.draco.toFixed(2)} ms/frame`);
-  console.log(`bytes per frame: t3dv ${(r.fileBytes / r.n).toFixed(0)} (texture included), ` +
-              `Draco ${(drcBytes / objs.length).toFixed(0)} (geometry only)`);
-  console.log(`shipped: t3dv_core.wasm + t3dv_core.js + t3dv.js ${core} bytes; with draco3d and ` +
-              `fzstd ${core + deps} bytes`);
-  const native = join(build, 'bin', 'bench_capi');
-  if (statSync(native, { throwIfNoEntry: false })) {
-    console.log('native, same file (bench_capi, normals off):');
-    console.log(run(native, [join(tmp, 'clip.t3dv'), '5']).toString().trim());
+              `${r.keyframes} keyframes, ${(r.fileBytes / 1048576).toFixed(2)} MiB` +
+              (r.isolated ? '' : ' (page not cross-origin isolated: 100 µs timers)'));
+  console.log(`t3dv decode, keyframe cached (median of ${r.cachedN} frames, 5 passes), ms/frame:`);
+  console.log(`  in place (views):  ${c.view.toFixed(3)} without normals, ` +
+              `${c.viewNormals.toFixed(3)} with`);
+  console.log(`  copied out:        ${c.copy.toFixed(3)} without normals, ` +
+              `${c.copyNormals.toFixed(3)} with (new arrays per frame)`);
+  console.log(`  in place + copied into reused arrays: ${c.into.toFixed(3)} without normals`);
+  if (nat) {
+    console.log(`native, same file, same run (bench_capi, normals off): C decode+view ` +
+                `${nat.view.toFixed(4)} ms, C decode+copies ${nat.copy.toFixed(4)} ms`);
+    console.log(`  ratio WASM/native: in place ${(c.view / nat.view).toFixed(2)}x, into reused ` +
+                `arrays ${(c.into / nat.copy).toFixed(2)}x (target: at most 2x); new arrays ` +
+                `${(c.copy / nat.copy).toFixed(2)}x`);
   } else {
     console.log(`(build bench_capi for the native figures: ${native} not found)`);
   }
+  console.log(`t3dv keyframe load (median of ${r.loadN}):  ${r.load.toFixed(2)} ms`);
+  console.log(`draco3d decode per frame (median of ${r.dracoN}): ${r.draco.toFixed(2)} ms/frame`);
+  console.log(`player (${vw}x${vh}) at ${fps.toFixed(2)} fps for ${playS.toFixed(1)} s: ` +
+              `${play.played} frames ` +
+              `shown (${(play.played / playS).toFixed(1)} fps), ${play.late} late by more than ` +
+              `one frame interval, ${play.skipped} skipped; the page rendered ` +
+              `${(play.raf / playS).toFixed(1)} times per second (WebGL on SwiftShader, CPU)`);
+  console.log(`page memory: JS heap ${mib(pageHeap.usedSize)} (page) + ` +
+              `${workerHeap ? mib(workerHeap.usedSize) : '?'} (decoder thread); WebAssembly ` +
+              `${mib(wasm.core)} (t3dv) + ${mib(wasm.draco)} (draco3d)`);
+  console.log(`bytes per frame: t3dv ${(r.fileBytes / r.n).toFixed(0)} (texture included), ` +
+              `Draco ${(drcBytes / objs.length).toFixed(0)} (geometry only)`);
+  console.log(`shipped: t3dv_core.wasm + t3dv_core.js + t3dv.js ${core} bytes; with draco3d and ` +
+              `zstddec ${core + deps} bytes`);
 } finally {
   await browser.close();
   await server.close();

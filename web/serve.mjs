@@ -17,10 +17,16 @@ const TYPES = {
   '.json': 'application/json', '.png': 'image/png', '.t3dv': 'application/octet-stream',
 };
 
+// Cross-origin isolation (`isolated`): the page gets fine timers (5 µs instead of 100 µs) and
+// performance.measureUserAgentSpecificMemory; bench/web_bench.mjs uses it.
+const ISOLATION = { 'cross-origin-opener-policy': 'same-origin',
+                    'cross-origin-embedder-policy': 'require-corp' };
+
 /**
- * Starts the server (`rate`: bytes per second for /data/ files, 0 unthrottled). Resolves to
+ * Starts the server (`rate`: bytes per second for /data/ files, 0 unthrottled; `isolated`:
+ * cross-origin isolation headers). Resolves to
  * {url, close(), sent: Map<path, bytes>, setRate(r)}.
- * @param {{root: string, data?: string, port?: number, rate?: number}} o
+ * @param {{root: string, data?: string, port?: number, rate?: number, isolated?: boolean}} o
  */
 export function startServer(o) {
   const root = resolve(o.root);
@@ -55,7 +61,8 @@ export function startServer(o) {
       return;
     }
     res.writeHead(200, { 'content-type': TYPES[extname(file)] || 'application/octet-stream',
-                         'content-length': st.size, 'cache-control': 'no-store' });
+                         'content-length': st.size, 'cache-control': 'no-store',
+                         ...(o.isolated ? ISOLATION : {}) });
     const key = url.pathname;
     sent.set(key, 0);
     const stream = createReadStream(file, { highWaterMark: throttle ? Math.max(1024, Math.floor(throttle / 20)) : 65536 });
