@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "../core/byte_codec.h"
 #include "t3dv/codec_hooks.h"
 
 namespace t3dv {
@@ -15,19 +16,14 @@ constexpr std::uint8_t kDracoEdgebreaker = 1;
 constexpr std::uint8_t kTraversalStandard = 0, kTraversalValence = 2;
 constexpr std::size_t kDracoHeaderBytes = 11;  // "DRACO", major, minor, type, method, flags u16
 
-bool read_varint(std::span<const std::uint8_t> bytes, std::size_t& pos, std::uint32_t& out) {
+/// Draco's varints: unsigned LEB128 of at most 5 bytes holding a 32-bit value.
+bool read_varint_u32(std::span<const std::uint8_t> bytes, std::size_t& pos, std::uint32_t& out) {
   std::uint64_t value = 0;
-  for (int shift = 0; shift < 35; shift += 7) {
-    if (pos >= bytes.size()) return false;
-    const std::uint8_t b = bytes[pos++];
-    value |= std::uint64_t(b & 0x7f) << shift;
-    if (!(b & 0x80)) {
-      if (value > 0xffffffffu) return false;
-      out = std::uint32_t(value);
-      return true;
-    }
-  }
-  return false;
+  if (byte_codec::read_varint(bytes, pos, 5, value) != byte_codec::VarintRead::kOk ||
+      value > 0xffffffffu)
+    return false;
+  out = std::uint32_t(value);
+  return true;
 }
 
 std::string at(std::size_t offset, const std::string& what) {
@@ -53,15 +49,15 @@ Result<DracoPrefix> parse_draco_prefix(std::span<const std::uint8_t> bytes,
   }
   if (bytes[7] != kDracoTriangularMesh) return unsupported(at(7, "not a Draco triangle mesh"));
   if (bytes[8] != kDracoEdgebreaker) return unsupported(at(8, "not Edgebreaker-coded"));
-  const std::uint16_t flags = std::uint16_t(bytes[9] | (bytes[10] << 8));
+  const std::uint16_t flags = byte_codec::load_u16(bytes.data() + 9);
   if (flags != 0) return unsupported(at(9, "Draco header flags (metadata) not allowed"));
   const std::uint8_t traversal = bytes[11];
   if (traversal != kTraversalStandard && traversal != kTraversalValence) {
     return unsupported(at(11, "Edgebreaker traversal " + std::to_string(traversal)));
   }
   std::size_t pos = 12;
-  if (!read_varint(bytes, pos, p.encoded_vertices)) return corrupt(at(pos, "bad vertex count"));
-  if (!read_varint(bytes, pos, p.faces)) return corrupt(at(pos, "bad face count"));
+  if (!read_varint_u32(bytes, pos, p.encoded_vertices)) return corrupt(at(pos, "bad vertex count"));
+  if (!read_varint_u32(bytes, pos, p.faces)) return corrupt(at(pos, "bad face count"));
   if (p.faces == 0) return corrupt(at(pos, "keyframe has no faces"));
   if (p.faces > limits.max_triangles) {
     return limit_exceeded(

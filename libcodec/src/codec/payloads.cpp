@@ -6,13 +6,13 @@
 #include <string>
 #include <tuple>
 
-#include "../container/bytes.h"
+#include "../core/byte_codec.h"
 #include "t3dv/codec_hooks.h"
 #include "t3dv/codec_payloads.h"
 
 namespace t3dv {
 
-using namespace container_detail;
+using namespace byte_codec;
 namespace f = format;
 
 namespace {
@@ -67,7 +67,7 @@ Result<SkinBinding> parse_skin_chunk(std::span<const std::uint8_t> p, std::uint3
   if (p.size() < f::kSkinPrefixBytes)
     return parse_error(
         at(0, "SKIN payload of " + std::to_string(p.size()) + " bytes is shorter than its prefix"));
-  FieldReader r(p);
+  ByteReader r(p);
   const std::uint32_t bones = r.u32();
   const std::uint32_t n = r.u32();
   const std::uint32_t weight_bits = r.u32();
@@ -143,7 +143,7 @@ std::vector<RigidTransform> dequantize_transforms(const TransformRecord& record)
 std::pair<FrameIndex, FrameIndex> interpolation_anchors(std::span<const std::uint8_t> b) {
   if (b.size() != f::kTransformInterpolatedBytes || b[0] != f::kTransformInterpolated)
     return {FrameIndex::invalid(), FrameIndex::invalid()};
-  FieldReader fr(b.subspan(4));
+  ByteReader fr(b.subspan(4));
   const std::uint32_t from = fr.u32();
   return {FrameIndex(from), FrameIndex(fr.u32())};
 }
@@ -151,7 +151,7 @@ std::pair<FrameIndex, FrameIndex> interpolation_anchors(std::span<const std::uin
 FrameIndex residual_base(std::span<const std::uint8_t> b) {
   if (b.size() < f::kResidualPrefixBytes || b[0] != f::kResidualPredicted)
     return FrameIndex::invalid();
-  const std::uint32_t base = FieldReader(b.subspan(12)).u32();
+  const std::uint32_t base = ByteReader(b.subspan(12)).u32();
   return base == f::kNone ? FrameIndex::invalid() : FrameIndex(base);
 }
 
@@ -164,7 +164,7 @@ Result<TransformRecord> parse_transform_record(std::span<const std::uint8_t> b,
   TransformRecord r;
   r.kind = b[0];
   if (!reserved_zero(b, 1, 3) && reject) return parse_error(at(1, "reserved bytes not zero"));
-  FieldReader fr(b.subspan(4));
+  ByteReader fr(b.subspan(4));
   if (r.kind == f::kTransformInterpolated) {
     if (b.size() != f::kTransformInterpolatedBytes)
       return parse_error(
@@ -245,7 +245,7 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
   if (!reserved_zero(b, 2, 2) && reject) return parse_error(at(2, "reserved bytes not zero"));
   if (r.kind != f::kResidualIntra && r.kind != f::kResidualPredicted)
     return parse_error(at(0, "unknown residual record kind " + std::to_string(r.kind)));
-  FieldReader fr(b.subspan(4));
+  ByteReader fr(b.subspan(4));
   const std::uint32_t n = fr.u32();
   r.step = fr.f32();
   const std::uint32_t base = fr.u32();
@@ -273,7 +273,7 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
   T3DV_RETURN_IF_ERROR(unpack_values(b.subspan(f::kResidualPrefixBytes, packed_bytes), n,
                                      f::kResidualPrefixBytes, "vertex", r.values));
   if (r.subdivision == 0) return r;
-  FieldReader mr(b.subspan(vertex_end));
+  ByteReader mr(b.subspan(vertex_end));
   const std::uint32_t m = mr.u32();
   r.midpoint_step = mr.f32();
   const std::uint32_t mid_bytes = mr.u32();

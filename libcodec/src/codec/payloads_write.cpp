@@ -5,12 +5,12 @@
 #include <cmath>
 #include <string>
 
-#include "../container/bytes.h"
+#include "../core/byte_codec.h"
 #include "t3dv/codec_payloads.h"
 
 namespace t3dv {
 
-using namespace container_detail;
+using namespace byte_codec;
 namespace f = format;
 
 namespace {
@@ -69,7 +69,7 @@ Result<std::vector<std::uint8_t>> encode_skin_chunk(const SkinBinding& b) {
   }
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, zstd_pack(raw, kSkinZstdLevel));
   std::vector<std::uint8_t> out;
-  FieldWriter w(out);
+  ByteWriter w(out);
   w.u32(std::uint32_t(b.bone_count()));
   w.u32(std::uint32_t(n));
   w.u32(f::kSkinWeightBits);
@@ -116,7 +116,7 @@ Result<TransformRecord> quantize_transforms(std::span<const RigidTransform> tran
 
 Result<std::vector<std::uint8_t>> encode_transform_record(const TransformRecord& r) {
   std::vector<std::uint8_t> out;
-  FieldWriter w(out);
+  ByteWriter w(out);
   if (r.kind == f::kTransformInterpolated) {
     if (!r.from.valid() || !r.to.valid() || !(r.from < r.to))
       return invalid_argument("interpolated transform record needs anchors from < to");
@@ -133,7 +133,7 @@ Result<std::vector<std::uint8_t>> encode_transform_record(const TransformRecord&
     return invalid_argument("transform record: step must be positive and finite");
   std::vector<std::uint8_t> raw;
   raw.reserve(f::kTransformBoneBytes * r.rotations.size());
-  FieldWriter rw(raw);
+  ByteWriter rw(raw);
   for (std::size_t i = 0; i < r.rotations.size(); ++i) {
     if (!rotation_bits_valid(r.rotations[i]))
       return invalid_argument("transform record: invalid rotation code");
@@ -164,7 +164,7 @@ Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& r
     return invalid_argument("midpoint step must be positive and finite");
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, pack_values(r.values, "vertex"));
   std::vector<std::uint8_t> out;
-  FieldWriter w(out);
+  ByteWriter w(out);
   w.u32(std::uint32_t(r.kind) | std::uint32_t(r.subdivision) << 8);
   w.u32(std::uint32_t(r.values.size()));
   w.f32(r.step);

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <string>
 
+#include "../core/byte_codec.h"
+
 namespace t3dv {
 namespace {
 
@@ -25,24 +27,23 @@ class SkimReader {
   }
   Result<std::uint32_t> u32() {
     if (remaining() < 4) return parse_err("truncated");
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= std::uint32_t(b_[pos_ + i]) << (8 * i);
+    const std::uint32_t v = byte_codec::load_u32(b_.data() + pos_);
     pos_ += 4;
     return v;
   }
   /// A varint of at most 5 bytes with a value <= 0xFFFFFFFF.
   Result<std::uint32_t> varint() {
     std::uint64_t v = 0;
-    for (int i = 0; i < 5; ++i) {
-      if (pos_ >= b_.size()) return parse_err("truncated varint");
-      const std::uint8_t byte = b_[pos_++];
-      v |= std::uint64_t(byte & 0x7F) << (7 * i);
-      if (!(byte & 0x80)) {
-        if (v > 0xFFFFFFFFu) return corrupt_at("varint above 2^32 - 1");
-        return std::uint32_t(v);
-      }
+    switch (byte_codec::read_varint(b_, pos_, 5, v)) {
+      case byte_codec::VarintRead::kTruncated:
+        return parse_err("truncated varint");
+      case byte_codec::VarintRead::kTooLong:
+        return corrupt_at("varint longer than 5 bytes");
+      case byte_codec::VarintRead::kOk:
+        break;
     }
-    return corrupt_at("varint longer than 5 bytes");
+    if (v > 0xFFFFFFFFu) return corrupt_at("varint above 2^32 - 1");
+    return std::uint32_t(v);
   }
 
  private:
@@ -101,7 +102,7 @@ Result<std::vector<SkimLevel>> parse_skim_chunk(std::span<const std::uint8_t> pa
   if (std::memcmp(payload.data(), kSkimPayloadMagic, 4) != 0) {
     return parse_error("skim payload: byte 0: bad magic");
   }
-  const std::uint16_t version = std::uint16_t(payload[4] | payload[5] << 8);
+  const std::uint16_t version = byte_codec::load_u16(payload.data() + 4);
   if (version != kSkimPayloadVersion) {
     return unsupported("skim payload: version " + std::to_string(version) + " is not supported");
   }

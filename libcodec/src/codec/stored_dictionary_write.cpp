@@ -2,21 +2,11 @@
 // the readers are in stored_dictionary.cpp). Encoder side: part of t3dv::codec only.
 #include <string>
 
+#include "../core/byte_codec.h"
 #include "t3dv/stored_dictionary.h"
 
 namespace t3dv {
 namespace {
-
-void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(std::uint8_t(v >> (8 * i)));
-}
-void put_varint(std::vector<std::uint8_t>& out, std::uint64_t v) {
-  while (v >= 0x80) {
-    out.push_back(std::uint8_t(v | 0x80));
-    v >>= 7;
-  }
-  out.push_back(std::uint8_t(v));
-}
 
 Status check_increasing(const std::vector<FrameIndex>& v, std::uint32_t n, std::uint32_t level,
                         const char* what) {
@@ -31,7 +21,7 @@ Status check_increasing(const std::vector<FrameIndex>& v, std::uint32_t n, std::
 
 // Runs: varint K, then per run varint (first − end of the previous run − 1, or first for the
 // first run) and varint (length − 1). Maximal runs have a gap >= 1, hence the − 1.
-void put_runs(std::vector<std::uint8_t>& out, const std::vector<FrameIndex>& frames) {
+void put_runs(byte_codec::ByteWriter& w, const std::vector<FrameIndex>& frames) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;
   for (FrameIndex f : frames) {
     if (!runs.empty() && runs.back().first + runs.back().second == f.value()) {
@@ -40,11 +30,11 @@ void put_runs(std::vector<std::uint8_t>& out, const std::vector<FrameIndex>& fra
       runs.push_back({f.value(), 1});
     }
   }
-  put_varint(out, runs.size());
+  w.varint(runs.size());
   std::uint64_t end = 0;
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    put_varint(out, i == 0 ? runs[i].first : runs[i].first - end - 1);
-    put_varint(out, runs[i].second - 1);
+    w.varint(i == 0 ? runs[i].first : runs[i].first - end - 1);
+    w.varint(runs[i].second - 1);
     end = std::uint64_t(runs[i].first) + runs[i].second;
   }
 }
@@ -55,9 +45,10 @@ Result<std::vector<std::uint8_t>> encode_dictionary_chunk(const Dictionary& dict
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> body, serialize_dictionary(dict, nullptr));
   std::vector<std::uint8_t> out;
   out.reserve(format::kDictionaryPrefixBytes + body.size());
-  put_u32(out, dict.class_count());
-  put_u32(out, 0);
-  out.insert(out.end(), body.begin(), body.end());
+  byte_codec::ByteWriter w(out);
+  w.u32(dict.class_count());
+  w.u32(0);
+  w.bytes(body);
   return out;
 }
 
@@ -82,16 +73,15 @@ Result<std::vector<std::uint8_t>> encode_skim_chunk(const std::vector<SkimLevel>
   }
   if (present != 0xFu) return invalid_argument("skim chunk: levels 0, 1, 2 and 3 are required");
   std::vector<std::uint8_t> out(kSkimPayloadMagic, kSkimPayloadMagic + 4);
-  out.push_back(std::uint8_t(kSkimPayloadVersion));
-  out.push_back(std::uint8_t(kSkimPayloadVersion >> 8));
-  out.push_back(0);  // flags
-  out.push_back(0);
-  put_u32(out, n);
-  put_u32(out, std::uint32_t(levels.size()));
+  byte_codec::ByteWriter w(out);
+  w.u16(kSkimPayloadVersion);
+  w.u16(0);  // flags
+  w.u32(n);
+  w.u32(std::uint32_t(levels.size()));
   for (const SkimLevel& s : levels) {
-    put_u32(out, s.level);
-    put_runs(out, s.stored);
-    put_runs(out, s.timeline);
+    w.u32(s.level);
+    put_runs(w, s.stored);
+    put_runs(w, s.timeline);
   }
   return out;
 }

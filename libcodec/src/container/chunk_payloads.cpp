@@ -3,11 +3,13 @@
 // chunk_payloads_write.cpp.
 #include <algorithm>
 
+#include "../core/byte_codec.h"
 #include "bytes.h"
 #include "t3dv/container.h"
 
 namespace t3dv {
 
+using namespace byte_codec;
 using namespace container_detail;
 namespace f = format;
 
@@ -29,7 +31,7 @@ Result<TextureChunk> parse_texture_chunk(std::span<const std::uint8_t> payload,
                                  " bytes, shorter than its " +
                                  std::to_string(f::kTexturePrefixBytes) + "-byte prefix"));
   }
-  FieldReader r(payload);
+  ByteReader r(payload);
   TextureChunk t;
   t.format = r.u32();
   t.width = r.u32();
@@ -71,7 +73,7 @@ Result<KeyframeChunk> parse_keyframe_chunk(std::span<const std::uint8_t> payload
     return parse_error(at(0, "keyframe payload of " + std::to_string(payload.size()) +
                                  " bytes, shorter than its prefix"));
   }
-  FieldReader r(payload);
+  ByteReader r(payload);
   const std::uint32_t submesh_count = r.u32();
   KeyframeChunk k;
   k.vertex_count = r.u32();
@@ -156,7 +158,7 @@ Result<DictionarySummary> parse_dictionary_summary(std::span<const std::uint8_t>
     return parse_error(at(0, "dictionary payload of " + std::to_string(payload.size()) +
                                  " bytes, shorter than its prefix"));
   }
-  FieldReader r(payload);
+  ByteReader r(payload);
   DictionarySummary d;
   d.class_count = r.u32();
   if (r.u32() != 0) return parse_error(at(4, "reserved field not zero"));

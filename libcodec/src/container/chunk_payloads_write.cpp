@@ -1,17 +1,19 @@
 // Encoders of the payloads the container layer defines: TEXR and the KFRM submesh table (the
 // parsers are in chunk_payloads.cpp). Writer side: part of t3dv::codec only.
+#include "../core/byte_codec.h"
 #include "bytes.h"
 #include "t3dv/container.h"
 
 namespace t3dv {
 
+using namespace byte_codec;
 using namespace container_detail;
 namespace f = format;
 
 std::vector<std::uint8_t> encode_texture_chunk(const TextureChunk& texture) {
   std::vector<std::uint8_t> out;
   out.reserve(f::kTexturePrefixBytes + texture.image.size());
-  FieldWriter w(out);
+  ByteWriter w(out);
   w.u32(texture.format);
   w.u32(texture.width);
   w.u32(texture.height);
@@ -22,7 +24,7 @@ std::vector<std::uint8_t> encode_texture_chunk(const TextureChunk& texture) {
 
 std::vector<std::uint8_t> encode_keyframe_chunk(const KeyframeChunk& keyframe) {
   std::vector<std::uint8_t> out;
-  FieldWriter w(out);
+  ByteWriter w(out);
   const auto n = std::uint32_t(keyframe.submeshes.size());
   w.u32(n);
   w.u32(keyframe.vertex_count);

@@ -9,12 +9,14 @@
 #include <limits>
 #include <optional>
 
+#include "../core/byte_codec.h"
 #include "byte_source.h"
 #include "bytes.h"
 #include "t3dv/container.h"
 
 namespace t3dv {
 
+using namespace byte_codec;
 using namespace container_detail;
 namespace f = format;
 
@@ -236,7 +238,7 @@ Status ContainerReader::Impl::read_head() {
                      "payload extends past the end of the file (truncated)");
   }
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> p, read_payload(h.type, at, h));
-  FieldReader r(p);
+  ByteReader r(p);
   header.flags = r.u32();
   header.profile = r.u32();
   header.fps_num = r.u32();

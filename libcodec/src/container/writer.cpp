@@ -12,12 +12,14 @@
 #include <cstring>
 #include <map>
 
+#include "../core/byte_codec.h"
 #include "../core/temp_files.h"
 #include "bytes.h"
 #include "t3dv/container.h"
 
 namespace t3dv {
 
+using namespace byte_codec;
 using namespace container_detail;
 namespace f = format;
 
@@ -37,7 +39,7 @@ Status write_all(int fd, const std::uint8_t* p, std::size_t n, const std::string
 std::vector<std::uint8_t> chunk_header(std::uint32_t type, std::uint32_t flags,
                                        std::span<const std::uint8_t> payload) {
   std::vector<std::uint8_t> h;
-  FieldWriter w(h);
+  ByteWriter w(h);
   w.u32(type);
   w.u32(flags);
   w.u64(payload.size());
@@ -54,11 +56,6 @@ std::uint64_t chunk_bytes(std::uint64_t payload) {
   return f::kChunkHeaderBytes + payload + padding_after(payload);
 }
 
-std::uint32_t le32(std::span<const std::uint8_t> b, std::size_t at) {
-  return std::uint32_t(b[at]) | std::uint32_t(b[at + 1]) << 8 | std::uint32_t(b[at + 2]) << 16 |
-         std::uint32_t(b[at + 3]) << 24;
-}
-
 /// The `to` anchor of an interpolated XFRM record (spec §7.3), or kNone: the faststart layout
 /// places the anchor's record no later than the first frame interpolated towards it.
 std::uint32_t interpolation_target(std::uint32_t stream_type, std::span<const std::uint8_t> rec) {
@@ -66,7 +63,7 @@ std::uint32_t interpolation_target(std::uint32_t stream_type, std::span<const st
       rec[0] != f::kTransformInterpolated) {
     return f::kNone;
   }
-  return le32(rec, 8);
+  return load_u32(rec.data() + 8);
 }
 
 /// Suffix minimum in place: v[k] = min(v[k..]). Chunks of one type keep their relative order (the
@@ -259,7 +256,7 @@ struct ContainerWriter::Impl {
 
   std::vector<std::uint8_t> head_payload() const {
     std::vector<std::uint8_t> p;
-    FieldWriter w(p);
+    ByteWriter w(p);
     w.u32(opt.faststart ? f::kFileFlagFaststart : 0);
     w.u32(opt.profile);
     w.u32(opt.fps_num);
@@ -274,7 +271,7 @@ struct ContainerWriter::Impl {
     p.reserve(std::size_t(f::kIndexPrefixBytes + chunk_count * f::kChunkEntryBytes +
                           frames.size() *
                               (f::kFrameEntryPrefixBytes + f::kRecordSlots * f::kRecordRefBytes)));
-    FieldWriter w(p);
+    ByteWriter w(p);
     w.u32(chunk_count);
     w.u32(std::uint32_t(frames.size()));
     w.u32(f::kRecordSlots);
@@ -289,7 +286,7 @@ struct ContainerWriter::Impl {
   }
 
   void append_frames(std::vector<std::uint8_t>& p) const {
-    FieldWriter w(p);
+    ByteWriter w(p);
     for (const FrameRecordSpec& fr : frames) {
       w.u32(fr.keyframe.value());
       w.u32(fr.residual_intra.valid() ? fr.residual_intra.value() : f::kNone);
@@ -437,7 +434,7 @@ Status ContainerWriter::Impl::write_trailer_and_rename(std::uint64_t index_offse
                                                        std::uint32_t chunk_count,
                                                        std::uint64_t trailer_offset) {
   std::vector<std::uint8_t> trailer;
-  FieldWriter w(trailer);
+  ByteWriter w(trailer);
   w.u64(index_offset);
   w.u64(chunk_count);
   w.u64(trailer_offset + f::kTrailerChunkBytes);
@@ -726,7 +723,7 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   // Preamble and HEAD are known now (the frame count is announced up front).
   std::vector<std::uint8_t> pre;
   pre.reserve(f::kPreambleBytes);
-  FieldWriter w(pre);
+  ByteWriter w(pre);
   w.bytes(f::kSignature);
   w.u16(f::kVersionMajor);
   w.u16(f::kVersionMinor);

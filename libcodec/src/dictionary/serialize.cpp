@@ -3,12 +3,12 @@
 // The parser checks every count against the remaining bytes and the limits before allocating
 // and validates every cross-reference, so damaged or hostile bytes give an error, never a
 // crash or an oversized allocation.
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <map>
 #include <set>
 
+#include "../core/byte_codec.h"
 #include "cycles_internal.h"
 #include "runs.h"
 #include "t3dv/dictionary_io.h"
@@ -37,21 +37,17 @@ class Reader {
                    " remain");
     return {};
   }
-  Result<std::uint64_t> uint(int n, const char* what) {
-    T3DV_RETURN_IF_ERROR(need(1, std::uint64_t(n), what));
-    std::uint64_t v = 0;
-    for (int i = 0; i < n; ++i) v |= std::uint64_t(b_[pos_ + i]) << (8 * i);
-    pos_ += n;
+  template <byte_codec::Field T>
+  Result<T> get(const char* what) {
+    T3DV_RETURN_IF_ERROR(need(1, sizeof(T), what));
+    const T v = byte_codec::load<T>(b_.data() + pos_);
+    pos_ += sizeof(T);
     return v;
   }
-  Result<std::uint32_t> u32(const char* what) {
-    T3DV_ASSIGN_OR_RETURN(std::uint64_t v, uint(4, what));
-    return std::uint32_t(v);
-  }
-  Result<double> f64(const char* what) {
-    T3DV_ASSIGN_OR_RETURN(std::uint64_t v, uint(8, what));
-    return std::bit_cast<double>(v);
-  }
+  Result<std::uint16_t> u16(const char* what) { return get<std::uint16_t>(what); }
+  Result<std::uint32_t> u32(const char* what) { return get<std::uint32_t>(what); }
+  Result<std::uint64_t> u64(const char* what) { return get<std::uint64_t>(what); }
+  Result<double> f64(const char* what) { return get<double>(what); }
   std::span<const std::uint8_t> take(std::size_t n) {  // precondition: need(n, 1) ok
     auto s = b_.subspan(pos_, n);
     pos_ += n;
@@ -96,13 +92,13 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
   T3DV_RETURN_IF_ERROR(r.need(1, 4, "magic"));
   if (std::memcmp(r.take(4).data(), kDictionaryPayloadMagic, 4) != 0)
     return parse_error(at_byte("dictionary payload", 0, "bad magic (expected \"TDIC\")"));
-  T3DV_ASSIGN_OR_RETURN(std::uint64_t version, r.uint(2, "version"));
+  T3DV_ASSIGN_OR_RETURN(std::uint64_t version, r.u16("version"));
   if (version != kDictionaryPayloadVersion)
     return unsupported(at_byte("dictionary payload", 4,
                                "payload version " + std::to_string(version) +
                                    " (this build reads " +
                                    std::to_string(kDictionaryPayloadVersion) + ")"));
-  T3DV_ASSIGN_OR_RETURN(std::uint64_t flags, r.uint(2, "flags"));
+  T3DV_ASSIGN_OR_RETURN(std::uint64_t flags, r.u16("flags"));
   if (flags != 0) return unsupported(at_byte("dictionary payload", 6, "unknown flags"));
   T3DV_ASSIGN_OR_RETURN(std::uint32_t n, r.u32("frame count"));
   T3DV_ASSIGN_OR_RETURN(std::uint32_t k, r.u32("class count"));
@@ -171,7 +167,7 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
     T3DV_ASSIGN_OR_RETURN(cls.size, r.u32("class size"));
     T3DV_ASSIGN_OR_RETURN(std::uint32_t label, r.u32("class label"));
     T3DV_ASSIGN_OR_RETURN(cls.label_confidence, r.f64("label confidence"));
-    T3DV_ASSIGN_OR_RETURN(std::uint64_t dlen, r.uint(8, "descriptor length"));
+    T3DV_ASSIGN_OR_RETURN(std::uint64_t dlen, r.u64("descriptor length"));
     if (!first[c].valid()) return r.corrupt_at("class " + std::to_string(c) + " has no frame");
     if (FrameIndex(leader) != first[c])
       return r.corrupt_at("class " + std::to_string(c) + ": leader is not its first frame");

@@ -1,11 +1,10 @@
 // The dictionary payload's writer (spec/dictionary.md "Serialised layout"; the parser is in
 // serialize.cpp). Little-endian, no padding. Encoder side: part of t3dv::codec only.
-#include <bit>
 #include <cmath>
-#include <cstring>
 #include <map>
 #include <set>
 
+#include "../core/byte_codec.h"
 #include "runs.h"
 #include "t3dv/dictionary_io.h"
 
@@ -14,27 +13,7 @@ namespace {
 
 constexpr std::uint32_t kNoLabel = 0xFFFFFFFFu;
 
-class Writer {
- public:
-  void u8(std::uint8_t v) { b_.push_back(v); }
-  void u16(std::uint16_t v) { put(v, 2); }
-  void u32(std::uint32_t v) { put(v, 4); }
-  void u64(std::uint64_t v) { put(v, 8); }
-  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
-  void bytes(const void* p, std::size_t n) {
-    const auto* c = static_cast<const std::uint8_t*>(p);
-    b_.insert(b_.end(), c, c + n);
-  }
-  std::vector<std::uint8_t> take() { return std::move(b_); }
-
- private:
-  void put(std::uint64_t v, int n) {
-    for (int i = 0; i < n; ++i) b_.push_back(std::uint8_t(v >> (8 * i)));
-  }
-  std::vector<std::uint8_t> b_;
-};
-
-void write_frame_runs(Writer& w, const std::vector<FrameIndex>& frames) {
+void write_frame_runs(byte_codec::ByteWriter& w, const std::vector<FrameIndex>& frames) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> runs;
   for (FrameIndex f : frames) {
     if (!runs.empty() && runs.back().first + runs.back().second == f.value())
@@ -85,7 +64,8 @@ Result<std::vector<std::uint8_t>> serialize_dictionary(const Dictionary& dict,
     }
   }
 
-  Writer w;
+  std::vector<std::uint8_t> out;
+  byte_codec::ByteWriter w(out);
   w.bytes(kDictionaryPayloadMagic, 4);
   w.u16(kDictionaryPayloadVersion);
   w.u16(0);  // flags, none defined
@@ -145,7 +125,7 @@ Result<std::vector<std::uint8_t>> serialize_dictionary(const Dictionary& dict,
     write_frame_runs(w, (*skims)[i].stored);
     write_frame_runs(w, (*skims)[i].timeline);
   }
-  return w.take();
+  return out;
 }
 
 }  // namespace t3dv

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "../core/byte_codec.h"
 #include "t3dv/codec_payloads.h"
 #include "t3dv/dictionary.h"
 #include "t3dv/skim.h"
@@ -25,10 +26,6 @@ constexpr std::uint32_t kCut = 0xFFFFFFFFu;
 
 std::string frame_at(std::uint32_t i) {
   return "frame " + std::to_string(i);
-}
-
-void put_u32(std::vector<std::uint8_t>& bytes, std::size_t offset, std::uint32_t v) {
-  for (int k = 0; k < 4; ++k) bytes[offset + k] = std::uint8_t(v >> (8 * k));
 }
 
 Status check_options(const std::string& input, const std::string& output,
@@ -225,8 +222,8 @@ Result<std::vector<std::uint8_t>> Transcoder::transform_record(std::uint32_t k, 
   // interpolation parameter float(k − a') / float(b' − a') is the source's.
   if (out_of_[a] != kCut && out_of_[b] != kCut && out_of_[b] - out_of_[a] == b - a) {
     *stored = false;
-    put_u32(bytes, 4, out_of_[a]);
-    put_u32(bytes, 8, out_of_[b]);
+    byte_codec::store_u32(bytes.data() + 4, out_of_[a]);
+    byte_codec::store_u32(bytes.data() + 8, out_of_[b]);
     return bytes;
   }
   // Materialise: spec/reconstruction.md §3 exactly as the decoder evaluates it, then quantised
@@ -322,7 +319,7 @@ Result<std::vector<std::uint8_t>> Transcoder::residual_record(std::uint32_t k,
   const std::uint32_t base = rec->base.value();
   if (!(base < src)) return corrupt(frame_at(src) + " (RESD): base frame does not precede it");
   if (out_of_[base] != kCut && new_intra_[out_of_[base]].valid()) {
-    put_u32(bytes, 12, out_of_[base]);
+    byte_codec::store_u32(bytes.data() + 12, out_of_[base]);
     *residual_intra = new_intra_[out_of_[base]];
     return bytes;
   }

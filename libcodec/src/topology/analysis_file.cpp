@@ -6,28 +6,24 @@
 #include <cmath>
 #include <cstring>
 
+#include "../core/byte_codec.h"
+
 namespace t3dv {
 namespace {
 
 class Writer {
  public:
   std::vector<std::uint8_t> bytes;
-  template <typename T>
+  template <byte_codec::Field T>
   void put(T v) {
-    static_assert(std::is_arithmetic_v<T>);
-    std::uint8_t b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));  // the format is little-endian, as are supported hosts
-    bytes.insert(bytes.end(), b, b + sizeof(T));
+    byte_codec::ByteWriter(bytes).put(v);
   }
   void put_vec(const Vec3f& v) {
     put(v.x());
     put(v.y());
     put(v.z());
   }
-  void put_raw(const void* p, std::size_t n) {
-    const auto* c = static_cast<const std::uint8_t*>(p);
-    bytes.insert(bytes.end(), c, c + n);
-  }
+  void put_raw(const void* p, std::size_t n) { byte_codec::ByteWriter(bytes).bytes(p, n); }
 };
 
 class Reader {
@@ -40,10 +36,10 @@ class Reader {
   Status corrupt_at(std::size_t at, const std::string& what) const {
     return corrupt(at_byte(name_, at, what));
   }
-  template <typename T>
+  template <byte_codec::Field T>
   bool get(T& v) {
     if (remaining() < sizeof(T)) return false;
-    std::memcpy(&v, d_ + pos_, sizeof(T));
+    v = byte_codec::load<T>(d_ + pos_);
     pos_ += sizeof(T);
     return true;
   }
@@ -306,8 +302,7 @@ Result<AnalysisFile> parse_analysis(const std::uint8_t* data, std::size_t size,
   if (std::memcmp(trailer, kT3daTrailerMagic, 4) != 0) {
     return parse_error(at_byte(name, size - kTrailer, "missing trailer (file truncated?)"));
   }
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, trailer + 4, 8);
+  const std::uint64_t stored = byte_codec::load_u64(trailer + 4);
   if (XXH3_64bits(data, size - kTrailer) != stored) {
     return corrupt(at_byte(name, size - kTrailer, "checksum mismatch: the file is damaged"));
   }

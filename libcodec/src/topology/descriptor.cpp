@@ -8,6 +8,7 @@
 #include <cstring>
 #include <string>
 
+#include "../core/byte_codec.h"
 #include "t3dv/reeb_descriptor.h"
 
 namespace t3dv {
@@ -17,24 +18,7 @@ constexpr std::size_t kHeaderBytes = 12;
 constexpr std::uint8_t kCodecRaw = 0;
 constexpr std::uint8_t kCodecZstd = 1;
 constexpr int kZstdLevel = 19;
-
-void put_varint(std::vector<std::uint8_t>& out, std::uint64_t v) {
-  while (v >= 0x80) {
-    out.push_back(std::uint8_t(v | 0x80));
-    v >>= 7;
-  }
-  out.push_back(std::uint8_t(v));
-}
-
-void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(std::uint8_t(v >> (8 * i)));
-}
-
-void put_f32(std::vector<std::uint8_t>& out, float f) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &f, 4);
-  put_u32(out, bits);
-}
+constexpr int kMaxVarintBytes = 10;  // 64 bits, seven a byte
 
 /// Bounded little-endian reader over the body; errors name the byte offset within `base`.
 class Reader {
@@ -47,28 +31,25 @@ class Reader {
   }
   Result<std::uint64_t> varint(std::uint64_t max) {
     std::uint64_t v = 0;
-    for (int shift = 0; shift < 64; shift += 7) {
-      if (at_ >= b_.size()) return error("truncated varint");
-      const std::uint8_t byte = b_[at_++];
-      v |= std::uint64_t(byte & 0x7F) << shift;
-      if (!(byte & 0x80)) {
-        if (v > max) {
-          --at_;
-          return corrupt("leader descriptor: byte " + std::to_string(base_ + at_) + ": value " +
-                         std::to_string(v) + " out of range (max " + std::to_string(max) + ")");
-        }
-        return v;
-      }
+    switch (byte_codec::read_varint(b_, at_, kMaxVarintBytes, v)) {
+      case byte_codec::VarintRead::kTruncated:
+        return error("truncated varint");
+      case byte_codec::VarintRead::kTooLong:
+        return error("varint longer than 64 bits");
+      case byte_codec::VarintRead::kOk:
+        break;
     }
-    return error("varint longer than 64 bits");
+    if (v > max) {
+      --at_;  // the offset of the varint's last byte
+      return corrupt("leader descriptor: byte " + std::to_string(base_ + at_) + ": value " +
+                     std::to_string(v) + " out of range (max " + std::to_string(max) + ")");
+    }
+    return v;
   }
   Result<float> f32() {
     if (remaining() < 4) return error("truncated float");
-    std::uint32_t bits = 0;
-    for (int i = 0; i < 4; ++i) bits |= std::uint32_t(b_[at_ + i]) << (8 * i);
+    const float f = byte_codec::load_f32(b_.data() + at_);
     at_ += 4;
-    float f;
-    std::memcpy(&f, &bits, 4);
     return f;
   }
 
@@ -112,25 +93,26 @@ Result<std::vector<std::uint8_t>> serialize_reeb_descriptor(const ReebGraph& g) 
   const int R = g.levels;
   std::vector<std::uint8_t> body;
   body.reserve(g.nodes.size() * 34 + 64);
-  put_varint(body, g.components.size());
-  for (const ReebComponent& c : g.components) put_f32(body, c.area);
-  for (int r = 0; r <= R; ++r) put_varint(body, g.node_count(r));
+  byte_codec::ByteWriter w(body);
+  w.varint(g.components.size());
+  for (const ReebComponent& c : g.components) w.f32(c.area);
+  for (int r = 0; r <= R; ++r) w.varint(g.node_count(r));
   // Structure column: child count and the interval's low bit (the rest is the parent's).
   for (const ReebNode& n : g.nodes) {
     const std::uint64_t bit = n.level == 0 ? 0 : (n.interval & 1u);
-    put_varint(body, (std::uint64_t(n.child_count) << 1) | bit);
+    w.varint((std::uint64_t(n.child_count) << 1) | bit);
   }
-  for (const ReebNode& n : g.nodes) put_varint(body, n.un);
-  for (const ReebNode& n : g.nodes) put_varint(body, n.dn);
-  for (const ReebNode& n : g.nodes) put_varint(body, n.ue);
-  for (const ReebNode& n : g.nodes) put_varint(body, n.de);
-  for (const ReebNode& n : g.nodes) put_f32(body, n.area);
-  for (const ReebNode& n : g.nodes) put_f32(body, n.length);
-  for (const ReebNode& n : g.nodes) put_f32(body, n.mu_min);
-  for (const ReebNode& n : g.nodes) put_f32(body, n.mu_max);
-  for (const ReebNode& n : g.nodes) put_f32(body, n.cord);
-  for (const ReebNode& n : g.nodes) put_f32(body, n.axial);
-  for (const ReebNode& n : g.nodes) put_f32(body, n.radial);
+  for (const ReebNode& n : g.nodes) w.varint(n.un);
+  for (const ReebNode& n : g.nodes) w.varint(n.dn);
+  for (const ReebNode& n : g.nodes) w.varint(n.ue);
+  for (const ReebNode& n : g.nodes) w.varint(n.de);
+  for (const ReebNode& n : g.nodes) w.f32(n.area);
+  for (const ReebNode& n : g.nodes) w.f32(n.length);
+  for (const ReebNode& n : g.nodes) w.f32(n.mu_min);
+  for (const ReebNode& n : g.nodes) w.f32(n.mu_max);
+  for (const ReebNode& n : g.nodes) w.f32(n.cord);
+  for (const ReebNode& n : g.nodes) w.f32(n.axial);
+  for (const ReebNode& n : g.nodes) w.f32(n.radial);
 
   std::vector<std::uint8_t> out = {std::uint8_t(kReebDescriptorMagic[0]),
                                    std::uint8_t(kReebDescriptorMagic[1]),
@@ -140,7 +122,7 @@ Result<std::vector<std::uint8_t>> serialize_reeb_descriptor(const ReebGraph& g) 
                                    std::uint8_t(R),
                                    kCodecRaw,
                                    0};
-  put_u32(out, std::uint32_t(body.size()));
+  byte_codec::ByteWriter(out).u32(std::uint32_t(body.size()));
   std::vector<std::uint8_t> packed(ZSTD_compressBound(body.size()));
   const std::size_t z =
       ZSTD_compress(packed.data(), packed.size(), body.data(), body.size(), kZstdLevel);
@@ -177,8 +159,7 @@ Result<ReebGraph> parse_reeb_descriptor(std::span<const std::uint8_t> bytes,
     return unsupported("leader descriptor: byte 6: unknown codec " + std::to_string(codec));
   }
   if (bytes[7] != 0) return corrupt("leader descriptor: byte 7: reserved byte is not 0");
-  const std::uint32_t body_bytes = std::uint32_t(bytes[8]) | std::uint32_t(bytes[9]) << 8 |
-                                   std::uint32_t(bytes[10]) << 16 | std::uint32_t(bytes[11]) << 24;
+  const std::uint32_t body_bytes = byte_codec::load_u32(bytes.data() + 8);
   if (body_bytes > limits.max_body_bytes) {
     return limit_exceeded("leader descriptor: body of " + std::to_string(body_bytes) +
                           " bytes exceeds the limit of " + std::to_string(limits.max_body_bytes));
