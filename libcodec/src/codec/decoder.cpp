@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 
+#include "residual_chain.h"
 #include "t3dv/codec_payloads.h"
 #include "t3dv/keyframe_codec.h"
 #include "t3dv/residual.h"
@@ -69,14 +70,9 @@ struct Decoder::Impl {
   std::vector<bool> ready_frames;
   Status stream_status;
   KeyframeIndex last_keyframe;
-  // The last decoded residual chain value (reused when the next frame predicts from it).
-  FrameIndex residual_frame;
-  float residual_step = 0;
-  std::vector<std::int32_t> residual_values;
-  // The frame's own subdivision (its record's level, midpoint step and values).
-  std::uint8_t subdivision = 0;
-  float midpoint_step = 0;
-  std::vector<std::int32_t> midpoint_values;
+  // The last decoded residual (reused when the next frame predicts from it) with the frame's
+  // own subdivision block.
+  DecodedResidual residual;
   // Scratch, reused.
   std::vector<RigidTransform> transforms, anchor_a, anchor_b;
   std::vector<BoneMatrix> matrices;
@@ -367,93 +363,13 @@ Status Decoder::Impl::transforms_of(FrameIndex i, const Keyframe& kf,
   return {};
 }
 
-// spec/reconstruction.md §4: the residual of frame i is its record's values plus, for a
-// predicted record, the decoded residual of its base frame, back to an intra record.
+// spec/reconstruction.md §4 (residual_chain.cpp), for frame i of keyframe kf.
 Status Decoder::Impl::residual_of(FrameIndex i, const Keyframe& kf, bool* present) {
   const FrameEntry entry = reader.frame(i);
   *present = entry.records.size() > f::kSlotResiduals && entry.records[f::kSlotResiduals].present();
   if (!*present) return {};
-  if (!entry.residual_intra.valid())
-    return corrupt(frame_at(i) + " has a residual record but no residual intra frame");
-  if (residual_frame == i) return {};
-  // The cached residual is invalid until this frame's is complete: a walk that fails below
-  // (a corrupt base) must not leave this frame's subdivision state under another frame's number.
-  const FrameIndex cached = residual_frame;
-  residual_frame = FrameIndex::invalid();
-  subdivision = 0;
-  const std::uint32_t vertices = std::uint32_t(kf.rest.size());
-  const std::uint64_t max_midpoints = residual_midpoint_bound(kf.triangles.size());
-  // Walk back to the intra record (bounded by the frame numbers, which strictly decrease).
-  std::vector<ResidualRecord> chain;
-  FrameIndex at = i;
-  while (true) {
-    if (at == cached && !chain.empty() && reader.frame(at).keyframe == kf.index)
-      break;  // reuse the cached decoded residual
-    const FrameEntry e = reader.frame(at);
-    if (e.keyframe != kf.index)
-      return corrupt(frame_at(i) + " (RESD): residual base " + frame_at(at) +
-                     " uses another keyframe");
-    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes,
-                          reader.read_record(at, f::kSlotResiduals));
-    if (bytes.empty())
-      return corrupt(frame_at(i) + " (RESD): residual base " + frame_at(at) + " has no record");
-    auto rec = parse_residual_record(bytes, vertices, max_midpoints,
-                                     format::reserved_rule(reader.header().version_minor));
-    if (!rec.ok()) return rec.status().with_context(frame_at(at) + " (RESD)");
-    if (!chain.empty() && std::memcmp(&rec->step, &chain.back().step, 4) != 0)
-      return corrupt(frame_at(at) + " (RESD): step differs from the frame predicted from it");
-    const bool intra = rec->kind == f::kResidualIntra;
-    const FrameIndex base = rec->base;
-    if (chain.empty()) {  // frame i's own record: its subdivision (never predicted)
-      subdivision = rec->subdivision;
-      midpoint_step = rec->midpoint_step;
-      midpoint_values.swap(rec->midpoints);
-    } else {
-      // Only frame i's own midpoints are used: a base's block is released at once, so a long
-      // chain of subdivided bases holds no more than their vertex values.
-      std::vector<std::int32_t>().swap(rec->midpoints);
-    }
-    chain.push_back(std::move(rec).value());
-    if (intra) {
-      if (entry.residual_intra.valid() && entry.residual_intra != at)
-        return corrupt(frame_at(i) + ": its residual chain starts at " + frame_at(at) +
-                       ", the index says " + frame_at(entry.residual_intra));
-      break;
-    }
-    if (!(base < at))
-      return corrupt(frame_at(at) + " (RESD): base frame " + std::to_string(base.value()) +
-                     " does not precede it");
-    at = base;
-  }
-  // Apply from the oldest record forward.
-  std::size_t start = chain.size();
-  if (chain.back().kind == f::kResidualIntra) {
-    residual_values = chain.back().values;
-    start = chain.size() - 1;
-  } else if (std::memcmp(&residual_step, &chain.back().step, 4) != 0) {
-    return corrupt(frame_at(cached) + " (RESD): step differs from the frame predicted from it");
-  }
-  for (std::size_t c = start; c-- > 0;) {
-    const std::int32_t* vals = chain[c].values.data();
-    std::int32_t* acc = residual_values.data();
-    // Both terms are within ±kResidualMaxUnits (parsed, or checked by the previous step), so
-    // the sum cannot overflow; the range is checked after the (vectorisable) loop.
-    bool out_of_range = false;
-    for (std::uint32_t v = 0; v < vertices; ++v) {
-      const std::int32_t r = acc[v] + vals[v];
-      out_of_range |= (r > f::kResidualMaxUnits) | (r < -f::kResidualMaxUnits);
-      acc[v] = r;
-    }
-    if (out_of_range) {
-      std::uint32_t v = 0;
-      while (acc[v] <= f::kResidualMaxUnits && acc[v] >= -f::kResidualMaxUnits) ++v;
-      return corrupt(frame_at(i) + " (RESD): accumulated residual of vertex " + std::to_string(v) +
-                     " out of range");
-    }
-  }
-  residual_frame = i;
-  residual_step = chain.front().step;
-  return {};
+  return decode_residual_chain(reader, i, std::uint32_t(kf.rest.size()),
+                               residual_midpoint_bound(kf.triangles.size()), residual);
 }
 
 Decoder::Decoder(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -681,21 +597,21 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
   T3DV_RETURN_IF_ERROR(m.residual_of(i, *kf, &residual));
   if (residual) {
     weld_normals(m.positions, kf->triangles, kf->normal_plan, m.normals);
-    apply_residual(m.positions, kf->normal_plan, m.normals, m.residual_values, m.residual_step,
+    apply_residual(m.positions, kf->normal_plan, m.normals, m.residual.values, m.residual.step,
                    out.positions);
   } else {
     unpad_positions(m.positions, out.positions);
   }
-  if (residual && m.subdivision == 1) {
+  if (residual && m.residual.subdivision == 1) {
     T3DV_ASSIGN_OR_RETURN(const SubdivisionTopology* st, m.subdivision_of(*kf));
-    if (m.midpoint_values.size() != st->midpoint_count())
-      return corrupt(frame_at(i) + " (RESD): " + std::to_string(m.midpoint_values.size()) +
+    if (m.residual.midpoints.size() != st->midpoint_count())
+      return corrupt(frame_at(i) + " (RESD): " + std::to_string(m.residual.midpoints.size()) +
                      " midpoint values, the subdivided keyframe has " +
                      std::to_string(st->midpoint_count()) + " midpoints");
     // The §4 normals the vertex residual used (of the skinned positions), per vertex.
     m.residual_normals.resize(nv);
     gather_normals(kf->normal_plan, m.normals, m.residual_normals);
-    decode_subdivided(*kf, *st, m.residual_normals, m.midpoint_values, m.midpoint_step,
+    decode_subdivided(*kf, *st, m.residual_normals, m.residual.midpoints, m.residual.midpoint_step,
                       m.unsubdivided, out, normals, same_topology);
   } else {
     if (normals) {

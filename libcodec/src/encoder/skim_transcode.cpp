@@ -6,10 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <limits>
 
+#include "../codec/residual_chain.h"
 #include "../core/byte_codec.h"
 #include "t3dv/codec_payloads.h"
 #include "t3dv/dictionary.h"
@@ -89,7 +89,6 @@ class Transcoder {
                                                      bool* materialised);
   Result<std::vector<std::uint8_t>> residual_record(std::uint32_t out_frame,
                                                     FrameIndex* residual_intra, bool* made_intra);
-  Result<std::vector<std::int32_t>> decoded_residual(std::uint32_t src, float* step);
   Result<TransformRecord> stored_record(std::uint32_t src);
   Result<Dictionary> output_dictionary() const;
   std::vector<FrameIndex> output_level1() const;
@@ -111,9 +110,7 @@ class Transcoder {
   std::vector<std::uint32_t> texture_map_;
   std::vector<FrameIndex> new_intra_;  // per output frame, its residual intra frame
   // The last decoded source residual (chains run forward, so a chain is walked once).
-  std::uint32_t cached_src_ = kCut;
-  float cached_step_ = 0;
-  std::vector<std::int32_t> cached_values_;
+  DecodedResidual decoded_;
 };
 
 Status Transcoder::choose_timeline(const SkimTranscodeOptions& options,
@@ -240,64 +237,6 @@ Result<std::vector<std::uint8_t>> Transcoder::transform_record(std::uint32_t k, 
   return encode_transform_record(*q);
 }
 
-Result<std::vector<std::int32_t>> Transcoder::decoded_residual(std::uint32_t src, float* step) {
-  // spec/t3dv-format.md §7.4: r_i = r_base + value (integers), back to an intra record.
-  const std::uint32_t key = in_.frame(FrameIndex(src)).keyframe.value();
-  std::vector<ResidualRecord> chain;
-  std::uint32_t at = src;
-  bool from_cache = false;
-  while (true) {
-    if (at == cached_src_ && !chain.empty()) {
-      from_cache = true;
-      break;
-    }
-    if (in_.frame(FrameIndex(at)).keyframe.value() != key)
-      return corrupt(frame_at(src) + " (RESD): residual base " + frame_at(at) +
-                     " uses another keyframe");
-    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes,
-                          in_.read_record(FrameIndex(at), f::kSlotResiduals));
-    if (bytes.empty())
-      return corrupt(frame_at(src) + " (RESD): residual base " + frame_at(at) + " has no record");
-    auto rec = parse_residual_record(bytes, vertices_[key], midpoint_bound(key), reserved_);
-    if (!rec.ok()) return rec.status().with_context(frame_at(at) + " (RESD)");
-    if (!chain.empty() && std::memcmp(&rec->step, &chain.back().step, 4) != 0)
-      return corrupt(frame_at(at) + " (RESD): step differs from the frame predicted from it");
-    const bool intra = rec->kind == f::kResidualIntra;
-    const std::uint32_t base = rec->base.value();
-    chain.push_back(std::move(rec).value());
-    if (intra) break;
-    if (!(base < at))
-      return corrupt(frame_at(at) + " (RESD): base frame " + std::to_string(base) +
-                     " does not precede it");
-    at = base;
-  }
-  std::vector<std::int32_t> values;
-  std::size_t start = chain.size();
-  if (from_cache) {
-    if (std::memcmp(&cached_step_, &chain.back().step, 4) != 0)
-      return corrupt(frame_at(cached_src_) +
-                     " (RESD): step differs from the frame predicted from it");
-    values = cached_values_;
-  } else {
-    values = chain.back().values;
-    start = chain.size() - 1;
-  }
-  for (std::size_t c = start; c-- > 0;) {
-    for (std::size_t v = 0; v < values.size(); ++v) {
-      const std::int32_t r = values[v] + chain[c].values[v];
-      if (r > f::kResidualMaxUnits || r < -f::kResidualMaxUnits)
-        return corrupt(frame_at(src) + " (RESD): accumulated residual of vertex " +
-                       std::to_string(v) + " out of range");
-      values[v] = r;
-    }
-  }
-  cached_src_ = src;
-  cached_step_ = chain.front().step;
-  cached_values_ = values;
-  *step = chain.front().step;
-  return values;
-}
-
 Result<std::vector<std::uint8_t>> Transcoder::residual_record(std::uint32_t k,
                                                               FrameIndex* residual_intra,
                                                               bool* made_intra) {
@@ -326,7 +265,11 @@ Result<std::vector<std::uint8_t>> Transcoder::residual_record(std::uint32_t k,
   // The base was cut: the same integers, intra.
   ResidualRecord intra;
   intra.kind = f::kResidualIntra;
-  T3DV_ASSIGN_OR_RETURN(intra.values, decoded_residual(src, &intra.step));
+  const std::uint32_t key = entry.keyframe.value();
+  T3DV_RETURN_IF_ERROR(
+      decode_residual_chain(in_, FrameIndex(src), vertices_[key], midpoint_bound(key), decoded_));
+  intra.values = decoded_.values;
+  intra.step = decoded_.step;
   intra.subdivision = rec->subdivision;  // a frame's midpoints are its own (never predicted)
   intra.midpoint_step = rec->midpoint_step;
   intra.midpoints = std::move(rec->midpoints);
