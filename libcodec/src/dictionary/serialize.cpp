@@ -82,13 +82,9 @@ Status read_frame_runs(Reader& r, std::uint32_t frame_count, std::uint64_t& budg
   return {};
 }
 
-}  // namespace
-
-Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
-                                          const DictionaryLimits& limits) {
-  Reader r(bytes);
-  ParsedDictionary out;
-  Dictionary& d = out.dict;
+/// Magic, version, flags, the frame and class counts (n, k), τ and the frame rate.
+Status read_header(Reader& r, const DictionaryLimits& limits, Dictionary& d, std::uint32_t& n,
+                   std::uint32_t& k) {
   T3DV_RETURN_IF_ERROR(r.need(1, 4, "magic"));
   if (std::memcmp(r.take(4).data(), kDictionaryPayloadMagic, 4) != 0)
     return parse_error(at_byte("dictionary payload", 0, "bad magic (expected \"TDIC\")"));
@@ -100,8 +96,8 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
                                    std::to_string(kDictionaryPayloadVersion) + ")"));
   T3DV_ASSIGN_OR_RETURN(std::uint64_t flags, r.u16("flags"));
   if (flags != 0) return unsupported(at_byte("dictionary payload", 6, "unknown flags"));
-  T3DV_ASSIGN_OR_RETURN(std::uint32_t n, r.u32("frame count"));
-  T3DV_ASSIGN_OR_RETURN(std::uint32_t k, r.u32("class count"));
+  T3DV_ASSIGN_OR_RETURN(n, r.u32("frame count"));
+  T3DV_ASSIGN_OR_RETURN(k, r.u32("class count"));
   if (n > limits.max_frames)
     return limit_exceeded(
         at_byte("dictionary payload", 8, std::to_string(n) + " frames exceed the limit"));
@@ -113,14 +109,24 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
   T3DV_ASSIGN_OR_RETURN(d.fps, r.f64("fps"));
   if (!(d.tau > 0 && d.tau <= 1)) return r.corrupt_at("tau outside (0, 1]");
   if (!(d.fps > 0) || !std::isfinite(d.fps)) return r.corrupt_at("fps not a positive number");
+  return {};
+}
 
-  // Class timeline.
+/// What the class timeline says of each class: its first frame and its frame count.
+struct ClassFrames {
+  std::vector<FrameIndex> first;
+  std::vector<std::uint32_t> sizes;
+};
+
+/// The class timeline (runs covering every frame exactly once) into d.frame_class.
+Result<ClassFrames> read_class_timeline(Reader& r, std::uint32_t n, std::uint32_t k,
+                                        Dictionary& d) {
   T3DV_ASSIGN_OR_RETURN(std::uint32_t run_count, r.u32("class run count"));
   if (run_count > n) return r.corrupt_at("more class runs than frames");
   T3DV_RETURN_IF_ERROR(r.need(run_count, 8, "class runs"));
   d.frame_class.reserve(n);
-  std::vector<FrameIndex> first(k, FrameIndex::invalid());
-  std::vector<std::uint32_t> sizes(k, 0);
+  ClassFrames cf{std::vector<FrameIndex>(k, FrameIndex::invalid()),
+                 std::vector<std::uint32_t>(k, 0)};
   for (std::uint32_t i = 0; i < run_count; ++i) {
     T3DV_ASSIGN_OR_RETURN(std::uint32_t c, r.u32("class run"));
     T3DV_ASSIGN_OR_RETURN(std::uint32_t len, r.u32("class run"));
@@ -131,14 +137,17 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
     if (len > n - d.frame_class.size()) return r.corrupt_at("class runs exceed the frame count");
     if (!d.frame_class.empty() && d.frame_class.back().value() == c)
       return r.corrupt_at("adjacent class runs of one class");
-    if (!first[c].valid()) first[c] = FrameIndex(std::uint32_t(d.frame_class.size()));
-    sizes[c] += len;
+    if (!cf.first[c].valid()) cf.first[c] = FrameIndex(std::uint32_t(d.frame_class.size()));
+    cf.sizes[c] += len;
     d.frame_class.insert(d.frame_class.end(), len, ClusterIndex(c));
   }
   if (d.frame_class.size() != n)
     return r.corrupt_at("class runs cover fewer frames than the count");
+  return cf;
+}
 
-  // Labels.
+/// The label table: distinct, non-empty strings.
+Result<std::vector<std::string>> read_labels(Reader& r, const DictionaryLimits& limits) {
   T3DV_ASSIGN_OR_RETURN(std::uint32_t label_count, r.u32("label count"));
   if (label_count > limits.max_labels)
     return limit_exceeded(at_byte("dictionary payload", r.pos(), "too many labels"));
@@ -156,8 +165,13 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
     labels.emplace_back(reinterpret_cast<const char*>(s.data()), s.size());
     if (!seen.insert(labels.back()).second) return r.corrupt_at("duplicate label");
   }
+  return labels;
+}
 
-  // Classes.
+/// The k class records, each checked against the timeline (leader = first frame, size).
+Status read_classes(Reader& r, const ClassFrames& cf, const std::vector<std::string>& labels,
+                    const DictionaryLimits& limits, Dictionary& d) {
+  const auto k = std::uint32_t(cf.first.size());
   T3DV_RETURN_IF_ERROR(r.need(k, 28, "classes"));
   d.classes.resize(k);
   std::uint64_t descriptor_budget = limits.max_descriptor_bytes;
@@ -168,12 +182,12 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
     T3DV_ASSIGN_OR_RETURN(std::uint32_t label, r.u32("class label"));
     T3DV_ASSIGN_OR_RETURN(cls.label_confidence, r.f64("label confidence"));
     T3DV_ASSIGN_OR_RETURN(std::uint64_t dlen, r.u64("descriptor length"));
-    if (!first[c].valid()) return r.corrupt_at("class " + std::to_string(c) + " has no frame");
-    if (FrameIndex(leader) != first[c])
+    if (!cf.first[c].valid()) return r.corrupt_at("class " + std::to_string(c) + " has no frame");
+    if (FrameIndex(leader) != cf.first[c])
       return r.corrupt_at("class " + std::to_string(c) + ": leader is not its first frame");
-    if (cls.size != sizes[c])
+    if (cls.size != cf.sizes[c])
       return r.corrupt_at("class " + std::to_string(c) + ": size does not match its frames");
-    if (label != kNoLabel && label >= label_count)
+    if (label != kNoLabel && label >= labels.size())
       return r.corrupt_at("class label index out of range");
     if (!(cls.label_confidence >= 0 && cls.label_confidence <= 1))
       return r.corrupt_at("label confidence outside [0, 1]");
@@ -189,8 +203,11 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
     auto s = r.take(static_cast<std::size_t>(dlen));
     cls.leader_descriptor.assign(s.begin(), s.end());
   }
+  return {};
+}
 
-  // Transition counts: must be exactly those of the timeline.
+/// Transition counts: must be exactly those of the timeline; they make d.graph.
+Status read_transitions(Reader& r, const ClassFrames& cf, Dictionary& d) {
   T3DV_ASSIGN_OR_RETURN(std::uint32_t edge_count, r.u32("transition count"));
   T3DV_RETURN_IF_ERROR(r.need(edge_count, 12, "transitions"));
   const auto expected = count_transitions(d.frame_class);
@@ -204,10 +221,14 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
     if (e.from.value() != from || e.to.value() != to || e.count != count)
       return r.corrupt_at("transition " + std::to_string(i) + " does not match the class timeline");
   }
-  d.graph = MarkovGraph(sizes, expected);
+  d.graph = MarkovGraph(cf.sizes, expected);
+  return {};
+}
 
-  // Cycle occurrences: each must be a real occurrence (consecutive visits of its junction),
-  // strictly increasing by (first, last).
+/// Cycle occurrences: each must be a real occurrence (consecutive visits of its junction),
+/// strictly increasing by (first, last); the cycles are derived from them.
+Status read_cycles(Reader& r, std::uint32_t k, Dictionary& d) {
+  const auto n = std::uint32_t(d.frame_class.size());
   T3DV_ASSIGN_OR_RETURN(std::uint32_t occ_count, r.u32("cycle count"));
   T3DV_RETURN_IF_ERROR(r.need(occ_count, 8, "cycle occurrences"));
   const auto runs = detail::class_runs(d.frame_class);
@@ -239,8 +260,12 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
     d.cycles.occurrences[i].last = FrameIndex(q);
   }
   detail::finish_cycles(d.frame_class, d.graph, CycleOptions{}, d.cycles);
+  return {};
+}
 
-  // Skim levels.
+/// The skim levels, in increasing order, of a sequence of n frames.
+Status read_skims(Reader& r, std::uint32_t n, const DictionaryLimits& limits,
+                  std::vector<SkimLevel>& skims) {
   T3DV_ASSIGN_OR_RETURN(std::uint32_t level_count, r.u32("skim level count"));
   if (level_count > limits.max_skim_levels)
     return limit_exceeded(at_byte("dictionary payload", r.pos(), "too many skim levels"));
@@ -249,12 +274,29 @@ Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
   for (std::uint32_t i = 0; i < level_count; ++i) {
     SkimLevel s;
     T3DV_ASSIGN_OR_RETURN(s.level, r.u32("skim level"));
-    if (i > 0 && s.level <= out.skims.back().level)
-      return r.corrupt_at("skim levels not increasing");
+    if (i > 0 && s.level <= skims.back().level) return r.corrupt_at("skim levels not increasing");
     T3DV_RETURN_IF_ERROR(read_frame_runs(r, n, budget, s.stored, "skim stored frames"));
     T3DV_RETURN_IF_ERROR(read_frame_runs(r, n, budget, s.timeline, "skim timeline"));
-    out.skims.push_back(std::move(s));
+    skims.push_back(std::move(s));
   }
+  return {};
+}
+
+}  // namespace
+
+Result<ParsedDictionary> parse_dictionary(std::span<const std::uint8_t> bytes,
+                                          const DictionaryLimits& limits) {
+  Reader r(bytes);
+  ParsedDictionary out;
+  Dictionary& d = out.dict;
+  std::uint32_t n = 0, k = 0;
+  T3DV_RETURN_IF_ERROR(read_header(r, limits, d, n, k));
+  T3DV_ASSIGN_OR_RETURN(const ClassFrames cf, read_class_timeline(r, n, k, d));
+  T3DV_ASSIGN_OR_RETURN(const std::vector<std::string> labels, read_labels(r, limits));
+  T3DV_RETURN_IF_ERROR(read_classes(r, cf, labels, limits, d));
+  T3DV_RETURN_IF_ERROR(read_transitions(r, cf, d));
+  T3DV_RETURN_IF_ERROR(read_cycles(r, k, d));
+  T3DV_RETURN_IF_ERROR(read_skims(r, n, limits, out.skims));
   if (r.remaining() != 0) return r.error(std::to_string(r.remaining()) + " trailing bytes");
   return out;
 }

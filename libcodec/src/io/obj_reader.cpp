@@ -239,24 +239,245 @@ bool is_ignored_statement(std::string_view kw) {
   return false;
 }
 
+/// The OBJ statements' parser: one method per statement, over the mesh being built. Every
+/// method reads the current line [ke, e) after its keyword; errors name the file and line.
+class ObjParser {
+ public:
+  ObjParser(const std::string& path, std::size_t file_bytes, const MeshReadLimits& limits)
+      : path_(path), obj_dir_(parent_dir(path)), limits_(limits) {
+    // Rough capacity guesses (a vertex line is >= ~20 bytes) avoid most regrowth.
+    mesh_.positions.reserve(std::min<std::size_t>(file_bytes / 64, limits.max_vertices));
+    mesh_.triangles.reserve(std::min<std::size_t>(file_bytes / 48, limits.max_triangles));
+  }
+
+  /// One statement `kw` of line `line`, its arguments in [ke, e).
+  Status statement(std::uint64_t line, std::string_view kw, const char* ke, const char* e) {
+    line_ = line;
+    if (kw == "v") return vertex(ke, e);
+    if (kw == "vt") return texcoord(ke, e);
+    if (kw == "vn") return normal(ke, e);
+    if (kw == "f") return face(ke, e);
+    if (kw == "usemtl") return usemtl(ke, e);
+    if (kw == "mtllib") return mtllib(ke, e);
+    if (is_free_form(kw)) {
+      return unsupported(at("free-form geometry (" + std::string(kw) + ") is not supported"));
+    }
+    if (!is_ignored_statement(kw)) return parse_error(at("unknown statement " + quote(kw)));
+    return {};
+  }
+
+  /// After the last line (`lines` of them): the submeshes and materials, validated.
+  Result<Mesh> finish(std::uint64_t lines) {
+    if (mesh_.triangles.empty()) {
+      return parse_error(
+          at_line(path_, std::max<std::uint64_t>(lines, 1), "no faces (end of file)"));
+    }
+    if (!used_mtl_) mesh_.submeshes.clear();
+    mesh_.materials = std::move(table_.materials);
+    T3DV_RETURN_IF_ERROR(validate_mesh(mesh_, path_).status());
+    return std::move(mesh_);
+  }
+
+ private:
+  std::string at(const std::string& what) const { return at_line(path_, line_, what); }
+
+  Status vertex(const char* ke, const char* e) {
+    std::string_view bad;
+    float c[7];
+    const int n = parse_floats(ke, e, c, 7, bad);
+    if (n < 0) return parse_error(at("malformed vertex value " + quote(bad)));
+    if (n != 3 && n != 4 && n != 6 && n != 7) {
+      return parse_error(at("a vertex needs x y z [w] or x y z r g b"));
+    }
+    if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
+      return corrupt(at("non-finite vertex coordinate"));
+    }
+    if (mesh_.positions.size() >= limits_.max_vertices) {
+      return limit_exceeded(at("more than " + std::to_string(limits_.max_vertices) + " vertices"));
+    }
+    mesh_.positions.emplace_back(c[0], c[1], c[2]);
+    return {};
+  }
+
+  Status texcoord(const char* ke, const char* e) {
+    std::string_view bad;
+    float c[3] = {0, 0, 0};
+    const int n = parse_floats(ke, e, c, 3, bad);
+    if (n < 0) return parse_error(at("malformed texture coordinate " + quote(bad)));
+    if (n < 1) return parse_error(at("vt needs u [v [w]]"));
+    if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
+      return corrupt(at("non-finite texture coordinate"));
+    }
+    if (mesh_.uvs.size() >= limits_.max_vertices) {
+      return limit_exceeded(at("too many texture coordinates"));
+    }
+    mesh_.uvs.emplace_back(c[0], c[1]);
+    return {};
+  }
+
+  Status normal(const char* ke, const char* e) {
+    std::string_view bad;
+    float c[3];
+    const int n = parse_floats(ke, e, c, 3, bad);
+    if (n < 0) return parse_error(at("malformed normal value " + quote(bad)));
+    if (n != 3) return parse_error(at("vn needs x y z"));
+    if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
+      return corrupt(at("non-finite normal"));
+    }
+    if (mesh_.normals.size() >= limits_.max_vertices) {
+      return limit_exceeded(at("too many normals"));
+    }
+    mesh_.normals.emplace_back(c[0], c[1], c[2]);
+    return {};
+  }
+
+  /// An index that does not resolve: out of range is corrupt data, anything else bad syntax.
+  Status bad_index(const char* what, const std::string& err) const {
+    return (err.find("out of range") != std::string::npos ? corrupt : parse_error)(
+        at(std::string(what) + " " + err));
+  }
+
+  /// One face corner [t, te): v, v/vt, v//vn or v/vt/vn; `form` gets its bits (1: vt, 2: vn).
+  Status corner(const char* t, const char* te, Corner& c, int& form) const {
+    std::string err;
+    const char* s1 = static_cast<const char*>(std::memchr(t, '/', std::size_t(te - t)));
+    const char* v_end = s1 ? s1 : te;
+    form = 0;
+    if (!resolve_index(t, v_end, mesh_.positions.size(), c.v, err)) return bad_index("vertex", err);
+    if (!s1) return {};
+    const char* s2 = static_cast<const char*>(std::memchr(s1 + 1, '/', std::size_t(te - s1 - 1)));
+    const char* vt_end = s2 ? s2 : te;
+    if (vt_end > s1 + 1) {
+      if (!resolve_index(s1 + 1, vt_end, mesh_.uvs.size(), c.vt, err)) {
+        return bad_index("texture coordinate", err);
+      }
+      form |= 1;
+    } else if (!s2) {
+      return parse_error(
+          at("empty texture coordinate index in " + quote(std::string_view(t, te - t))));
+    }
+    if (s2) {
+      if (!resolve_index(s2 + 1, te, mesh_.normals.size(), c.vn, err)) {
+        return bad_index("normal", err);
+      }
+      form |= 2;
+    }
+    return {};
+  }
+
+  Status face(const char* ke, const char* e) {
+    corners_.clear();
+    int form = -1;
+    for (const char* t = skip_blanks(ke, e); t < e;) {
+      const char* te = token_end(t, e);
+      Corner c;
+      int this_form = 0;
+      T3DV_RETURN_IF_ERROR(corner(t, te, c, this_form));
+      if (form >= 0 && this_form != form) {
+        return parse_error(at("face corners mix v, v/vt, v//vn, v/vt/vn forms"));
+      }
+      form = this_form;
+      corners_.push_back(c);
+      t = skip_blanks(te, e);
+    }
+    if (corners_.size() < 3) {
+      return parse_error(
+          at("a face needs at least 3 corners, has " + std::to_string(corners_.size())));
+    }
+    if (face_form_ >= 0 && form != face_form_) {
+      return parse_error(
+          at("face has different attributes (texture coordinates / normals) than earlier faces"));
+    }
+    face_form_ = form;
+    const std::size_t ntri = corners_.size() - 2;
+    if (mesh_.triangles.size() + ntri > limits_.max_triangles) {
+      return limit_exceeded(
+          at("more than " + std::to_string(limits_.max_triangles) + " triangles"));
+    }
+    if (used_mtl_ &&
+        (mesh_.submeshes.empty() || mesh_.submeshes.back().material != current_material_)) {
+      mesh_.submeshes.push_back(
+          Submesh{std::uint32_t(mesh_.triangles.size()), 0, current_material_});
+    } else if (!used_mtl_ && mesh_.submeshes.empty()) {
+      // Faces before any usemtl: kept as a material-less submesh if usemtl appears later.
+      mesh_.submeshes.push_back(Submesh{0, 0, MaterialIndex::invalid()});
+    }
+    mesh_.submeshes.back().triangle_count += std::uint32_t(ntri);
+    for (std::size_t i = 1; i + 1 < corners_.size(); ++i) {
+      const Corner& c0 = corners_[0];
+      const Corner& c1 = corners_[i];
+      const Corner& c2 = corners_[i + 1];
+      mesh_.triangles.push_back({std::uint32_t(c0.v), std::uint32_t(c1.v), std::uint32_t(c2.v)});
+      if (form & 1) {
+        mesh_.uv_triangles.push_back(
+            {std::uint32_t(c0.vt), std::uint32_t(c1.vt), std::uint32_t(c2.vt)});
+      }
+      if (form & 2) {
+        mesh_.normal_triangles.push_back(
+            {std::uint32_t(c0.vn), std::uint32_t(c1.vn), std::uint32_t(c2.vn)});
+      }
+    }
+    return {};
+  }
+
+  Status usemtl(const char* ke, const char* e) {
+    const std::string name(trim(std::string_view(ke, std::size_t(e - ke))));
+    if (name.empty()) return parse_error(at("usemtl without a name"));
+    const auto it = table_.by_name.find(name);
+    if (it == table_.by_name.end()) {
+      return parse_error(
+          at("usemtl " + quote(name) + ": material not defined by an earlier mtllib"));
+    }
+    used_mtl_ = true;
+    current_material_ = MaterialIndex(it->second);
+    return {};
+  }
+
+  Status mtllib(const char* ke, const char* e) {
+    const std::string rest(trim(std::string_view(ke, std::size_t(e - ke))));
+    if (rest.empty()) return parse_error(at("mtllib without a file name"));
+    // Several libraries may be listed; a single name containing spaces is tried first.
+    std::vector<std::string> names;
+    if (regular_file_exists(resolve(obj_dir_, rest))) {
+      names.push_back(rest);
+    } else {
+      for (const char* t = skip_blanks(ke, e); t < e;) {
+        const char* te = token_end(t, e);
+        names.emplace_back(t, te);
+        t = skip_blanks(te, e);
+      }
+    }
+    for (const std::string& name : names) {
+      const std::string mtl = resolve(obj_dir_, name).string();
+      if (!regular_file_exists(mtl)) {
+        return not_found(at("mtllib " + quote(name) + " does not exist (looked for " + mtl + ")"));
+      }
+      // Exporters often repeat the same mtllib; read each library once.
+      if (!loaded_mtls_.insert(fs::path(mtl).lexically_normal().string()).second) continue;
+      T3DV_RETURN_IF_ERROR(read_mtl(mtl, obj_dir_, table_));
+    }
+    return {};
+  }
+
+  const std::string& path_;
+  const fs::path obj_dir_;
+  const MeshReadLimits& limits_;
+  std::uint64_t line_ = 0;
+  Mesh mesh_;
+  MaterialTable table_;
+  std::unordered_set<std::string> loaded_mtls_;
+  bool used_mtl_ = false;
+  MaterialIndex current_material_ = MaterialIndex::invalid();
+  int face_form_ = -1;  // bit 0: vt, bit 1: vn; -1 before the first face
+  std::vector<Corner> corners_;
+};
+
 }  // namespace
 
 Result<Mesh> read_obj(const std::string& path, const MeshReadLimits& limits) {
   T3DV_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> bytes, read_file_bytes(path));
   const char* data = reinterpret_cast<const char*>(bytes.data());
-  const fs::path obj_dir = parent_dir(path);
-
-  Mesh mesh;
-  // Rough capacity guesses (a vertex line is >= ~20 bytes) avoid most regrowth.
-  mesh.positions.reserve(std::min<std::size_t>(bytes.size() / 64, limits.max_vertices));
-  mesh.triangles.reserve(std::min<std::size_t>(bytes.size() / 48, limits.max_triangles));
-  MaterialTable table;
-  std::unordered_set<std::string> loaded_mtls;
-  bool used_mtl = false;
-  MaterialIndex current_material = MaterialIndex::invalid();
-  int face_form = -1;  // bit 0: vt, bit 1: vn; -1 before the first face
-  std::vector<Corner> corners;
-
+  ObjParser parser(path, bytes.size(), limits);
   // One fast pass over the whole file; the per-line search only runs when it finds something.
   const bool check_lines = has_binary_byte(data, data + bytes.size());
   LineScanner lines(data, bytes.size());
@@ -270,181 +491,9 @@ Result<Mesh> read_obj(const std::string& path, const MeshReadLimits& limits) {
     const char* q = skip_blanks(b, e);
     if (q == e || *q == '#') continue;
     const char* ke = token_end(q, e);
-    const std::string_view kw(q, std::size_t(ke - q));
-    std::string_view bad;
-
-    if (kw == "v") {
-      float c[7];
-      const int n = parse_floats(ke, e, c, 7, bad);
-      if (n < 0) return parse_error(at_line(path, line, "malformed vertex value " + quote(bad)));
-      if (n != 3 && n != 4 && n != 6 && n != 7) {
-        return parse_error(at_line(path, line, "a vertex needs x y z [w] or x y z r g b"));
-      }
-      if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
-        return corrupt(at_line(path, line, "non-finite vertex coordinate"));
-      }
-      if (mesh.positions.size() >= limits.max_vertices) {
-        return limit_exceeded(
-            at_line(path, line, "more than " + std::to_string(limits.max_vertices) + " vertices"));
-      }
-      mesh.positions.emplace_back(c[0], c[1], c[2]);
-    } else if (kw == "vt") {
-      float c[3] = {0, 0, 0};
-      const int n = parse_floats(ke, e, c, 3, bad);
-      if (n < 0) {
-        return parse_error(at_line(path, line, "malformed texture coordinate " + quote(bad)));
-      }
-      if (n < 1) return parse_error(at_line(path, line, "vt needs u [v [w]]"));
-      if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
-        return corrupt(at_line(path, line, "non-finite texture coordinate"));
-      }
-      if (mesh.uvs.size() >= limits.max_vertices) {
-        return limit_exceeded(at_line(path, line, "too many texture coordinates"));
-      }
-      mesh.uvs.emplace_back(c[0], c[1]);
-    } else if (kw == "vn") {
-      float c[3];
-      const int n = parse_floats(ke, e, c, 3, bad);
-      if (n < 0) return parse_error(at_line(path, line, "malformed normal value " + quote(bad)));
-      if (n != 3) return parse_error(at_line(path, line, "vn needs x y z"));
-      if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2])) {
-        return corrupt(at_line(path, line, "non-finite normal"));
-      }
-      if (mesh.normals.size() >= limits.max_vertices) {
-        return limit_exceeded(at_line(path, line, "too many normals"));
-      }
-      mesh.normals.emplace_back(c[0], c[1], c[2]);
-    } else if (kw == "f") {
-      corners.clear();
-      int form = -1;
-      std::string err;
-      for (const char* t = skip_blanks(ke, e); t < e;) {
-        const char* te = token_end(t, e);
-        const char* s1 = static_cast<const char*>(std::memchr(t, '/', std::size_t(te - t)));
-        const char* v_end = s1 ? s1 : te;
-        Corner c;
-        int this_form = 0;
-        if (!resolve_index(t, v_end, mesh.positions.size(), c.v, err)) {
-          return (err.find("out of range") != std::string::npos ? corrupt : parse_error)(
-              at_line(path, line, "vertex " + err));
-        }
-        if (s1) {
-          const char* s2 =
-              static_cast<const char*>(std::memchr(s1 + 1, '/', std::size_t(te - s1 - 1)));
-          const char* vt_end = s2 ? s2 : te;
-          if (vt_end > s1 + 1) {
-            if (!resolve_index(s1 + 1, vt_end, mesh.uvs.size(), c.vt, err)) {
-              return (err.find("out of range") != std::string::npos ? corrupt : parse_error)(
-                  at_line(path, line, "texture coordinate " + err));
-            }
-            this_form |= 1;
-          } else if (!s2) {
-            return parse_error(
-                at_line(path, line,
-                        "empty texture coordinate index in " + quote(std::string_view(t, te - t))));
-          }
-          if (s2) {
-            if (!resolve_index(s2 + 1, te, mesh.normals.size(), c.vn, err)) {
-              return (err.find("out of range") != std::string::npos ? corrupt : parse_error)(
-                  at_line(path, line, "normal " + err));
-            }
-            this_form |= 2;
-          }
-        }
-        if (form >= 0 && this_form != form) {
-          return parse_error(at_line(path, line, "face corners mix v, v/vt, v//vn, v/vt/vn forms"));
-        }
-        form = this_form;
-        corners.push_back(c);
-        t = skip_blanks(te, e);
-      }
-      if (corners.size() < 3) {
-        return parse_error(at_line(
-            path, line, "a face needs at least 3 corners, has " + std::to_string(corners.size())));
-      }
-      if (face_form >= 0 && form != face_form) {
-        return parse_error(at_line(
-            path, line,
-            "face has different attributes (texture coordinates / normals) than earlier faces"));
-      }
-      face_form = form;
-      const std::size_t ntri = corners.size() - 2;
-      if (mesh.triangles.size() + ntri > limits.max_triangles) {
-        return limit_exceeded(at_line(
-            path, line, "more than " + std::to_string(limits.max_triangles) + " triangles"));
-      }
-      if (used_mtl &&
-          (mesh.submeshes.empty() || mesh.submeshes.back().material != current_material)) {
-        mesh.submeshes.push_back(
-            Submesh{std::uint32_t(mesh.triangles.size()), 0, current_material});
-      } else if (!used_mtl && mesh.submeshes.empty()) {
-        // Faces before any usemtl: kept as a material-less submesh if usemtl appears later.
-        mesh.submeshes.push_back(Submesh{0, 0, MaterialIndex::invalid()});
-      }
-      mesh.submeshes.back().triangle_count += std::uint32_t(ntri);
-      for (std::size_t i = 1; i + 1 < corners.size(); ++i) {
-        const Corner& c0 = corners[0];
-        const Corner& c1 = corners[i];
-        const Corner& c2 = corners[i + 1];
-        mesh.triangles.push_back({std::uint32_t(c0.v), std::uint32_t(c1.v), std::uint32_t(c2.v)});
-        if (form & 1) {
-          mesh.uv_triangles.push_back(
-              {std::uint32_t(c0.vt), std::uint32_t(c1.vt), std::uint32_t(c2.vt)});
-        }
-        if (form & 2) {
-          mesh.normal_triangles.push_back(
-              {std::uint32_t(c0.vn), std::uint32_t(c1.vn), std::uint32_t(c2.vn)});
-        }
-      }
-    } else if (kw == "usemtl") {
-      const std::string name(trim(std::string_view(ke, std::size_t(e - ke))));
-      if (name.empty()) return parse_error(at_line(path, line, "usemtl without a name"));
-      const auto it = table.by_name.find(name);
-      if (it == table.by_name.end()) {
-        return parse_error(at_line(
-            path, line, "usemtl " + quote(name) + ": material not defined by an earlier mtllib"));
-      }
-      used_mtl = true;
-      current_material = MaterialIndex(it->second);
-    } else if (kw == "mtllib") {
-      const std::string rest(trim(std::string_view(ke, std::size_t(e - ke))));
-      if (rest.empty()) return parse_error(at_line(path, line, "mtllib without a file name"));
-      // Several libraries may be listed; a single name containing spaces is tried first.
-      std::vector<std::string> names;
-      if (regular_file_exists(resolve(obj_dir, rest))) {
-        names.push_back(rest);
-      } else {
-        for (const char* t = skip_blanks(ke, e); t < e;) {
-          const char* te = token_end(t, e);
-          names.emplace_back(t, te);
-          t = skip_blanks(te, e);
-        }
-      }
-      for (const std::string& name : names) {
-        const std::string mtl = resolve(obj_dir, name).string();
-        if (!regular_file_exists(mtl)) {
-          return not_found(at_line(
-              path, line, "mtllib " + quote(name) + " does not exist (looked for " + mtl + ")"));
-        }
-        // Exporters often repeat the same mtllib; read each library once.
-        if (!loaded_mtls.insert(fs::path(mtl).lexically_normal().string()).second) continue;
-        T3DV_RETURN_IF_ERROR(read_mtl(mtl, obj_dir, table));
-      }
-    } else if (is_free_form(kw)) {
-      return unsupported(
-          at_line(path, line, "free-form geometry (" + std::string(kw) + ") is not supported"));
-    } else if (!is_ignored_statement(kw)) {
-      return parse_error(at_line(path, line, "unknown statement " + quote(kw)));
-    }
+    T3DV_RETURN_IF_ERROR(parser.statement(line, std::string_view(q, std::size_t(ke - q)), ke, e));
   }
-  if (mesh.triangles.empty()) {
-    return parse_error(
-        at_line(path, std::max<std::uint64_t>(lines.line(), 1), "no faces (end of file)"));
-  }
-  if (!used_mtl) mesh.submeshes.clear();
-  mesh.materials = std::move(table.materials);
-  T3DV_RETURN_IF_ERROR(validate_mesh(mesh, path).status());
-  return mesh;
+  return parser.finish(lines.line());
 }
 
 }  // namespace t3dv

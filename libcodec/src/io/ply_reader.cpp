@@ -361,18 +361,24 @@ int find_prop(const Element& el, std::string_view name) {
   return -1;
 }
 
-}  // namespace
+// Vertex property slots: x y z, nx ny nz, u v.
+enum Slot { kX, kY, kZ, kNX, kNY, kNZ, kU, kV, kSlots };
 
-Result<Mesh> read_ply(const std::string& path, const MeshReadLimits& limits) {
-  T3DV_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> bytes, read_file_bytes(path));
-  const char* data = reinterpret_cast<const char*>(bytes.data());
-  if (bytes.empty()) return parse_error(at_line(path, 1, "empty file"));
-  T3DV_ASSIGN_OR_RETURN(const Header h, parse_header(path, data, bytes.size()));
-  Source src(path, data, bytes.size(), h.data_offset, h.encoding, h.lines + 1);
+/// The roles the header gives: the vertex and face elements and where their properties go.
+struct Layout {
+  const Element* vertex = nullptr;
+  const Element* face = nullptr;
+  std::vector<int> vertex_slot;  ///< per vertex property: its Slot, or -1 (read and dropped)
+  bool normals = false;          ///< vertices carry nx ny nz
+  bool vertex_uvs = false;       ///< vertices carry a UV pair
+  int index_prop = -1;           ///< the face's vertex index list
+  int texcoord_prop = -1;        ///< the face's texcoord list, or -1
+};
 
-  // Roles and plausibility of the declared counts, before allocating anything.
-  const Element* vertex_el = nullptr;
-  const Element* face_el = nullptr;
+/// Finds the vertex and face elements and checks every declared count against the bytes that
+/// follow and the limits, before anything is allocated.
+Status check_elements(const std::string& path, const Header& h, const Source& src,
+                      const MeshReadLimits& limits, Layout& layout) {
   std::size_t min_total = 0;  // saturating sum of the minimum sizes of all elements
   for (const Element& el : h.elements) {
     std::size_t record = 0;
@@ -384,14 +390,16 @@ Result<Mesh> read_ply(const std::string& path, const MeshReadLimits& limits) {
                                      std::to_string(src.remaining()) + " bytes of data follow"));
     }
     min_total += std::size_t(el.count) * record;
-    if (el.name == "vertex") vertex_el = &el;
-    if (el.name == "face") face_el = &el;
+    if (el.name == "vertex") layout.vertex = &el;
+    if (el.name == "face") layout.face = &el;
   }
   // One ascii separator may be missing at the very end of the file.
   if (min_total > src.remaining() + (src.binary() ? 0 : 1)) {
     return parse_error(path + ": the declared elements need at least " + std::to_string(min_total) +
                        " bytes of data, the file has " + std::to_string(src.remaining()));
   }
+  const Element* vertex_el = layout.vertex;
+  const Element* face_el = layout.face;
   if (!vertex_el) return parse_error(path + ": PLY has no vertex element");
   if (!face_el || face_el->count == 0) {
     return parse_error(at_line(path, face_el ? face_el->line : h.lines, "PLY has no faces"));
@@ -408,206 +416,261 @@ Result<Mesh> read_ply(const std::string& path, const MeshReadLimits& limits) {
                                       " faces, more than the limit of " +
                                       std::to_string(limits.max_triangles)));
   }
+  return {};
+}
 
-  // Vertex property slots: x y z, nx ny nz, u v.
-  enum Slot { kX, kY, kZ, kNX, kNY, kNZ, kU, kV, kSlots };
-  std::vector<int> vslot(vertex_el->props.size(), -1);
+/// The vertex properties kept: x y z (required), a normal and a UV pair when all are scalars.
+Status find_vertex_slots(const std::string& path, Layout& layout) {
+  const Element& vertex = *layout.vertex;
+  auto scalar = [&](int i) { return i >= 0 && !vertex.props[std::size_t(i)].is_list; };
+  layout.vertex_slot.assign(vertex.props.size(), -1);
   for (int s = kX; s <= kZ; ++s) {
-    const int i = find_prop(*vertex_el, std::string_view("xyz" + (s - kX), 1));
-    if (i < 0 || vertex_el->props[std::size_t(i)].is_list) {
-      return parse_error(at_line(path, vertex_el->line, "vertex element needs scalar x, y and z"));
+    const int i = find_prop(vertex, std::string_view("xyz" + (s - kX), 1));
+    if (!scalar(i)) {
+      return parse_error(at_line(path, vertex.line, "vertex element needs scalar x, y and z"));
     }
-    vslot[std::size_t(i)] = s;
+    layout.vertex_slot[std::size_t(i)] = s;
   }
-  bool has_vnormals = false;
-  {
-    const int a = find_prop(*vertex_el, "nx"), b = find_prop(*vertex_el, "ny"),
-              c = find_prop(*vertex_el, "nz");
-    if (a >= 0 && b >= 0 && c >= 0 && !vertex_el->props[std::size_t(a)].is_list &&
-        !vertex_el->props[std::size_t(b)].is_list && !vertex_el->props[std::size_t(c)].is_list) {
-      vslot[std::size_t(a)] = kNX;
-      vslot[std::size_t(b)] = kNY;
-      vslot[std::size_t(c)] = kNZ;
-      has_vnormals = true;
-    }
+  const int a = find_prop(vertex, "nx"), b = find_prop(vertex, "ny"), c = find_prop(vertex, "nz");
+  if (scalar(a) && scalar(b) && scalar(c)) {
+    layout.vertex_slot[std::size_t(a)] = kNX;
+    layout.vertex_slot[std::size_t(b)] = kNY;
+    layout.vertex_slot[std::size_t(c)] = kNZ;
+    layout.normals = true;
   }
-  bool has_vuvs = false;
-  {
-    static constexpr std::string_view pairs[][2] = {
-        {"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}};
-    for (const auto& pr : pairs) {
-      const int a = find_prop(*vertex_el, pr[0]), b = find_prop(*vertex_el, pr[1]);
-      if (a >= 0 && b >= 0 && !vertex_el->props[std::size_t(a)].is_list &&
-          !vertex_el->props[std::size_t(b)].is_list) {
-        vslot[std::size_t(a)] = kU;
-        vslot[std::size_t(b)] = kV;
-        has_vuvs = true;
-        break;
-      }
+  static constexpr std::string_view pairs[][2] = {
+      {"s", "t"}, {"u", "v"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}};
+  for (const auto& pr : pairs) {
+    const int u = find_prop(vertex, pr[0]), v = find_prop(vertex, pr[1]);
+    if (scalar(u) && scalar(v)) {
+      layout.vertex_slot[std::size_t(u)] = kU;
+      layout.vertex_slot[std::size_t(v)] = kV;
+      layout.vertex_uvs = true;
+      break;
     }
   }
-  int idx_prop = find_prop(*face_el, "vertex_indices");
-  if (idx_prop < 0) idx_prop = find_prop(*face_el, "vertex_index");
+  return {};
+}
+
+/// The face lists kept: the vertex indices (required, integers) and the texcoords.
+Status find_face_lists(const std::string& path, Layout& layout) {
+  const Element& face = *layout.face;
+  int idx_prop = find_prop(face, "vertex_indices");
+  if (idx_prop < 0) idx_prop = find_prop(face, "vertex_index");
   if (idx_prop < 0) {
-    return parse_error(at_line(path, face_el->line, "face element has no vertex_indices list"));
+    return parse_error(at_line(path, face.line, "face element has no vertex_indices list"));
   }
-  if (!face_el->props[std::size_t(idx_prop)].is_list ||
-      !ply_type_is_integer(face_el->props[std::size_t(idx_prop)].type)) {
-    return parse_error(at_line(path, face_el->line, "vertex_indices must be a list of integers"));
+  if (!face.props[std::size_t(idx_prop)].is_list ||
+      !ply_type_is_integer(face.props[std::size_t(idx_prop)].type)) {
+    return parse_error(at_line(path, face.line, "vertex_indices must be a list of integers"));
   }
-  const int tc_prop = find_prop(*face_el, "texcoord");
-  if (tc_prop >= 0 && !face_el->props[std::size_t(tc_prop)].is_list) {
-    return parse_error(at_line(path, face_el->line, "texcoord must be a list"));
+  const int tc_prop = find_prop(face, "texcoord");
+  if (tc_prop >= 0 && !face.props[std::size_t(tc_prop)].is_list) {
+    return parse_error(at_line(path, face.line, "texcoord must be a list"));
+  }
+  layout.index_prop = idx_prop;
+  layout.texcoord_prop = tc_prop;
+  return {};
+}
+
+/// Reads the data section element by element into a mesh (faces fanned into triangles).
+class MeshBuilder {
+ public:
+  MeshBuilder(const Layout& layout, const MeshReadLimits& limits)
+      : layout_(layout), limits_(limits) {
+    mesh_.positions.reserve(std::size_t(layout.vertex->count));
+    mesh_.triangles.reserve(std::size_t(layout.face->count));
   }
 
-  Mesh mesh;
-  mesh.positions.reserve(std::size_t(vertex_el->count));
-  mesh.triangles.reserve(std::size_t(face_el->count));
-  std::vector<float> vuv;  // per-vertex UVs, interleaved
-  std::vector<double> poly, tcs;
-  int face_uv_mode = -1;  // 1: faces carry texcoords, 0: they do not
-  const std::uint64_t nverts = vertex_el->count;
-
-  for (const Element& el : h.elements) {
-    const bool is_vertex = &el == vertex_el;
-    const bool is_face = &el == face_el;
+  Status read_element(Source& src, const Element& el) {
+    const bool is_vertex = &el == layout_.vertex;
+    const bool is_face = &el == layout_.face;
+    const char* what = is_vertex ? "a vertex" : is_face ? "a face" : "an element";
     for (std::uint64_t r = 0; r < el.count; ++r) {
       double slots[kSlots] = {};
       for (std::size_t pi = 0; pi < el.props.size(); ++pi) {
         const Property& p = el.props[pi];
-        const char* what = is_vertex ? "a vertex" : is_face ? "a face" : "an element";
-        double v;
         if (!p.is_list) {
+          double v;
           T3DV_RETURN_IF_ERROR(src.read(p.type, v, what));
-          if (is_vertex && vslot[pi] >= 0) slots[vslot[pi]] = v;
+          if (is_vertex && layout_.vertex_slot[pi] >= 0) slots[layout_.vertex_slot[pi]] = v;
           continue;
         }
-        src.skip_to_value();  // so that errors about this list name its line
-        const Source::Mark list_at = src.mark();
-        double count_d;
-        T3DV_RETURN_IF_ERROR(src.read(p.count_type, count_d, what));
-        if (count_d < 0) {
-          return src.error_at(list_at, StatusCode::kParseError, "negative list length");
-        }
-        const auto count = std::uint64_t(count_d);
-        if (count > 0 && count > src.remaining() / src.min_bytes(p.type) + 1) {
-          return src.error_at(
-              list_at, StatusCode::kParseError,
-              "list of " + std::to_string(count) + " values is longer than the rest of the file");
-        }
-        const bool keep_idx = is_face && int(pi) == idx_prop;
-        const bool keep_tc = is_face && int(pi) == tc_prop;
-        std::vector<double>* dst = keep_idx ? &poly : keep_tc ? &tcs : nullptr;
-        if (dst) dst->clear();
-        for (std::uint64_t k = 0; k < count; ++k) {
-          T3DV_RETURN_IF_ERROR(src.read(p.type, v, what));
-          if (dst) dst->push_back(v);
-        }
-        if (keep_idx) {
-          if (count < 3) {
-            return src.error_at(list_at, StatusCode::kParseError,
-                                "face " + std::to_string(r) + " has " + std::to_string(count) +
-                                    " vertices (at least 3 needed)");
-          }
-          for (double x : poly) {
-            if (x < 0 || x >= double(nverts)) {
-              return src.error_at(list_at, StatusCode::kCorrupt,
-                                  "face " + std::to_string(r) + " vertex index " +
-                                      std::to_string(static_cast<long long>(x)) +
-                                      " out of range (" + std::to_string(nverts) + " vertices)");
-            }
-          }
-        }
+        const bool keep_idx = is_face && int(pi) == layout_.index_prop;
+        const bool keep_tc = is_face && int(pi) == layout_.texcoord_prop;
+        T3DV_RETURN_IF_ERROR(read_list(src, p, r, what,
+                                       keep_idx  ? &poly_
+                                       : keep_tc ? &tcs_
+                                                 : nullptr,
+                                       keep_idx));
       }
-      if (is_vertex) {
-        const Vec3f pos(static_cast<float>(slots[kX]), static_cast<float>(slots[kY]),
-                        static_cast<float>(slots[kZ]));
-        if (!pos.allFinite()) {
-          return src.error(StatusCode::kCorrupt,
-                           "vertex " + std::to_string(r) + " has a non-finite coordinate");
-        }
-        mesh.positions.push_back(pos);
-        if (has_vnormals) {
-          const Vec3f n(static_cast<float>(slots[kNX]), static_cast<float>(slots[kNY]),
-                        static_cast<float>(slots[kNZ]));
-          if (!n.allFinite()) {
-            return src.error(StatusCode::kCorrupt,
-                             "vertex " + std::to_string(r) + " has a non-finite normal");
-          }
-          mesh.normals.push_back(n);
-        }
-        if (has_vuvs) {
-          if (!std::isfinite(static_cast<float>(slots[kU])) ||
-              !std::isfinite(static_cast<float>(slots[kV]))) {
-            return src.error(StatusCode::kCorrupt,
-                             "vertex " + std::to_string(r) + " has a non-finite UV");
-          }
-          vuv.push_back(static_cast<float>(slots[kU]));
-          vuv.push_back(static_cast<float>(slots[kV]));
-        }
-      } else if (is_face) {
-        const std::size_t n = poly.size();
-        if (mesh.triangles.size() + (n - 2) > limits.max_triangles) {
-          return src.error(StatusCode::kLimitExceeded,
-                           "more than " + std::to_string(limits.max_triangles) + " triangles");
-        }
-        const int mode = (tc_prop >= 0 && !tcs.empty()) ? 1 : 0;
-        if (face_uv_mode >= 0 && mode != face_uv_mode) {
-          return src.error(
-              StatusCode::kParseError,
-              "face " + std::to_string(r) + " texcoord presence differs from earlier faces");
-        }
-        face_uv_mode = mode;
-        if (mode == 1 && tcs.size() != 2 * n) {
-          return src.error(StatusCode::kParseError,
-                           "face " + std::to_string(r) + " has " + std::to_string(tcs.size()) +
-                               " texcoord values for " + std::to_string(n) + " corners");
-        }
-        const auto base = std::uint32_t(mesh.uvs.size());
-        if (mode == 1) {
-          for (std::size_t k = 0; k < n; ++k) {
-            const Vec2f uv(float(tcs[2 * k]), float(tcs[2 * k + 1]));
-            if (!uv.allFinite()) {
-              return src.error(StatusCode::kCorrupt,
-                               "face " + std::to_string(r) + " has a non-finite texcoord");
-            }
-            mesh.uvs.push_back(uv);
-          }
-        }
-        for (std::size_t k = 1; k + 1 < n; ++k) {
-          mesh.triangles.push_back(
-              {std::uint32_t(poly[0]), std::uint32_t(poly[k]), std::uint32_t(poly[k + 1])});
-          if (mode == 1) {
-            mesh.uv_triangles.push_back(
-                {base, base + std::uint32_t(k), base + std::uint32_t(k + 1)});
-          }
-        }
-      }
+      if (is_vertex) T3DV_RETURN_IF_ERROR(add_vertex(src, r, slots));
+      if (is_face) T3DV_RETURN_IF_ERROR(add_face(src, r));
     }
+    return {};
   }
-  T3DV_RETURN_IF_ERROR(src.finish());
 
-  if (mesh.uv_triangles.empty() && has_vuvs) {
-    mesh.uvs.resize(vuv.size() / 2);
-    for (std::size_t i = 0; i < mesh.uvs.size(); ++i)
-      mesh.uvs[i] = Vec2f(vuv[2 * i], vuv[2 * i + 1]);
-    mesh.uv_triangles = mesh.triangles;
-  }
-  if (has_vnormals) mesh.normal_triangles = mesh.triangles;
-  if (!h.texture_file.empty()) {
-    const fs::path resolved = resolve(parent_dir(path), h.texture_file);
-    if (!regular_file_exists(resolved)) {
-      return not_found(at_line(path, h.texture_line,
-                               "TextureFile " + quote(h.texture_file) +
-                                   " does not exist (looked for " + resolved.string() + ")"));
+  /// After the data: per-vertex UVs and normals as index triangles, the texture as material.
+  Result<Mesh> finish(const std::string& path, const Header& h) {
+    if (mesh_.uv_triangles.empty() && layout_.vertex_uvs) {
+      mesh_.uvs.resize(vuv_.size() / 2);
+      for (std::size_t i = 0; i < mesh_.uvs.size(); ++i)
+        mesh_.uvs[i] = Vec2f(vuv_[2 * i], vuv_[2 * i + 1]);
+      mesh_.uv_triangles = mesh_.triangles;
     }
-    std::string name = fs::path(h.texture_file).stem().string();
-    if (name.empty()) name = "texture";
-    mesh.materials.push_back(Material{name, h.texture_file, Vec3f(1, 1, 1)});
-    mesh.submeshes.push_back(Submesh{0, std::uint32_t(mesh.triangles.size()), MaterialIndex(0)});
+    if (layout_.normals) mesh_.normal_triangles = mesh_.triangles;
+    if (!h.texture_file.empty()) {
+      const fs::path resolved = resolve(parent_dir(path), h.texture_file);
+      if (!regular_file_exists(resolved)) {
+        return not_found(at_line(path, h.texture_line,
+                                 "TextureFile " + quote(h.texture_file) +
+                                     " does not exist (looked for " + resolved.string() + ")"));
+      }
+      std::string name = fs::path(h.texture_file).stem().string();
+      if (name.empty()) name = "texture";
+      mesh_.materials.push_back(Material{name, h.texture_file, Vec3f(1, 1, 1)});
+      mesh_.submeshes.push_back(
+          Submesh{0, std::uint32_t(mesh_.triangles.size()), MaterialIndex(0)});
+    }
+    T3DV_RETURN_IF_ERROR(validate_mesh(mesh_, path).status());
+    return std::move(mesh_);
   }
-  T3DV_RETURN_IF_ERROR(validate_mesh(mesh, path).status());
-  return mesh;
+
+ private:
+  /// One list property of record r; its values go to `dst` when kept. A face's index list
+  /// (`indices`) has at least 3 entries, each a vertex.
+  Status read_list(Source& src, const Property& p, std::uint64_t r, const char* what,
+                   std::vector<double>* dst, bool indices) {
+    src.skip_to_value();  // so that errors about this list name its line
+    const Source::Mark list_at = src.mark();
+    double count_d;
+    T3DV_RETURN_IF_ERROR(src.read(p.count_type, count_d, what));
+    if (count_d < 0) {
+      return src.error_at(list_at, StatusCode::kParseError, "negative list length");
+    }
+    const auto count = std::uint64_t(count_d);
+    if (count > 0 && count > src.remaining() / src.min_bytes(p.type) + 1) {
+      return src.error_at(
+          list_at, StatusCode::kParseError,
+          "list of " + std::to_string(count) + " values is longer than the rest of the file");
+    }
+    if (dst) dst->clear();
+    for (std::uint64_t k = 0; k < count; ++k) {
+      double v;
+      T3DV_RETURN_IF_ERROR(src.read(p.type, v, what));
+      if (dst) dst->push_back(v);
+    }
+    if (!indices) return {};
+    if (count < 3) {
+      return src.error_at(list_at, StatusCode::kParseError,
+                          "face " + std::to_string(r) + " has " + std::to_string(count) +
+                              " vertices (at least 3 needed)");
+    }
+    const std::uint64_t nverts = layout_.vertex->count;
+    for (double x : poly_) {
+      if (x < 0 || x >= double(nverts)) {
+        return src.error_at(list_at, StatusCode::kCorrupt,
+                            "face " + std::to_string(r) + " vertex index " +
+                                std::to_string(static_cast<long long>(x)) + " out of range (" +
+                                std::to_string(nverts) + " vertices)");
+      }
+    }
+    return {};
+  }
+
+  Status add_vertex(const Source& src, std::uint64_t r, const double (&slots)[kSlots]) {
+    const Vec3f pos(static_cast<float>(slots[kX]), static_cast<float>(slots[kY]),
+                    static_cast<float>(slots[kZ]));
+    if (!pos.allFinite()) {
+      return src.error(StatusCode::kCorrupt,
+                       "vertex " + std::to_string(r) + " has a non-finite coordinate");
+    }
+    mesh_.positions.push_back(pos);
+    if (layout_.normals) {
+      const Vec3f n(static_cast<float>(slots[kNX]), static_cast<float>(slots[kNY]),
+                    static_cast<float>(slots[kNZ]));
+      if (!n.allFinite()) {
+        return src.error(StatusCode::kCorrupt,
+                         "vertex " + std::to_string(r) + " has a non-finite normal");
+      }
+      mesh_.normals.push_back(n);
+    }
+    if (layout_.vertex_uvs) {
+      if (!std::isfinite(static_cast<float>(slots[kU])) ||
+          !std::isfinite(static_cast<float>(slots[kV]))) {
+        return src.error(StatusCode::kCorrupt,
+                         "vertex " + std::to_string(r) + " has a non-finite UV");
+      }
+      vuv_.push_back(static_cast<float>(slots[kU]));
+      vuv_.push_back(static_cast<float>(slots[kV]));
+    }
+    return {};
+  }
+
+  /// Face r (its lists in poly_ and tcs_), fanned into triangles.
+  Status add_face(const Source& src, std::uint64_t r) {
+    const std::size_t n = poly_.size();
+    if (mesh_.triangles.size() + (n - 2) > limits_.max_triangles) {
+      return src.error(StatusCode::kLimitExceeded,
+                       "more than " + std::to_string(limits_.max_triangles) + " triangles");
+    }
+    const int mode = (layout_.texcoord_prop >= 0 && !tcs_.empty()) ? 1 : 0;
+    if (face_uv_mode_ >= 0 && mode != face_uv_mode_) {
+      return src.error(
+          StatusCode::kParseError,
+          "face " + std::to_string(r) + " texcoord presence differs from earlier faces");
+    }
+    face_uv_mode_ = mode;
+    if (mode == 1 && tcs_.size() != 2 * n) {
+      return src.error(StatusCode::kParseError,
+                       "face " + std::to_string(r) + " has " + std::to_string(tcs_.size()) +
+                           " texcoord values for " + std::to_string(n) + " corners");
+    }
+    const auto base = std::uint32_t(mesh_.uvs.size());
+    if (mode == 1) {
+      for (std::size_t k = 0; k < n; ++k) {
+        const Vec2f uv(float(tcs_[2 * k]), float(tcs_[2 * k + 1]));
+        if (!uv.allFinite()) {
+          return src.error(StatusCode::kCorrupt,
+                           "face " + std::to_string(r) + " has a non-finite texcoord");
+        }
+        mesh_.uvs.push_back(uv);
+      }
+    }
+    for (std::size_t k = 1; k + 1 < n; ++k) {
+      mesh_.triangles.push_back(
+          {std::uint32_t(poly_[0]), std::uint32_t(poly_[k]), std::uint32_t(poly_[k + 1])});
+      if (mode == 1) {
+        mesh_.uv_triangles.push_back({base, base + std::uint32_t(k), base + std::uint32_t(k + 1)});
+      }
+    }
+    return {};
+  }
+
+  const Layout& layout_;
+  const MeshReadLimits& limits_;
+  Mesh mesh_;
+  std::vector<float> vuv_;          // per-vertex UVs, interleaved
+  std::vector<double> poly_, tcs_;  // the current face's index and texcoord lists
+  int face_uv_mode_ = -1;           // 1: faces carry texcoords, 0: they do not
+};
+
+}  // namespace
+
+Result<Mesh> read_ply(const std::string& path, const MeshReadLimits& limits) {
+  T3DV_ASSIGN_OR_RETURN(const std::vector<std::uint8_t> bytes, read_file_bytes(path));
+  const char* data = reinterpret_cast<const char*>(bytes.data());
+  if (bytes.empty()) return parse_error(at_line(path, 1, "empty file"));
+  T3DV_ASSIGN_OR_RETURN(const Header h, parse_header(path, data, bytes.size()));
+  Source src(path, data, bytes.size(), h.data_offset, h.encoding, h.lines + 1);
+  Layout layout;
+  T3DV_RETURN_IF_ERROR(check_elements(path, h, src, limits, layout));
+  T3DV_RETURN_IF_ERROR(find_vertex_slots(path, layout));
+  T3DV_RETURN_IF_ERROR(find_face_lists(path, layout));
+  MeshBuilder builder(layout, limits);
+  for (const Element& el : h.elements) T3DV_RETURN_IF_ERROR(builder.read_element(src, el));
+  T3DV_RETURN_IF_ERROR(src.finish());
+  return builder.finish(path, h);
 }
 
 }  // namespace t3dv

@@ -110,107 +110,118 @@ void finish_geometry(const Accum& acc, ReebNode& node) {
   node.centroid = c.cast<float>();
 }
 
-}  // namespace
+/// A kept triangle (welded corners) with the μN intervals [klo, khi] it spans; its pieces, one
+/// per interval, are numbered piece, piece + 1, ... .
+struct KeptTriangle {
+  Triangle v;
+  std::uint32_t klo, khi, piece;
+};
 
-Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
-                                   const TopologyOptions& options) {
-  const int R = options.levels;
-  if (R < kMinReebLevels || R > kMaxReebLevels) {
-    return invalid_argument("Reeb graph levels must be in [1, 5], got " + std::to_string(R));
-  }
-  const std::size_t nv = mesh.positions.size();
-  if (morse.mu.size() != nv || morse.weld.size() != nv || morse.component.size() != nv) {
-    return invalid_argument("Morse function does not belong to this mesh");
-  }
-  const int M = 1 << R;
+/// The triangles cut into pieces (spec/topology.md §3): the triangles of kept components whose
+/// welded corners are distinct.
+struct Pieces {
+  std::vector<KeptTriangle> tris;
+  std::uint32_t count = 0;
+  std::uint32_t of(const KeptTriangle& t, std::uint32_t k) const { return t.piece + k - t.klo; }
+};
 
-  // Kept triangles (welded corners) with their interval spans and piece offsets.
-  struct Tri {
-    Triangle v;
-    std::uint32_t klo, khi, piece;
-  };
-  std::vector<Tri> tris;
-  tris.reserve(mesh.triangles.size());
-  std::uint32_t pieces = 0;
+Pieces cut_pieces(const Mesh& mesh, const MorseFunction& morse, int intervals) {
+  Pieces p;
+  p.tris.reserve(mesh.triangles.size());
   for (const Triangle& in : mesh.triangles) {
     const Triangle w{morse.weld[in[0]], morse.weld[in[1]], morse.weld[in[2]]};
     if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) continue;
     if (morse.component[w[0]] < 0) continue;
     const float a = morse.mu[w[0]], b = morse.mu[w[1]], c = morse.mu[w[2]];
-    const std::uint32_t klo = interval_of(std::min({a, b, c}), M);
-    const std::uint32_t khi = interval_of(std::max({a, b, c}), M);
-    tris.push_back({w, klo, khi, pieces});
-    pieces += khi - klo + 1;
+    const std::uint32_t klo = interval_of(std::min({a, b, c}), intervals);
+    const std::uint32_t khi = interval_of(std::max({a, b, c}), intervals);
+    p.tris.push_back({w, klo, khi, p.count});
+    p.count += khi - klo + 1;
   }
+  return p;
+}
 
-  // Vertex -> incident kept triangles.
-  std::vector<std::uint32_t> vt_offset(nv + 1, 0), vt;
-  for (const Tri& t : tris)
-    for (std::uint32_t v : t.v) ++vt_offset[v + 1];
-  for (std::size_t v = 0; v < nv; ++v) vt_offset[v + 1] += vt_offset[v];
-  vt.resize(vt_offset[nv]);
-  {
-    std::vector<std::uint32_t> fill(vt_offset.begin(), vt_offset.end() - 1);
-    for (std::uint32_t t = 0; t < tris.size(); ++t)
-      for (std::uint32_t v : tris[t].v) vt[fill[v]++] = t;
-  }
+/// Vertex -> incident kept triangles, as offsets into one list.
+struct Incidence {
+  std::vector<std::uint32_t> offset, tris;
+  std::uint32_t count(std::size_t v) const { return offset[v + 1] - offset[v]; }
+};
 
-  // Join same-interval pieces across shared edges (any number of triangles per edge).
-  detail::DisjointSets uf(pieces);
+Incidence incident_triangles(const std::vector<KeptTriangle>& tris, std::size_t nv) {
+  Incidence inc;
+  inc.offset.assign(nv + 1, 0);
+  for (const KeptTriangle& t : tris)
+    for (std::uint32_t v : t.v) ++inc.offset[v + 1];
+  for (std::size_t v = 0; v < nv; ++v) inc.offset[v + 1] += inc.offset[v];
+  inc.tris.resize(inc.offset[nv]);
+  std::vector<std::uint32_t> fill(inc.offset.begin(), inc.offset.end() - 1);
+  for (std::uint32_t t = 0; t < tris.size(); ++t)
+    for (std::uint32_t v : tris[t].v) inc.tris[fill[v]++] = t;
+  return inc;
+}
+
+/// The connected pieces: same-interval pieces across shared edges (any number of triangles per
+/// edge), and pieces touching at a vertex (non-manifold "bow-tie" vertices), so that every
+/// component is connected at level 0.
+detail::DisjointSets join_pieces(const Pieces& p, const Incidence& inc, const MorseFunction& morse,
+                                 int intervals) {
+  detail::DisjointSets uf(p.count);
+  const auto& tris = p.tris;
   for (std::uint32_t t = 0; t < tris.size(); ++t) {
     for (int e = 0; e < 3; ++e) {
       const std::uint32_t u = tris[t].v[std::size_t(e)], v = tris[t].v[std::size_t((e + 1) % 3)];
       const float mu_u = morse.mu[u], mu_v = morse.mu[v];
-      const std::uint32_t elo = interval_of(std::min(mu_u, mu_v), M);
-      const std::uint32_t ehi = interval_of(std::max(mu_u, mu_v), M);
-      for (std::uint32_t i = vt_offset[u]; i < vt_offset[u + 1]; ++i) {
-        const std::uint32_t t2 = vt[i];
+      const std::uint32_t elo = interval_of(std::min(mu_u, mu_v), intervals);
+      const std::uint32_t ehi = interval_of(std::max(mu_u, mu_v), intervals);
+      for (std::uint32_t i = inc.offset[u]; i < inc.offset[u + 1]; ++i) {
+        const std::uint32_t t2 = inc.tris[i];
         if (t2 <= t) continue;
         const Triangle& o = tris[t2].v;
         if (o[0] != v && o[1] != v && o[2] != v) continue;
-        for (std::uint32_t k = elo; k <= ehi; ++k) {
-          uf.unite(tris[t].piece + k - tris[t].klo, tris[t2].piece + k - tris[t2].klo);
-        }
+        for (std::uint32_t k = elo; k <= ehi; ++k) uf.unite(p.of(tris[t], k), p.of(tris[t2], k));
       }
     }
   }
-
-  // Pieces touching at a vertex are connected too (non-manifold "bow-tie" vertices), so every
-  // component is connected at level 0.
-  for (std::size_t w = 0; w < nv; ++w) {
-    if (vt_offset[w + 1] - vt_offset[w] < 2) continue;
-    const std::uint32_t k = interval_of(morse.mu[w], M);
-    const Tri& t0 = tris[vt[vt_offset[w]]];
-    for (std::uint32_t i = vt_offset[w] + 1; i < vt_offset[w + 1]; ++i) {
-      const Tri& t = tris[vt[i]];
-      uf.unite(t0.piece + k - t0.klo, t.piece + k - t.klo);
-    }
+  for (std::size_t w = 0; w < inc.offset.size() - 1; ++w) {
+    if (inc.count(w) < 2) continue;
+    const std::uint32_t k = interval_of(morse.mu[w], intervals);
+    const KeptTriangle& t0 = tris[inc.tris[inc.offset[w]]];
+    for (std::uint32_t i = inc.offset[w] + 1; i < inc.offset[w + 1]; ++i)
+      uf.unite(p.of(t0, k), p.of(tris[inc.tris[i]], k));
   }
+  return uf;
+}
 
-  // Regions: one per union-find root, numbered in order of first appearance.
-  std::vector<std::uint32_t> piece_region(pieces);
-  std::vector<Accum> regions;
-  {
-    std::vector<std::uint32_t> root_region(pieces, 0xffffffffu);
-    for (const Tri& t : tris) {
-      for (std::uint32_t k = t.klo; k <= t.khi; ++k) {
-        const std::uint32_t p = t.piece + k - t.klo;
-        const std::uint32_t r = uf.find(p);
-        if (root_region[r] == 0xffffffffu) {
-          root_region[r] = std::uint32_t(regions.size());
-          Accum a;
-          a.component = std::uint32_t(morse.component[t.v[0]]);
-          a.interval = k;
-          a.first_seen = std::uint32_t(regions.size());
-          regions.push_back(a);
-        }
-        piece_region[p] = root_region[r];
+/// The finest level's regions: one per set of joined pieces, numbered in order of first
+/// appearance, integrated exactly over their pieces, with their edges (lower interval first)
+/// and edge counts.
+struct Regions {
+  std::vector<std::uint32_t> of_piece;
+  std::vector<Accum> nodes;
+  std::vector<std::uint64_t> edges;  ///< (lower region << 32) | upper region, sorted
+};
+
+Regions finest_regions(const Mesh& mesh, const MorseFunction& morse, const Pieces& p,
+                       detail::DisjointSets& uf, int intervals) {
+  Regions out;
+  out.of_piece.assign(p.count, 0);
+  std::vector<std::uint32_t> root_region(p.count, 0xffffffffu);
+  for (const KeptTriangle& t : p.tris) {
+    for (std::uint32_t k = t.klo; k <= t.khi; ++k) {
+      const std::uint32_t piece = p.of(t, k);
+      const std::uint32_t root = uf.find(piece);
+      if (root_region[root] == 0xffffffffu) {
+        root_region[root] = std::uint32_t(out.nodes.size());
+        Accum a;
+        a.component = std::uint32_t(morse.component[t.v[0]]);
+        a.interval = k;
+        a.first_seen = std::uint32_t(out.nodes.size());
+        out.nodes.push_back(a);
       }
+      out.of_piece[piece] = root_region[root];
     }
   }
-  // Integrate every piece.
-  std::vector<std::uint64_t> edge_keys;
-  for (const Tri& t : tris) {
+  for (const KeptTriangle& t : p.tris) {
     PolyVertex tri[3];
     for (int i = 0; i < 3; ++i) {
       tri[i] = {mesh.positions[t.v[std::size_t(i)]].cast<double>(),
@@ -221,49 +232,59 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
       int n = 3;
       std::copy(tri, tri + 3, a);
       if (k > t.klo) {
-        n = clip(a, n, b, double(k) / M, true);
+        n = clip(a, n, b, double(k) / intervals, true);
         std::copy(b, b + n, a);
       }
       if (k < t.khi) {
-        n = clip(a, n, b, double(k + 1) / M, false);
+        n = clip(a, n, b, double(k + 1) / intervals, false);
         std::copy(b, b + n, a);
       }
-      const std::uint32_t region = piece_region[t.piece + k - t.klo];
-      if (n >= 1) integrate(a, n, regions[region]);
-      if (k < t.khi) {
-        const std::uint32_t above = piece_region[t.piece + k + 1 - t.klo];
-        edge_keys.push_back((std::uint64_t(region) << 32) | above);
-      }
+      const std::uint32_t region = out.of_piece[p.of(t, k)];
+      if (n >= 1) integrate(a, n, out.nodes[region]);
+      if (k < t.khi)
+        out.edges.push_back((std::uint64_t(region) << 32) | out.of_piece[p.of(t, k + 1)]);
     }
   }
-  std::sort(edge_keys.begin(), edge_keys.end());
-  edge_keys.erase(std::unique(edge_keys.begin(), edge_keys.end()), edge_keys.end());
-  for (std::uint64_t key : edge_keys) {
-    ++regions[key >> 32].un;
-    ++regions[key & 0xffffffffu].dn;
+  std::sort(out.edges.begin(), out.edges.end());
+  out.edges.erase(std::unique(out.edges.begin(), out.edges.end()), out.edges.end());
+  for (std::uint64_t key : out.edges) {
+    ++out.nodes[key >> 32].un;
+    ++out.nodes[key & 0xffffffffu].dn;
   }
-  for (Accum& r : regions) {
+  for (Accum& r : out.nodes) {
     r.ue = r.un == 0;
     r.de = r.dn == 0;
   }
+  return out;
+}
 
-  // Levels from fine to coarse: level_nodes[r], level_edges[r] (lower-interval node first),
-  // parent_of[r][i] = index of the parent at level r-1.
-  std::vector<std::vector<Accum>> level_nodes(std::size_t(R) + 1);
-  std::vector<std::vector<std::uint64_t>> level_edges(std::size_t(R) + 1);
-  std::vector<std::vector<std::uint32_t>> parent_of(std::size_t(R) + 1);
-  level_nodes[std::size_t(R)] = std::move(regions);
-  level_edges[std::size_t(R)] = std::move(edge_keys);
-  for (int r = R - 1; r >= 0; --r) {
-    const auto& fine = level_nodes[std::size_t(r) + 1];
-    const auto& fine_edges = level_edges[std::size_t(r) + 1];
+/// Every level from fine to coarse: nodes[r], edges[r] (lower-interval node first) and
+/// parent_of[r][i], the index of node i's parent at level r-1.
+struct Levels {
+  std::vector<std::vector<Accum>> nodes;
+  std::vector<std::vector<std::uint64_t>> edges;
+  std::vector<std::vector<std::uint32_t>> parent_of;
+};
+
+/// Coarser levels merge interval pairs: connected nodes of intervals 2j and 2j+1 at level r+1
+/// are one node of interval j at level r.
+Levels coarsen(int levels, std::vector<Accum> finest, std::vector<std::uint64_t> finest_edges) {
+  Levels L;
+  L.nodes.resize(std::size_t(levels) + 1);
+  L.edges.resize(std::size_t(levels) + 1);
+  L.parent_of.resize(std::size_t(levels) + 1);
+  L.nodes[std::size_t(levels)] = std::move(finest);
+  L.edges[std::size_t(levels)] = std::move(finest_edges);
+  for (int r = levels - 1; r >= 0; --r) {
+    const auto& fine = L.nodes[std::size_t(r) + 1];
+    const auto& fine_edges = L.edges[std::size_t(r) + 1];
     detail::DisjointSets luf(fine.size());
     for (std::uint64_t key : fine_edges) {
       const auto m = std::uint32_t(key >> 32), n = std::uint32_t(key & 0xffffffffu);
       if (fine[m].interval / 2 == fine[n].interval / 2) luf.unite(m, n);
     }
-    auto& coarse = level_nodes[std::size_t(r)];
-    auto& parents = parent_of[std::size_t(r) + 1];
+    auto& coarse = L.nodes[std::size_t(r)];
+    auto& parents = L.parent_of[std::size_t(r) + 1];
     parents.assign(fine.size(), 0);
     std::vector<std::uint32_t> root_node(fine.size(), 0xffffffffu);
     for (std::uint32_t i = 0; i < fine.size(); ++i) {
@@ -279,7 +300,7 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
       parents[i] = root_node[root];
       coarse[parents[i]].add(fine[i]);
     }
-    auto& edges = level_edges[std::size_t(r)];
+    auto& edges = L.edges[std::size_t(r)];
     for (std::uint64_t key : fine_edges) {
       const auto m = std::uint32_t(key >> 32), n = std::uint32_t(key & 0xffffffffu);
       if (parents[m] != parents[n]) edges.push_back((std::uint64_t(parents[m]) << 32) | parents[n]);
@@ -287,26 +308,24 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
     std::sort(edges.begin(), edges.end());
     edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   }
+  return L;
+}
 
-  // Final order: level by level; level 0 by (component, interval, -area), finer levels by
-  // (parent's final index, interval, -area); creation order breaks exact ties.
-  ReebGraph g;
-  g.levels = R;
-  g.island_area = morse.island_area;
-  g.island_count = morse.island_count;
-  double kept = 0;
-  for (const Accum& a : level_nodes[0]) kept += a.area;
-  g.kept_area = kept;
-  std::vector<std::vector<std::uint32_t>> final_index(std::size_t(R) + 1);
+/// The graph's nodes in their final order: level by level; level 0 by (component, interval,
+/// -area), finer levels by (parent's final index, interval, -area); creation order breaks exact
+/// ties. Returns each level's final index of its nodes.
+std::vector<std::vector<std::uint32_t>> add_nodes(const Levels& L, int levels, double kept,
+                                                  ReebGraph& g) {
+  std::vector<std::vector<std::uint32_t>> final_index(std::size_t(levels) + 1);
   g.level_offset.push_back(0);
-  for (int r = 0; r <= R; ++r) {
-    const auto& nodes = level_nodes[std::size_t(r)];
+  for (int r = 0; r <= levels; ++r) {
+    const auto& nodes = L.nodes[std::size_t(r)];
     std::vector<std::uint32_t> order(nodes.size());
     std::iota(order.begin(), order.end(), 0u);
     std::vector<std::uint32_t> parent_final(nodes.size(), 0);
     if (r > 0) {
       for (std::uint32_t i = 0; i < nodes.size(); ++i) {
-        parent_final[i] = final_index[std::size_t(r) - 1][parent_of[std::size_t(r)][i]];
+        parent_final[i] = final_index[std::size_t(r) - 1][L.parent_of[std::size_t(r)][i]];
       }
     }
     std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
@@ -344,7 +363,12 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
     }
     g.level_offset.push_back(std::uint32_t(g.nodes.size()));
   }
-  // Children ranges (contiguous thanks to the parent-major order).
+  return final_index;
+}
+
+/// Children ranges (contiguous thanks to the parent-major order), the components (their level-0
+/// node: one per component, as a component is connected) and each node's cord.
+void link_nodes(double kept, ReebGraph& g) {
   for (std::uint32_t i = 0; i < g.nodes.size(); ++i) {
     const NodeIndex p = g.nodes[i].parent;
     if (!p.valid()) continue;
@@ -352,7 +376,6 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
     if (pn.child_count == 0) pn.first_child = i;
     ++pn.child_count;
   }
-  // Components: their level-0 node (one per component, as a component is connected).
   for (std::uint32_t i = g.level_offset[0]; i < g.level_offset[1]; ++i) {
     ReebComponent c;
     c.area = g.nodes[i].area;
@@ -367,10 +390,15 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
             ? float((n.centroid - g.components[n.component].centroid).norm() / std::sqrt(comp_area))
             : 0.0f;
   }
+}
+
+/// Every level's edges in final node indices, sorted.
+void add_edges(const Levels& L, int levels,
+               const std::vector<std::vector<std::uint32_t>>& final_index, ReebGraph& g) {
   g.edge_level_offset.push_back(0);
-  for (int r = 0; r <= R; ++r) {
+  for (int r = 0; r <= levels; ++r) {
     std::vector<ReebEdge> es;
-    for (std::uint64_t key : level_edges[std::size_t(r)]) {
+    for (std::uint64_t key : L.edges[std::size_t(r)]) {
       std::uint32_t a = final_index[std::size_t(r)][key >> 32];
       std::uint32_t b = final_index[std::size_t(r)][key & 0xffffffffu];
       if (a > b) std::swap(a, b);
@@ -382,15 +410,47 @@ Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
     g.edges.insert(g.edges.end(), es.begin(), es.end());
     g.edge_level_offset.push_back(std::uint32_t(g.edges.size()));
   }
+}
+
+}  // namespace
+
+Result<ReebGraph> build_reeb_graph(const Mesh& mesh, const MorseFunction& morse,
+                                   const TopologyOptions& options) {
+  const int R = options.levels;
+  if (R < kMinReebLevels || R > kMaxReebLevels) {
+    return invalid_argument("Reeb graph levels must be in [1, 5], got " + std::to_string(R));
+  }
+  const std::size_t nv = mesh.positions.size();
+  if (morse.mu.size() != nv || morse.weld.size() != nv || morse.component.size() != nv) {
+    return invalid_argument("Morse function does not belong to this mesh");
+  }
+  const int M = 1 << R;
+  const Pieces pieces = cut_pieces(mesh, morse, M);
+  const Incidence inc = incident_triangles(pieces.tris, nv);
+  detail::DisjointSets joined = join_pieces(pieces, inc, morse, M);
+  Regions regions = finest_regions(mesh, morse, pieces, joined, M);
+  const std::vector<std::uint32_t> piece_region = std::move(regions.of_piece);
+  const Levels levels = coarsen(R, std::move(regions.nodes), std::move(regions.edges));
+
+  ReebGraph g;
+  g.levels = R;
+  g.island_area = morse.island_area;
+  g.island_count = morse.island_count;
+  double kept = 0;
+  for (const Accum& a : levels.nodes[0]) kept += a.area;
+  g.kept_area = kept;
+  const auto final_index = add_nodes(levels, R, kept, g);
+  link_nodes(kept, g);
+  add_edges(levels, R, final_index, g);
   // Vertex -> finest node: the region of its interval in any incident triangle.
   g.vertex_node.assign(nv, NodeIndex::invalid());
   g.vertex_mu.assign(nv, std::numeric_limits<float>::quiet_NaN());
   for (std::size_t v = 0; v < nv; ++v) {
     const std::uint32_t w = morse.weld[v];
-    if (vt_offset[w] == vt_offset[w + 1]) continue;
-    const Tri& t = tris[vt[vt_offset[w]]];
+    if (inc.count(w) == 0) continue;
+    const KeptTriangle& t = pieces.tris[inc.tris[inc.offset[w]]];
     const std::uint32_t k = std::clamp(interval_of(morse.mu[w], M), t.klo, t.khi);
-    g.vertex_node[v] = NodeIndex(final_index[std::size_t(R)][piece_region[t.piece + k - t.klo]]);
+    g.vertex_node[v] = NodeIndex(final_index[std::size_t(R)][piece_region[pieces.of(t, k)]]);
     g.vertex_mu[v] = morse.mu[w];
   }
   compute_extrinsic_attributes(g);
