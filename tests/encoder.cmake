@@ -3,9 +3,8 @@
 set(T3DV_ENCODER_TEST_MODULES
     core mesh container codec io synth quality topology dictionary fitting encoder)
 t3dv_add_test(test_encoder SOURCES test_encoder.cpp MODULES ${T3DV_ENCODER_TEST_MODULES})
-t3dv_add_test(test_encoder_properties SOURCES test_encoder.cpp
+t3dv_add_test(test_encoder_properties SOURCES test_encoder_properties.cpp
               MODULES ${T3DV_ENCODER_TEST_MODULES} LABELS slow)
-target_compile_definitions(test_encoder_properties PRIVATE T3DV_ENCODER_SLOW_TESTS)
 # The keyframe merge's decision rules, against a stand-in fit (internal encoder header).
 t3dv_add_test(test_keyframe_merge SOURCES test_keyframe_merge.cpp
               MODULES ${T3DV_ENCODER_TEST_MODULES})

@@ -1,9 +1,8 @@
-// The encoder and decoder end to end on small synth captures: files verify, every frame
-// decodes, what the decoder outputs is what the encoder measured (bit-exact reconstruction),
-// residuals never make a frame worse, the tail guard lifts frames far under the mean, the
-// output is deterministic across thread counts, seeking
-// equals sequential decoding, labels.json only feeds labels, and bad captures fail before any
-// file appears.
+// The encoder and decoder end to end on a small synth capture: files verify, every frame
+// decodes, what the decoder outputs is what the encoder measured (bit-exact reconstruction), a
+// stored analysis changes nothing, seeking equals sequential decoding, one-frame captures work,
+// and bad captures fail before any file appears. The tests that encode the capture several
+// times are in test_encoder_properties.cpp (label slow).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -14,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "scratch_dir.h"
+#include "encoder_test_util.h"
 #include "t3dv/analysis_file.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
@@ -27,48 +26,8 @@ namespace t3dv {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace encoder_test;
 
-fs::path temp_dir(const std::string& name) {
-  return test::scratch_dir("t3dv_encoder_" + name);
-}
-
-/// A small capture shared by the tests of this binary (written once).
-const fs::path& small_capture() {
-  static const fs::path dir = [] {
-    // Two poses, each held for a while: classes with several frames, as in a real capture.
-    const fs::path d = temp_dir("capture");
-    std::ofstream(d / "two.script") << "stand 0.5\nraise_arms 0.5\n";
-    SynthOptions o;
-    o.frames = 24;
-    o.triangles = 2500;
-    o.seed = 3;
-    o.script_path = (d / "two.script").string();
-    EXPECT_TRUE(write_synth_capture(o, d.string()).ok());
-    return d;
-  }();
-  return dir;
-}
-
-Capture open(const fs::path& dir) {
-  auto c = open_capture(dir.string());
-  EXPECT_TRUE(c.ok()) << c.status().message();
-  return *c;
-}
-
-EncodeSummary encode(const fs::path& capture, const fs::path& out, EncoderOptions o = {}) {
-  o.psnr_samples = 2;
-  auto s = encode_capture(open(capture), out.string(), o);
-  EXPECT_TRUE(s.ok()) << s.status().message();
-  return s.ok() ? *s : EncodeSummary{};
-}
-
-std::vector<std::uint8_t> file_bytes(const fs::path& p) {
-  auto b = read_file_bytes(p.string());
-  EXPECT_TRUE(b.ok());
-  return b.ok() ? *b : std::vector<std::uint8_t>{};
-}
-
-#ifndef T3DV_ENCODER_SLOW_TESTS
 TEST(Encoder, RoundTripMatchesTheEncodersMeasurement) {
   const fs::path out = temp_dir("roundtrip") / "a.t3dv";
   const EncodeSummary s = encode(small_capture(), out);
@@ -99,80 +58,7 @@ TEST(Encoder, RoundTripMatchesTheEncodersMeasurement) {
   ASSERT_TRUE(tex.ok());
   EXPECT_EQ(tex->width, 1024u);
 }
-#endif
 
-#ifdef T3DV_ENCODER_SLOW_TESTS
-TEST(Encoder, ResidualsNeverMakeAFrameWorse) {
-  const fs::path dir = temp_dir("residuals");
-  EncoderOptions paper;
-  paper.quality = 0;
-  const EncodeSummary s0 = encode(small_capture(), dir / "q0.t3dv", paper);
-  const EncodeSummary s5 = encode(small_capture(), dir / "q5.t3dv");
-  ASSERT_EQ(s0.psnr_db.size(), s5.psnr_db.size());
-  double m0 = 0, m5 = 0;
-  for (std::size_t f = 0; f < s0.psnr_db.size(); ++f) {
-    EXPECT_GE(s5.psnr_db[f], s0.psnr_db[f]) << f;
-    m0 += s0.psnr_db[f];
-    m5 += s5.psnr_db[f];
-  }
-  EXPECT_GT(m5, m0);  // and on average they help
-  EXPECT_EQ(s0.chunk_bytes.count("RESD") ? s0.chunk_bytes.at("RESD") : 0u, 0u);
-  EXPECT_LT(fs::file_size(dir / "q0.t3dv"), fs::file_size(dir / "q5.t3dv"));
-}
-#endif
-
-#ifdef T3DV_ENCODER_SLOW_TESTS
-TEST(Encoder, TheTailGuardLiftsFramesFarUnderTheMean) {
-  // A 1 dB margin puts this capture's ordinary spread in the "tail", so the guard has work.
-  const fs::path dir = temp_dir("tail");
-  auto under = [](const EncodeSummary& s, double margin) {
-    double mean = 0;
-    for (double p : s.psnr_db) mean += std::min(p, 100.0);
-    mean /= double(s.psnr_db.size());
-    std::size_t n = 0;
-    for (double p : s.psnr_db) n += std::min(p, 100.0) < mean - margin;
-    return n;
-  };
-  EncoderOptions off, on;
-  off.tail_rounds = 0;
-  on.tail_margin_db = off.tail_margin_db = 1.0;
-  on.tail_rounds = 3;
-  const EncodeSummary s_off = encode(small_capture(), dir / "off.t3dv", off);
-  const EncodeSummary s_on = encode(small_capture(), dir / "on.t3dv", on);
-  const std::size_t allowed = std::size_t(std::floor(on.tail_share * 24));
-  ASSERT_GT(under(s_off, 1.0), allowed);  // the premise: there is a tail to lift
-  EXPECT_LT(under(s_on, 1.0), under(s_off, 1.0));
-  EXPECT_GT(s_on.keyframe_count, s_off.keyframe_count);
-  // What the decoder outputs is still what the encoder measured, new keyframes included.
-  auto dec = Decoder::open((dir / "on.t3dv").string());
-  ASSERT_TRUE(dec.ok()) << dec.status().message();
-  const Capture cap = open(small_capture());
-  DecodedFrame out;
-  for (std::uint32_t f = 0; f < 24; ++f) {
-    ASSERT_TRUE(dec->decode(FrameIndex(f), out).ok());
-    auto src = read_mesh(cap.frame_paths[f]);
-    ASSERT_TRUE(src.ok());
-    auto m = compare_meshes(*src, out.to_mesh());
-    ASSERT_TRUE(m.ok());
-    EXPECT_DOUBLE_EQ(m->psnr_db, s_on.psnr_db[f]) << f;
-  }
-  fs::remove_all(dir);
-}
-#endif
-
-#ifdef T3DV_ENCODER_SLOW_TESTS
-TEST(Encoder, DeterministicForAnyThreadCount) {
-  const fs::path dir = temp_dir("determinism");
-  EncoderOptions one, two;
-  one.threads = 1;
-  two.threads = 2;
-  encode(small_capture(), dir / "j1.t3dv", one);
-  encode(small_capture(), dir / "j2.t3dv", two);
-  EXPECT_EQ(file_bytes(dir / "j1.t3dv"), file_bytes(dir / "j2.t3dv"));
-}
-#endif
-
-#ifndef T3DV_ENCODER_SLOW_TESTS
 TEST(Encoder, TheSameFileWithOrWithoutAStoredAnalysis) {
   // `encode --analysis F.t3da` must give the bytes of an encode that analyses the capture
   // itself (the file stores vertex μ in 16 bits; the in-memory analysis is kept at that
@@ -217,76 +103,7 @@ TEST(Encoder, SeekingEqualsSequentialDecoding) {
   }
   EXPECT_FALSE(rnd->decode(FrameIndex(seq->frame_count()), g).ok());
 }
-#endif
 
-#ifdef T3DV_ENCODER_SLOW_TESTS
-TEST(Encoder, StoreLevelOneInterpolates) {
-  // A held pose: the frames a level-1 skim drops are those of long runs of one class.
-  const fs::path dir = temp_dir("level1");
-  const fs::path capture = dir / "hold";
-  std::ofstream(dir / "hold.script") << "stand 1.6\n";
-  SynthOptions so;
-  so.frames = 30;
-  so.triangles = 5000;
-  so.script_path = (dir / "hold.script").string();
-  ASSERT_TRUE(write_synth_capture(so, capture.string()).ok());
-  const EncodeSummary s0 = encode(capture, dir / "l0.t3dv");
-  EncoderOptions o;
-  o.store_level = 1;
-  const EncodeSummary s1 = encode(capture, dir / "l1.t3dv", o);
-  EXPECT_LT(s1.stored_frames, s0.stored_frames);
-  auto dec = Decoder::open((dir / "l1.t3dv").string());
-  ASSERT_TRUE(dec.ok());
-  const Capture cap = open(capture);
-  DecodedFrame f;
-  std::uint32_t interpolated = 0;
-  double loss = 0;
-  for (std::uint32_t i = 0; i < dec->frame_count(); ++i) {
-    ASSERT_TRUE(dec->decode(FrameIndex(i), f).ok()) << i;
-    if (!f.interpolated) continue;
-    ++interpolated;
-    auto src = read_mesh(cap.frame_paths[i]);
-    ASSERT_TRUE(src.ok());
-    auto m = compare_meshes(*src, f.to_mesh());
-    ASSERT_TRUE(m.ok());
-    loss += s0.psnr_db[i] - m->psnr_db;
-  }
-  EXPECT_EQ(interpolated, s1.frame_count - s1.stored_frames);
-  if (interpolated) {
-    EXPECT_LT(loss / interpolated, 6.0);
-  }
-}
-#endif
-
-#ifdef T3DV_ENCODER_SLOW_TESTS
-TEST(Encoder, LabelsOnlyChangeTheDictionaryChunk) {
-  const fs::path dir = temp_dir("labels");
-  auto j = nlohmann::json::parse(std::ifstream(small_capture() / "labels.json"));
-  for (auto& f : j["frames"]) f.erase("joints");
-  std::ofstream(dir / "stripped.json") << j.dump();
-  EncoderOptions full, stripped;
-  full.labels_path = (small_capture() / "labels.json").string();
-  stripped.labels_path = (dir / "stripped.json").string();
-  encode(small_capture(), dir / "full.t3dv", full);
-  encode(small_capture(), dir / "stripped.t3dv", stripped);
-  EXPECT_EQ(file_bytes(dir / "full.t3dv"), file_bytes(dir / "stripped.t3dv"));
-  // Without labels, only the dict chunk differs.
-  encode(small_capture(), dir / "none.t3dv");
-  auto a = ContainerReader::open((dir / "full.t3dv").string());
-  auto b = ContainerReader::open((dir / "none.t3dv").string());
-  ASSERT_TRUE(a.ok() && b.ok());
-  ASSERT_EQ(a->chunks().size(), b->chunks().size());
-  for (std::uint32_t c = 0; c < a->chunks().size(); ++c) {
-    const std::uint32_t type = a->chunks()[c].type;
-    if (type == format::kChunkDictionary || type == format::kChunkIndex ||
-        type == format::kChunkTrailer)
-      continue;
-    EXPECT_EQ(*a->read_chunk(c), *b->read_chunk(c)) << format::type_name(type);
-  }
-}
-#endif
-
-#ifndef T3DV_ENCODER_SLOW_TESTS
 TEST(Encoder, OneFrameCapture) {
   const fs::path dir = temp_dir("one");
   const Capture cap = open(small_capture());
@@ -300,9 +117,7 @@ TEST(Encoder, OneFrameCapture) {
   EXPECT_TRUE(dec->decode(FrameIndex(0), f).ok());
   EXPECT_GT(s->psnr_db[0], 55.0);  // its own keyframe
 }
-#endif
 
-#ifndef T3DV_ENCODER_SLOW_TESTS
 TEST(Encoder, BadCapturesFailBeforeAnyFileAppears) {
   const fs::path dir = temp_dir("bad");
   const Capture good = open(small_capture());
@@ -348,7 +163,6 @@ TEST(Encoder, BadCapturesFailBeforeAnyFileAppears) {
   q.quality = 10;
   expect_fails(good, q, "quality must be in 0..9");
 }
-#endif
 
 }  // namespace
 }  // namespace t3dv
