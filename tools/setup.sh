@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config ninja-build
   libeigen3-dev libdraco-dev draco libzstd-dev libopenimageio-dev openimageio-tools
   libgtest-dev libgmock-dev libxxhash-dev
-  libcli11-dev nlohmann-json3-dev libtbb-dev libbenchmark-dev
+  libcli11-dev nlohmann-json3-dev libtbb-dev
   libmeshoptimizer-dev libnanoflann-dev libtinyobjloader-dev libembree-dev
   python3 python3-numpy python3-xxhash python3-zstandard
   graphviz chromium fonts-dejavu-core abigail-tools clang

@@ -160,14 +160,9 @@ class Recognizer {
   std::uint32_t provisional_count() const {
     return static_cast<std::uint32_t>(prov_leader_.size());
   }
-  std::uint64_t sim_calls() const { return sim_calls_; }
   /// The leader (new-sequence frame) of provisional class new-(k+1). Precondition: k <
   /// provisional_count().
   FrameIndex provisional_leader(std::uint32_t k) const { return prov_leader_[k]; }
-  /// The dictionary class whose label provisional class new-(k+1) carries (kNoLabelClass for
-  /// none) and the dissimilarity of their leaders. Precondition: k < provisional_count().
-  std::uint32_t provisional_label_class(std::uint32_t k) const { return prov_label_[k].first; }
-  double provisional_label_dissimilarity(std::uint32_t k) const { return prov_label_[k].second; }
 
  private:
   // Node ids: dictionary class c -> c; provisional k -> class_count + k.
@@ -182,7 +177,6 @@ class Recognizer {
   RecognitionOptions options_;
   std::uint32_t frames_ = 0;
   std::uint32_t prev_ = kNone;
-  std::uint64_t sim_calls_ = 0;
   std::vector<FrameIndex> prov_leader_;
   std::vector<std::pair<std::uint32_t, double>> prov_label_;  // (label class, dissimilarity)
   // Edges with a provisional end, per node: (neighbour, count) out and in lists, and the number

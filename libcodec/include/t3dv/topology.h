@@ -133,8 +133,6 @@ struct ReebGraph {
 
   std::size_t node_count(int level) const { return level_offset[level + 1] - level_offset[level]; }
   const ReebNode& node(NodeIndex n) const { return nodes[n.value()]; }
-  /// The vertices of a finest-level node's region (a linear scan of vertex_node).
-  std::vector<VertexIndex> region_vertices(NodeIndex n) const;
 };
 
 /// Builds the aMRG of a mesh from its Morse function. Triangles are cut along the interval

@@ -214,7 +214,6 @@ Result<RecognizedFrame> Recognizer::next(const LeaderComparator& compare) {
   if (prev_ != kNone) link(prev_, match);
   prev_ = match;
   ++frames_;
-  sim_calls_ += r.sim_calls;
   r.provisional = match >= k;
   r.id = r.provisional ? match - k : match;
   if (r.provisional) {

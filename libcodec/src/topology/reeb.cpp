@@ -480,12 +480,4 @@ Result<ReebGraph> analyze_mesh(const Mesh& mesh, const TopologyOptions& options)
   return build_reeb_graph(mesh, morse, options);
 }
 
-std::vector<VertexIndex> ReebGraph::region_vertices(NodeIndex n) const {
-  std::vector<VertexIndex> out;
-  for (std::uint32_t v = 0; v < vertex_node.size(); ++v) {
-    if (vertex_node[v] == n) out.push_back(VertexIndex(v));
-  }
-  return out;
-}
-
 }  // namespace t3dv
