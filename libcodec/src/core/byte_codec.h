@@ -75,9 +75,11 @@ class ByteWriter {
   explicit ByteWriter(std::vector<std::uint8_t>& out) : out_(out) {}
   template <Field T>
   void put(T v) {
-    std::uint8_t b[sizeof(T)];
-    store(b, v);
-    out_.insert(out_.end(), b, b + sizeof(T));
+    // Byte by byte: GCC 12 warns (-Wstringop-overflow, a false positive) on inserting a local
+    // array into a vector.
+    using U = detail::Bits<sizeof(T)>;
+    const U u = std::bit_cast<U>(v);
+    for (std::size_t i = 0; i < sizeof(T); ++i) out_.push_back(std::uint8_t(u >> (8 * i)));
   }
   void u8(std::uint8_t v) { out_.push_back(v); }
   void u16(std::uint16_t v) { put(v); }
