@@ -1,7 +1,7 @@
 # The encoder and decoder end to end on small synth captures. The property tests that encode the
 # capture several times are `slow` (not run under the sanitizers).
 set(T3DV_ENCODER_TEST_MODULES
-    core mesh container codec io synth quality topology dictionary fitting encoder)
+    core mesh container codec io synth quality topology analysis dictionary fitting encoder)
 t3dv_add_test(test_encoder SOURCES test_encoder.cpp MODULES ${T3DV_ENCODER_TEST_MODULES})
 t3dv_add_test(test_encoder_properties SOURCES test_encoder_properties.cpp
               MODULES ${T3DV_ENCODER_TEST_MODULES} LABELS slow)

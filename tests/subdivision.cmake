@@ -3,5 +3,5 @@
 t3dv_add_test(test_subdivision SOURCES test_subdivision.cpp
               MODULES core mesh container dictionary codec)
 t3dv_add_test(test_subdivision_codec SOURCES test_subdivision_codec.cpp
-              MODULES core mesh container codec io synth quality topology dictionary fitting
-                      encoder)
+              MODULES core mesh container codec io synth quality topology analysis dictionary
+                      fitting encoder)

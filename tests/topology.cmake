@@ -1,5 +1,6 @@
 t3dv_add_test(test_topology SOURCES test_topology.cpp MODULES core mesh io topology)
-t3dv_add_test(test_topology_file SOURCES test_topology_file.cpp MODULES core mesh io topology)
+t3dv_add_test(test_topology_file SOURCES test_topology_file.cpp
+              MODULES core mesh io topology analysis)
 # On the sample capture (t3dv/synth.h); 30k-triangle frames as calibrated (spec/topology.md §6).
 if(TARGET t3dv_synth)
   t3dv_add_test(test_topology_sample SOURCES test_topology_sample.cpp

@@ -2,5 +2,6 @@
 t3dv_module(encoder
   SOURCES keyframes.cpp frame_coding.cpp keyframe_merge.cpp segment_trials.cpp encode_capture.cpp
           skim_transcode.cpp
-  DEPS t3dv_core t3dv_mesh t3dv_io t3dv_quality t3dv_topology t3dv_dictionary t3dv_container
+  DEPS t3dv_core t3dv_mesh t3dv_io t3dv_quality t3dv_topology t3dv_analysis t3dv_dictionary
+       t3dv_container
        t3dv_codec t3dv_fitting TBB::tbb)

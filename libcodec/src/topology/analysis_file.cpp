@@ -1,5 +1,5 @@
 // The .t3da reader and writer (spec/t3da-format.md): little-endian, bounded, validated.
-#include "t3dv/analysis_file.h"
+#include "t3dv/analysis_format.h"
 
 #include <xxhash.h>
 
@@ -342,16 +342,6 @@ Result<AnalysisFile> parse_analysis(const std::uint8_t* data, std::size_t size,
   }
   if (r.remaining() != 0) return corrupt(at_byte(name, r.offset(), "bytes after the last frame"));
   return file;
-}
-
-Status write_analysis(const AnalysisFile& file, const std::string& path) {
-  T3DV_ASSIGN_OR_RETURN(auto bytes, serialize_analysis(file));
-  return write_file_atomic(path, bytes.data(), bytes.size());
-}
-
-Result<AnalysisFile> read_analysis(const std::string& path, const AnalysisReadLimits& limits) {
-  T3DV_ASSIGN_OR_RETURN(auto bytes, read_file_bytes(path, limits.max_file_bytes));
-  return parse_analysis(bytes.data(), bytes.size(), path, limits);
 }
 
 }  // namespace t3dv

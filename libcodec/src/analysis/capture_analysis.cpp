@@ -1,5 +1,5 @@
-// Analysis of a whole capture, frames in parallel (TBB). Each frame is a pure function of its
-// file's bytes, so the result does not depend on the thread count.
+// Analysis of a whole capture, frames in parallel (TBB), and .t3da files on disk. Each frame is a
+// pure function of its file's bytes, so the result does not depend on the thread count.
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -75,6 +75,16 @@ Status check_analysis_matches(const AnalysisFile& file, const Capture& capture) 
     }
   }
   return {};
+}
+
+Status write_analysis(const AnalysisFile& file, const std::string& path) {
+  T3DV_ASSIGN_OR_RETURN(auto bytes, serialize_analysis(file));
+  return write_file_atomic(path, bytes.data(), bytes.size());
+}
+
+Result<AnalysisFile> read_analysis(const std::string& path, const AnalysisReadLimits& limits) {
+  T3DV_ASSIGN_OR_RETURN(auto bytes, read_file_bytes(path, limits.max_file_bytes));
+  return parse_analysis(bytes.data(), bytes.size(), path, limits);
 }
 
 }  // namespace t3dv
