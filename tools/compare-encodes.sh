@@ -10,7 +10,8 @@
 #   - write the built-in sample capture (`t3dv synth`), compared file by file;
 #   - encode the base's capture at --quality 0, 5 and 9, with --faststart and with
 #     --store-level 1 (labels as tools/demo.sh passes them), compared with cmp;
-#   - skim the --quality 5 encode to level 2 and decode its first frames, compared with cmp;
+#   - skim the --quality 5 encode to level 2 and decode its first frames, and encode a short
+#     capture of repeated actions at store level 1 and skim it to levels 2 and 3 (frames cut);
 #   - run the conformance suite (conformance/run over the committed vectors, `t3dv decode` as
 #     the decoder): every frame's digest must be the manifest's, for both tools alike.
 # Exits 0 when everything is identical, 1 with what differed otherwise, 2 on bad usage.
@@ -110,6 +111,25 @@ make_outputs() {  # who tool dir capture
     -o "$dir/q5-decoded" -q >/dev/null
 }
 
+# The sample's skims keep every frame (its first seconds hold no redundant or repeated part), so
+# the transcoder's cuts are checked on a short capture of repeated actions, encoded at store
+# level 1 without the tail guard (as conformance/generate's "cycles" vector), skimmed to levels
+# 2 and 3.
+make_skims() {  # who tool dir
+  local who=$1 tool=$2 dir=$3
+  log "synth, encode and skim a capture of repeated actions with the $who"
+  printf 'stand 1.0\nwave 1.0\nstand 1.0\nwave 1.0\nstand 1.0\n' >"$dir/cycles.txt"
+  flock "$lock" "$tool" synth -o "$dir/cycles" --frames 125 --triangles 2000 --seed 1 \
+    --script "$dir/cycles.txt" -q -j2 >/dev/null
+  flock "$lock" "$tool" encode "$dir/cycles" -o "$dir/cycles.t3dv" --store-level 1 \
+    --tail-rounds 0 -q -j2 >/dev/null
+  for level in 2 3; do
+    flock "$lock" "$tool" skim "$dir/cycles.t3dv" --level $level -o "$dir/cycles-skim$level.t3dv" \
+      -q >/dev/null
+  done
+  rm -rf "$dir/cycles"
+}
+
 if [ ! -d "$base_out" ]; then
   staging=$base_out.partial.$$
   rm -rf "$staging"
@@ -120,6 +140,9 @@ if [ ! -d "$base_out" ]; then
   mv "$staging" "$base_out"
 fi
 capture=$base_out/sample
+if [ ! -f "$base_out/cycles-skim3.t3dv" ]; then
+  make_skims base "$base_tool" "$base_out"
+fi
 
 log "synth with the tree"
 flock "$lock" "$tree_tool" synth -o "$run_dir/sample" --frames "$frames" -q -j2 >/dev/null
@@ -132,7 +155,8 @@ fi
 rm -rf "$run_dir/sample"
 
 make_outputs tree "$tree_tool" "$run_dir" "$capture"
-for f in q0 q5 q9 faststart store1 q5-skim2; do
+make_skims tree "$tree_tool" "$run_dir"
+for f in q0 q5 q9 faststart store1 q5-skim2 cycles cycles-skim2 cycles-skim3; do
   if out=$(cmp "$base_out/$f.t3dv" "$run_dir/$f.t3dv" 2>&1); then
     same "$f.t3dv: $(stat -c %s "$run_dir/$f.t3dv") bytes"
   else
