@@ -356,7 +356,7 @@ class CaptureEncoder {
       if (!match.ok()) return match.with_context(o_.analysis_path);
       if (e_.analysis.levels != o_.levels)
         return invalid_argument(o_.analysis_path + ": analysed with " +
-                                std::to_string(e_.analysis.levels) + " levels, --levels is " +
+                                std::to_string(e_.analysis.levels) + " levels, the encode uses " +
                                 std::to_string(o_.levels));
     } else {
       progress_.stage("analyse", n_);
