@@ -118,8 +118,8 @@ void weld_normals(std::span<const Vec3f> p, std::span<const Triangle> triangles,
 
 void weld_normals(std::span<const Vec3f> p, std::span<const Triangle> triangles,
                   std::span<const std::uint32_t> weld, std::span<Vec3f> out) {
-  const std::size_t n = p.size();
-  for (std::size_t v = 0; v < n; ++v) out[v] = Vec3f::Zero();
+  const std::size_t count = p.size();
+  for (std::size_t v = 0; v < count; ++v) out[v] = Vec3f::Zero();
   for (const Triangle& t : triangles) {
     float n[3];
     face_normal(p, t, n);
@@ -130,11 +130,11 @@ void weld_normals(std::span<const Vec3f> p, std::span<const Triangle> triangles,
       acc[2] = acc[2] + n[2];
     }
   }
-  for (std::size_t v = 0; v < n; ++v) {
+  for (std::size_t v = 0; v < count; ++v) {
     if (weld[v] != v) continue;
     normalise(out[v].data());
   }
-  for (std::size_t v = 0; v < n; ++v)
+  for (std::size_t v = 0; v < count; ++v)
     if (weld[v] != v) out[v] = out[weld[v]];
 }
 
@@ -268,15 +268,15 @@ void weld_normals(std::span<const Vec3fPadded> p, std::span<const Triangle> tria
     r += size;
     inc += std::size_t(count) * size;
   }
-  for (std::size_t r = plan.root_count; r < padded_roots; ++r)
-    _mm_store_ps(roots[r].v, _mm_setzero_ps());
+  for (std::size_t k = plan.root_count; k < padded_roots; ++k)
+    _mm_store_ps(roots[k].v, _mm_setzero_ps());
   // 3. normalise() four roots at a time: l = (x·x + y·y) + z·z; x / sqrt(l) etc. where
   // 0 < l <= float max, else 0 (NaN fails both comparisons).
   const __m128 zero = _mm_setzero_ps();
   const __m128 max = _mm_set1_ps(std::numeric_limits<float>::max());
-  for (std::size_t r = 0; r < padded_roots; r += 4) {
-    __m128 x = _mm_load_ps(roots[r].v), y = _mm_load_ps(roots[r + 1].v);
-    __m128 z = _mm_load_ps(roots[r + 2].v), w = _mm_load_ps(roots[r + 3].v);
+  for (std::size_t k = 0; k < padded_roots; k += 4) {
+    __m128 x = _mm_load_ps(roots[k].v), y = _mm_load_ps(roots[k + 1].v);
+    __m128 z = _mm_load_ps(roots[k + 2].v), w = _mm_load_ps(roots[k + 3].v);
     _MM_TRANSPOSE4_PS(x, y, z, w);
     const __m128 l = _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z));
     const __m128 ok = _mm_and_ps(_mm_cmpgt_ps(l, zero), _mm_cmple_ps(l, max));
@@ -286,10 +286,10 @@ void weld_normals(std::span<const Vec3fPadded> p, std::span<const Triangle> tria
     z = _mm_and_ps(ok, _mm_div_ps(z, s));
     w = zero;
     _MM_TRANSPOSE4_PS(x, y, z, w);
-    _mm_store_ps(roots[r].v, x);
-    _mm_store_ps(roots[r + 1].v, y);
-    _mm_store_ps(roots[r + 2].v, z);
-    _mm_store_ps(roots[r + 3].v, w);
+    _mm_store_ps(roots[k].v, x);
+    _mm_store_ps(roots[k + 1].v, y);
+    _mm_store_ps(roots[k + 2].v, z);
+    _mm_store_ps(roots[k + 3].v, w);
   }
 #else
   for (std::size_t i = 0; i < nt; ++i) {

@@ -238,8 +238,8 @@ inline int skin_block(const SkinPlan& plan, std::uint32_t b, const Vec3f* rest,
       // ((m0·x + m1·y) + m2·z) + m3, then w·P, then acc + w·P: the scalar order, per lane.
       const __m128 p = _mm_add_ps(
           _mm_add_ps(_mm_add_ps(_mm_mul_ps(c0, x), _mm_mul_ps(c1, y)), _mm_mul_ps(c2, z)), c3);
-      const __m128 t = _mm_mul_ps(w, p);
-      acc[r] = first ? t : _mm_add_ps(acc[r], t);
+      const __m128 wp = _mm_mul_ps(w, p);
+      acc[r] = first ? wp : _mm_add_ps(acc[r], wp);
     }
   }
   const __m128 zero = _mm_setzero_ps();

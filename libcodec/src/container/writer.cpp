@@ -365,12 +365,12 @@ struct ContainerWriter::Impl {
     return {};
   }
 
-  Status read_data(std::uint64_t offset, std::size_t n, std::uint8_t* out) const {
+  Status read_data(std::uint64_t offset, std::size_t n, std::uint8_t* dst) const {
     while (n > 0) {
-      const ssize_t got = ::pread(data.fd(), out, n, off_t(offset));
+      const ssize_t got = ::pread(data.fd(), dst, n, off_t(offset));
       if (got < 0 && errno == EINTR) continue;
       if (got <= 0) return io_error(path + ": reading back the temporary data file failed");
-      out += got;
+      dst += got;
       offset += std::uint64_t(got);
       n -= std::size_t(got);
     }
@@ -515,20 +515,21 @@ std::vector<ContainerWriter::Impl::Placed> ContainerWriter::Impl::pack_stream(
   std::stable_sort(ids.begin(), ids.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return segment[a] < segment[b]; });
   const std::uint64_t limit = std::min(opt.stream_chunk_bytes, opt.limits.max_chunk_bytes);
-  std::vector<Placed> out;
+  std::vector<Placed> placed;
   for (std::size_t i = 0; i < ids.size(); ++i) {
     Record& r = records[ids[i]];
-    const bool fresh = out.empty() || segment[ids[i]] != chunk_segment.back() ||
-                       (out.back().payload_bytes > 0 && out.back().payload_bytes + r.bytes > limit);
+    const bool fresh =
+        placed.empty() || segment[ids[i]] != chunk_segment.back() ||
+        (placed.back().payload_bytes > 0 && placed.back().payload_bytes + r.bytes > limit);
     if (fresh) {
-      out.push_back({f::kNone, stream, i, 0, 0});
+      placed.push_back({f::kNone, stream, i, 0, 0});
       chunk_segment.push_back(segment[ids[i]]);
     }
-    r.offset = out.back().payload_bytes;
-    out.back().payload_bytes += r.bytes;
-    ++out.back().count;
+    r.offset = placed.back().payload_bytes;
+    placed.back().payload_bytes += r.bytes;
+    ++placed.back().count;
   }
-  return out;
+  return placed;
 }
 
 /// The data chunks in faststart order: per segment its first-needed textures, then keyframes
