@@ -15,7 +15,13 @@
 //            {type: 'end'}                      (the transfer is complete)
 // A decode request on a stream waits for its frame's chunks; the dictionary and skims of a
 // stream follow in {type: 'meta', ...} when they arrive.
+//            {type: 'prefetchLog', id}          -> {type: 'prefetchLog', id, log: [{frame,
+//                                                  keyframe, ms, load}]}: the hinted decodes
+//                                                  since the file was opened (the bench's)
 // Any failure -> {type: 'error', id, message, status} (id 0: the stream failed).
+// A frame reply also carries `workerMs` (this thread's time for the request: decode, copies,
+// post) and `load` (its keyframe had not been decoded by this thread before: a keyframe load,
+// unless the cache evicted it since; bench/web_bench.mjs separates these).
 import { loadT3dv } from './t3dv.js';
 
 const ready = loadT3dv();
@@ -82,8 +88,13 @@ function opened(id) {
 }
 
 let sentTopology = null;  // the topology key of the last frame sent
+const decodedKeyframes = new Set();  // keyframes this thread has decoded (frames or prefetch)
+let prefetchLog = [];
 function decode(id, frame) {
+  const t0 = performance.now();
   const v = file.decode(frame, { normals: true, view: true });
+  const load = !decodedKeyframes.has(v.keyframe);
+  decodedKeyframes.add(v.keyframe);
   const topology = `${v.keyframe}:${v.subdivided}:${v.vertexCount}:${v.triangleCount}`;
   const fresh = topology !== sentTopology;
   const f = {
@@ -103,7 +114,7 @@ function decode(id, frame) {
   if (f.normals) transfer.push(f.normals.buffer);
   if (f.uvs) transfer.push(f.uvs.buffer);
   postMessage({ type: 'frame', id, ...f, classId: c ? c.classId : null,
-                label: c ? c.label : null }, transfer);
+                label: c ? c.label : null, load, workerMs: performance.now() - t0 }, transfer);
 }
 
 let prefetchTimer = 0;
@@ -114,7 +125,12 @@ function schedulePrefetch(frame) {
   prefetchTimer = setTimeout(() => {
     try {
       if (file && frame < file.info.frameCount && (!file.streaming || file.ready(frame))) {
-        file.decode(frame, { normals: false, view: true });
+        const v = file.decode(frame, { normals: false, view: true });
+        const load = !decodedKeyframes.has(v.keyframe);
+        decodedKeyframes.add(v.keyframe);
+        if (prefetchLog.length < 100000) {
+          prefetchLog.push({ frame, keyframe: v.keyframe, ms: v.decodeMs, load });
+        }
         prefetched.add(frame);
         if (prefetched.size > 64) prefetched.clear();
       }
@@ -179,6 +195,8 @@ async function handle(msg) {
       if (file) file.close();
       file = null;
       prefetched.clear();
+      decodedKeyframes.clear();
+      prefetchLog = [];
       sentTopology = null;
       file = t3dv.open(new Uint8Array(msg.buffer), { name: msg.name });
       opened(msg.id);
@@ -186,11 +204,15 @@ async function handle(msg) {
       if (file) file.close();
       file = null;
       prefetched.clear();
+      decodedKeyframes.clear();
+      prefetchLog = [];
       metaSent = false;
       waiting = null;
       sentTopology = null;
       file = t3dv.openStream({ name: msg.name });
       streamId = msg.id;
+    } else if (msg.type === 'prefetchLog') {
+      postMessage({ type: 'prefetchLog', id: msg.id, log: prefetchLog });
     } else if (msg.type === 'memory') {
       postMessage({ type: 'memory', id: msg.id, core: decoder.m.HEAPU8.length,
                     draco: decoder.m.t3dvDraco.HEAPU8.length });
