@@ -1,11 +1,18 @@
 // The t3dv player page: opens ?src=URL or a local file, decodes in a Web Worker (worker.js,
 // the WASM decoder) and renders the textured frames with three.js at the file's fps.
-// window.t3dvTest is the hook the browser tests (web/test/) drive.
+// window.t3dvTest is the hook the browser tests (web/test/) drive. ?render=0 (for
+// bench/web_bench.mjs) does everything but the WebGL draw: the frames are decoded, received and
+// put into the scene's buffers at the file's fps, never drawn (nor uploaded to the GPU).
+// ?tick=timer advances the play clock also on a timer set to each position's due time, so that
+// frames are requested when due even where the page repaints seldom (software WebGL).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 import { canonicalDigest } from './t3dv.js';
 
+const params = new URLSearchParams(location.search);
+const drawing = params.get('render') !== '0';
+const timerTicks = params.get('tick') === 'timer';
 const $ = (id) => document.getElementById(id);
 const ui = {
   canvas: $('canvas'), status: $('status'), error: $('error'), timeline: $('timeline'),
@@ -81,6 +88,9 @@ const st = {
   // playing, those shown more than one frame interval after they fell due, and positions
   // skipped (fell due but never shown: the player was behind).
   due: new Map(), played: 0, late: 0, skipped: 0, lastDuePos: -1,
+  // Per position shown while playing (t3dvTest.playLog): when it fell due, was requested and
+  // was ready here (received from the worker), and the worker's timings.
+  log: [],
 };
 
 function showError(message) {
@@ -233,6 +243,7 @@ function requestPos(pos) {
   }
   st.inflight = true;
   st.requestedPos = pos;
+  const requested = performance.now();
   const frame = st.timeline[pos];
   // When playing: the frame half a second ahead, for the worker to warm its keyframe cache.
   const n = st.timeline.length;
@@ -240,7 +251,7 @@ function requestPos(pos) {
   const aheadPos = pos + step < n ? pos + step : ui.loop.checked ? (pos + step) % n : null;
   const ahead = st.playing && aheadPos !== null ? st.timeline[aheadPos] : undefined;
   request({ type: 'decode', frame, ahead })
-    .then((f) => show(pos, f))
+    .then((f) => show(pos, f, requested))
     .catch((e) => showError(/ of |frame \d/.test(e.message) ? e.message :
                                                             `frame ${frame}: ${e.message}`))
     .finally(() => {
@@ -256,9 +267,14 @@ function requestPos(pos) {
 
 let topology = null;  // {key, indices, uvs} of the frames shown (worker.js sends it on change)
 let attrs = null;  // the shown geometry's position and normal attributes, refilled per frame
-function show(pos, f) {
+function show(pos, f, requested) {
+  const ready = performance.now();
   const due = st.due.get(pos);
   if (due !== undefined) {
+    if (st.log.length < 100000) {
+      st.log.push({ pos, frame: f.frame, keyframe: f.keyframe, due, requested, ready,
+                    decodeMs: f.decodeMs, workerMs: f.workerMs, load: f.load });
+    }
     st.due.delete(pos);
     // Positions that fell due before this one and were never shown: dropped, so late.
     for (const [k, t] of st.due) {
@@ -268,7 +284,7 @@ function show(pos, f) {
       }
     }
     st.played++;
-    if (performance.now() - due > 1000 / (st.info.fps * Number(ui.speed.value))) st.late++;
+    if (ready - due > 1000 / (st.info.fps * Number(ui.speed.value))) st.late++;
   }
   const fresh = f.indices !== null;  // connectivity sent with this frame: a new geometry
   if (fresh) topology = { key: f.topology, indices: f.indices, uvs: f.uvs };
@@ -361,10 +377,11 @@ function setPlaying(on) {
 }
 
 let last = performance.now();
-function tick(now) {
-  const dt = Math.min(0.25, (now - last) / 1000);
-  last = now;
-  resize();
+let clockTimer = 0;
+// The play clock: advances the position, notes when it fell due, requests its frame.
+function advance(now) {
+  const dt = Math.max(0, Math.min(0.25, (now - last) / 1000));
+  last = Math.max(last, now);
   if (st.playing && st.state === 'ready') {
     const n = st.timeline.length;
     st.posF += dt * st.info.fps * Number(ui.speed.value);
@@ -386,11 +403,24 @@ function tick(now) {
     }
     if (pos !== st.requestedPos && pos !== st.wantPos) requestPos(pos);
   }
+  if (timerTicks) {
+    clearTimeout(clockTimer);
+    if (st.playing && st.state === 'ready') {
+      const rate = st.info.fps * Number(ui.speed.value);
+      const wait = ((Math.floor(st.posF) + 1 - st.posF) / rate) * 1000;
+      clockTimer = setTimeout(() => advance(performance.now()), wait);
+    }
+  }
+}
+
+function tick(now) {
+  resize();
+  advance(now);
   const fps = st.shownTimes.length > 1 ?
     ((st.shownTimes.length - 1) * 1000) / (st.shownTimes.at(-1) - st.shownTimes[0]) : 0;
   ui.fps.textContent = st.playing ? fps.toFixed(1) : '–';
   controls.update();
-  renderer.render(scene, camera);
+  if (drawing) renderer.render(scene, camera);
   requestAnimationFrame(tick);
 }
 requestAnimationFrame(tick);
@@ -495,10 +525,20 @@ window.t3dvTest = {
   seek: (pos) => seek(pos),
   play: () => setPlaying(true),
   pause: () => setPlaying(false),
+  get playing() { return st.playing; },
+  /** Whether the page draws (false with ?render=0). */
+  get drawing() { return drawing; },
   /** Playback timing since resetPlayStats: frames shown while playing, those shown more than
    * one frame interval after they fell due, positions skipped. */
   get playStats() { return { played: st.played, late: st.late, skipped: st.skipped }; },
+  /** Per position shown while playing since resetPlayStats: {pos, frame, keyframe, due,
+   * requested, ready (performance.now() ms on this page), decodeMs (the decode call),
+   * workerMs (the worker's time for the request), load (a keyframe load)}. */
+  get playLog() { return st.log; },
+  /** The worker's keyframe prefetches (decodes of the `ahead` hints) since the file opened. */
+  prefetchLog: () => request({ type: 'prefetchLog' }).then((r) => r.log),
   resetPlayStats: () => {
+    st.log = [];
     st.due.clear();
     st.played = st.late = st.skipped = 0;
     st.lastDuePos = -1;
