@@ -127,7 +127,10 @@ function classColor(c) {
 function drawTimeline() {
   const c = ui.timeline;
   const w = (c.width = c.clientWidth || 600);
-  const g = c.getContext('2d');
+  // A CPU canvas (willReadFrequently: not accelerated): it is redrawn for every frame shown, and
+  // an accelerated 2D canvas on software GL (SwiftShader) stalls the page's main thread by up
+  // to ~0.5 s at a time, which made frames late (bench/web_bench.mjs's decode pass).
+  const g = c.getContext('2d', { willReadFrequently: true });
   g.clearRect(0, 0, w, c.height);
   if (!st.timeline) return;
   const n = st.timeline.length;
