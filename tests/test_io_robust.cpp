@@ -133,6 +133,56 @@ TEST(IoRobustness, RandomBytesNeverParse) {
   }
 }
 
+/// Whether `s` is well-formed UTF-8 (checked by decoding each code point; an independent
+/// oracle for the readers' message quoting).
+bool is_utf8(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const int n = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
+    if (n == 0 || i + std::size_t(n) > s.size()) return false;
+    std::uint32_t cp = n == 1 ? c : c & (0x7Fu >> n);
+    for (int k = 1; k < n; ++k) {
+      const unsigned char d = static_cast<unsigned char>(s[i + std::size_t(k)]);
+      if ((d >> 6) != 2) return false;
+      cp = (cp << 6) | (d & 0x3Fu);
+    }
+    const std::uint32_t least[5] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < least[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += std::size_t(n);
+  }
+  return true;
+}
+
+TEST(IoRobustness, MessagesAboutBinaryFilesAreText) {
+  // A first line of bytes >= 0x80 is no "binary data" (they may be UTF-8), so the reader
+  // quotes it as an unknown statement: the quote must not copy invalid UTF-8 into the message.
+  TempDir dir;
+  write_text(dir.file("hi.obj"), "\xcf\xf5\xf9\xcb\xc2\x42\x2d\xb2\n");
+  auto hi = read_mesh(dir.file("hi.obj"));
+  ASSERT_FALSE(hi.ok());
+  EXPECT_TRUE(is_utf8(hi.status().message())) << hi.status().message();
+  EXPECT_NE(hi.status().message().find("'?????B-?'"), std::string::npos) << hi.status().message();
+  // Valid UTF-8 is shown as it is.
+  write_text(dir.file("u.obj"),
+             "g\xc3\xa9"
+             "ant 1\n");
+  auto u = read_mesh(dir.file("u.obj"));
+  ASSERT_FALSE(u.ok());
+  EXPECT_NE(u.status().message().find("'g\xc3\xa9"
+                                      "ant'"),
+            std::string::npos)
+      << u.status().message();
+  for (std::uint32_t seed = 1; seed <= 300; ++seed) {
+    const std::string junk = random_bytes(seed, 512);
+    for (const char* name : {"r.obj", "r.ply"}) {
+      write_text(dir.file(name), junk);
+      auto r = read_mesh(dir.file(name));
+      ASSERT_FALSE(r.ok());
+      ASSERT_TRUE(is_utf8(r.status().message())) << name << " seed " << seed;
+    }
+  }
+}
+
 TEST(IoRobustness, RandomAndTruncatedImages) {
   TempDir dir;
   for (std::uint32_t seed = 1; seed <= 4; ++seed) {

@@ -86,11 +86,44 @@ inline void append_uint(std::string& s, std::uint64_t v) {
   s.append(buf, std::size_t(r.ptr - buf));
 }
 
-/// A short printable rendering of a token for error messages.
+/// The length of the well-formed UTF-8 sequence at the start of `s` (RFC 3629: no overlong
+/// forms, no surrogates, at most U+10FFFF), 0 when it is not one.
+inline std::size_t utf8_sequence_length(std::string_view s) {
+  const auto b = [&](std::size_t i) { return static_cast<unsigned char>(s[i]); };
+  if (s.empty()) return 0;
+  const unsigned char c = b(0);
+  std::size_t n = 0;
+  unsigned char lo = 0x80, hi = 0xBF;  // the allowed range of the second byte
+  if (c < 0x80) return 1;
+  if (c >= 0xC2 && c <= 0xDF)
+    n = 2;
+  else if (c >= 0xE0 && c <= 0xEF)
+    n = 3, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+  else if (c >= 0xF0 && c <= 0xF4)
+    n = 4, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+  else
+    return 0;
+  if (s.size() < n || b(1) < lo || b(1) > hi) return 0;
+  for (std::size_t i = 2; i < n; ++i)
+    if (b(i) < 0x80 || b(i) > 0xBF) return 0;
+  return n;
+}
+
+/// A short printable rendering of a token for error messages: control bytes and bytes that
+/// are not well-formed UTF-8 become '?', so that a message about a binary file is still text.
 inline std::string quote(std::string_view token) {
   std::string out = "'";
-  for (char c : token.substr(0, 40)) {
-    out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  const std::string_view shown = token.substr(0, 40);
+  for (std::size_t i = 0; i < shown.size();) {
+    const std::size_t n = utf8_sequence_length(shown.substr(i));
+    const unsigned char c = static_cast<unsigned char>(shown[i]);
+    if (n == 0 || (n == 1 && (c < 0x20 || c == 0x7f))) {
+      out += '?';
+      ++i;
+    } else {
+      out.append(shown.substr(i, n));
+      i += n;
+    }
   }
   if (token.size() > 40) out += "...";
   return out + "'";
