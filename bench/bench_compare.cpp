@@ -27,9 +27,9 @@
 #include "compare_motion.h"
 #include "compare_svg.h"
 #include "compare_util.h"
-#include "t3dv/analysis_file.h"
 #include "t3dv/decoder.h"
 #include "t3dv/encoder.h"
+#include "t3dv/internal/analysis_file.h"
 #include "t3dv/io.h"
 #include "t3dv/quality.h"
 

@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "t3dv/recognition.h"
+#include "t3dv/internal/recognition.h"
 #include "t3dv/skim.h"
 #include "test_dictionary_oracles.h"
 

@@ -34,12 +34,12 @@
 #include <string>
 #include <vector>
 
-#include "t3dv/analysis_file.h"
 #include "t3dv/dictionary.h"
-#include "t3dv/recognition.h"
+#include "t3dv/internal/analysis_file.h"
+#include "t3dv/internal/recognition.h"
+#include "t3dv/internal/synth.h"
+#include "t3dv/internal/topology.h"
 #include "t3dv/skim.h"
-#include "t3dv/synth.h"
-#include "t3dv/topology.h"
 
 namespace {
 

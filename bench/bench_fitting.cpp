@@ -12,10 +12,10 @@
 #include <cstdlib>
 #include <vector>
 
-#include "t3dv/fitting.h"
-#include "t3dv/keyframe_codec.h"
-#include "t3dv/synth.h"
-#include "t3dv/topology.h"
+#include "t3dv/internal/fitting.h"
+#include "t3dv/internal/keyframe_codec.h"
+#include "t3dv/internal/synth.h"
+#include "t3dv/internal/topology.h"
 
 namespace {
 

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "shapes.h"
+#include "t3dv/internal/synth.h"
 #include "t3dv/quality.h"
-#include "t3dv/synth.h"
 
 namespace {
 

@@ -15,10 +15,10 @@
 #include <unordered_map>
 
 #include "t3dv/decoder.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/fitting.h"
+#include "t3dv/internal/residual.h"
 #include "t3dv/io.h"
 #include "t3dv/quality.h"
-#include "t3dv/residual.h"
 
 using namespace t3dv;
 

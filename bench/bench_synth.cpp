@@ -15,7 +15,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "t3dv/synth.h"
+#include "t3dv/internal/synth.h"
 
 namespace {
 

@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "t3dv/analysis_file.h"
+#include "t3dv/internal/analysis_file.h"
+#include "t3dv/internal/keyframe_codec.h"
+#include "t3dv/internal/synth.h"
+#include "t3dv/internal/topology.h"
 #include "t3dv/io.h"
-#include "t3dv/keyframe_codec.h"
-#include "t3dv/synth.h"
-#include "t3dv/topology.h"
 
 namespace {
 

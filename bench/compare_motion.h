@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
+#include "t3dv/internal/synth.h"
 #include "t3dv/status.h"
-#include "t3dv/synth.h"
 
 namespace t3dv::bench {
 

@@ -2,7 +2,7 @@
 // the next two a count (vertices or bones; RESD: also the midpoint bound); accepted results must
 // re-encode to a valid payload that parses to the same values.
 #include "fuzz_common.h"
-#include "t3dv/codec_payloads.h"
+#include "t3dv/internal/codec_payloads.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace t3dv;

@@ -106,16 +106,21 @@ if(T3DV_BUILD_ENCODER)
 endif()
 
 # --- installation: headers, libraries, CMake package, pkg-config -------------------------------
-# The decoder's headers (the C interface, and the C++ decoder with what it includes); the full
-# set only with the encoder.
+# Only the stable API is installed (docs/architecture.md "Public API and internals"): the
+# decoder's headers (the C interface, and the C++ decoder with what it includes), and with the
+# encoder the studio API (encoder, mesh I/O, metric, skim transcoding). The headers under
+# include/t3dv/internal/ are the library's own, shared with tools/, tests/, bench/ and fuzz/ in
+# this repository: never installed. tests/consumer/run.sh checks that each installed header
+# compiles on its own against the installed prefix.
 set(T3DV_DECODER_HEADERS t3dv.h codec_hooks.h container.h decoder.h dictionary.h dictionary_io.h
     format.h index.h mesh.h skim.h status.h stored_dictionary.h)
+set(T3DV_CODEC_HEADERS encoder.h io.h quality.h skim_transcode.h)
+set(T3DV_INSTALLED_HEADERS ${T3DV_DECODER_HEADERS})
 if(T3DV_BUILD_ENCODER)
-  install(DIRECTORY include/t3dv DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-else()
-  list(TRANSFORM T3DV_DECODER_HEADERS PREPEND include/t3dv/)
-  install(FILES ${T3DV_DECODER_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/t3dv)
+  list(APPEND T3DV_INSTALLED_HEADERS ${T3DV_CODEC_HEADERS})
 endif()
+list(TRANSFORM T3DV_INSTALLED_HEADERS PREPEND include/t3dv/)
+install(FILES ${T3DV_INSTALLED_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/t3dv)
 install(FILES ${T3DV_GENERATED_INCLUDE}/t3dv/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/t3dv)
 include(CMakePackageConfigHelpers)
 # One export set per component, so that find_package(t3dv COMPONENTS decoder) loads (and finds

@@ -11,8 +11,8 @@
 
 #include "scratch_dir.h"
 #include "t3dv/encoder.h"
+#include "t3dv/internal/synth.h"
 #include "t3dv/io.h"
-#include "t3dv/synth.h"
 
 namespace t3dv::encoder_test {
 

@@ -9,8 +9,8 @@
 #include <random>
 
 #include "shapes.h"
-#include "t3dv/codec_payloads.h"
-#include "t3dv/residual.h"
+#include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/residual.h"
 
 namespace t3dv {
 namespace {

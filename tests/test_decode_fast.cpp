@@ -12,8 +12,8 @@
 #include <random>
 
 #include "shapes.h"
-#include "t3dv/residual.h"
-#include "t3dv/skinning.h"
+#include "t3dv/internal/residual.h"
+#include "t3dv/internal/skinning.h"
 
 namespace t3dv {
 namespace {

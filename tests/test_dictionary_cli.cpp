@@ -13,7 +13,7 @@
 #include <unistd.h>
 
 #include "shapes.h"
-#include "t3dv/analysis_file.h"
+#include "t3dv/internal/analysis_file.h"
 #include "tool_run.h"
 
 namespace t3dv {

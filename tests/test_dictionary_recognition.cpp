@@ -2,7 +2,7 @@
 // provisional classes are created and matched later.
 #include <gtest/gtest.h>
 
-#include "t3dv/recognition.h"
+#include "t3dv/internal/recognition.h"
 #include "test_dictionary_oracles.h"
 
 namespace t3dv {

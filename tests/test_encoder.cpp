@@ -14,13 +14,13 @@
 #include <random>
 
 #include "encoder_test_util.h"
-#include "t3dv/analysis_file.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
 #include "t3dv/encoder.h"
+#include "t3dv/internal/analysis_file.h"
+#include "t3dv/internal/synth.h"
 #include "t3dv/io.h"
 #include "t3dv/quality.h"
-#include "t3dv/synth.h"
 
 namespace t3dv {
 namespace {

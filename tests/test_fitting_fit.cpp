@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "fitting_shapes.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/fitting.h"
 
 namespace t3dv {
 namespace {

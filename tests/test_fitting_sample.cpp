@@ -4,10 +4,10 @@
 
 #include <cstdio>
 
-#include "t3dv/fitting.h"
-#include "t3dv/keyframe_codec.h"
-#include "t3dv/synth.h"
-#include "t3dv/topology.h"
+#include "t3dv/internal/fitting.h"
+#include "t3dv/internal/keyframe_codec.h"
+#include "t3dv/internal/synth.h"
+#include "t3dv/internal/topology.h"
 
 namespace t3dv {
 namespace {

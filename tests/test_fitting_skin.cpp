@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "fitting_shapes.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/fitting.h"
 
 namespace t3dv {
 namespace {

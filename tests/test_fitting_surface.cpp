@@ -5,7 +5,7 @@
 #include <random>
 
 #include "shapes.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/fitting.h"
 
 namespace t3dv {
 namespace {

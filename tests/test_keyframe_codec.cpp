@@ -3,7 +3,7 @@
 #include <random>
 
 #include "shapes.h"
-#include "t3dv/keyframe_codec.h"
+#include "t3dv/internal/keyframe_codec.h"
 
 namespace t3dv {
 namespace {

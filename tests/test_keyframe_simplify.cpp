@@ -8,8 +8,8 @@
 #include <set>
 #include <utility>
 
-#include "t3dv/fitting.h"
-#include "t3dv/synth.h"
+#include "t3dv/internal/fitting.h"
+#include "t3dv/internal/synth.h"
 
 namespace t3dv::encoder_detail {
 namespace {

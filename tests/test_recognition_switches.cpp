@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "t3dv/dictionary.h"
-#include "t3dv/recognition.h"
+#include "t3dv/internal/recognition.h"
 
 namespace t3dv {
 namespace {

@@ -12,10 +12,10 @@
 #include <fstream>
 
 #include "t3dv/dictionary.h"
-#include "t3dv/recognition.h"
-#include "t3dv/reeb_oracle.h"
-#include "t3dv/synth.h"
-#include "t3dv/topology.h"
+#include "t3dv/internal/recognition.h"
+#include "t3dv/internal/reeb_oracle.h"
+#include "t3dv/internal/synth.h"
+#include "t3dv/internal/topology.h"
 
 namespace t3dv {
 namespace {

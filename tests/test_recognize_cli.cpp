@@ -12,9 +12,9 @@
 #include <sstream>
 
 #include "shapes.h"
-#include "t3dv/analysis_file.h"
+#include "t3dv/internal/analysis_file.h"
+#include "t3dv/internal/reeb_descriptor.h"
 #include "t3dv/io.h"
-#include "t3dv/reeb_descriptor.h"
 #include "t3dv/stored_dictionary.h"
 #include "test_container_util.h"
 #include "tool_run.h"

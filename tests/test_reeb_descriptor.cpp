@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "shapes.h"
-#include "t3dv/reeb_descriptor.h"
-#include "t3dv/synth.h"
+#include "t3dv/internal/reeb_descriptor.h"
+#include "t3dv/internal/synth.h"
 
 namespace t3dv {
 namespace {

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <random>
 
-#include "t3dv/rigid_transform.h"
+#include "t3dv/internal/rigid_transform.h"
 
 namespace t3dv {
 namespace {

@@ -17,15 +17,15 @@
 #include <sstream>
 
 #include "scratch_dir.h"
-#include "t3dv/codec_payloads.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
 #include "t3dv/encoder.h"
+#include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/synth.h"
 #include "t3dv/io.h"
 #include "t3dv/skim.h"
 #include "t3dv/skim_transcode.h"
 #include "t3dv/stored_dictionary.h"
-#include "t3dv/synth.h"
 #include "tool_run.h"
 
 namespace t3dv {

@@ -6,7 +6,7 @@
 #include <random>
 
 #include "shapes.h"
-#include "t3dv/skinning.h"
+#include "t3dv/internal/skinning.h"
 
 namespace t3dv {
 namespace {

@@ -8,8 +8,8 @@
 #include <set>
 
 #include "shapes.h"
-#include "t3dv/codec_payloads.h"
-#include "t3dv/subdivision.h"
+#include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/subdivision.h"
 
 namespace t3dv {
 namespace {

@@ -16,10 +16,10 @@
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
 #include "t3dv/encoder.h"
+#include "t3dv/internal/synth.h"
 #include "t3dv/io.h"
 #include "t3dv/quality.h"
 #include "t3dv/skim_transcode.h"
-#include "t3dv/synth.h"
 
 namespace t3dv {
 namespace {

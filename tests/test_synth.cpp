@@ -7,8 +7,8 @@
 #include <map>
 #include <set>
 
+#include "t3dv/internal/synth.h"
 #include "t3dv/mesh.h"
-#include "t3dv/synth.h"
 
 namespace t3dv {
 namespace {

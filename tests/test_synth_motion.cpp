@@ -4,7 +4,7 @@
 
 #include <thread>
 
-#include "t3dv/synth.h"
+#include "t3dv/internal/synth.h"
 
 namespace t3dv {
 namespace {

@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "scratch_dir.h"
-#include "t3dv/synth.h"
+#include "t3dv/internal/synth.h"
 
 namespace t3dv {
 namespace {

@@ -2,7 +2,7 @@
 // 2-manifold, and the capture shows the topology changes it promises.
 #include <gtest/gtest.h>
 
-#include "t3dv/synth.h"
+#include "t3dv/internal/synth.h"
 
 namespace t3dv {
 namespace {

@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "t3dv/internal/synth.h"
 #include "t3dv/io.h"
-#include "t3dv/synth.h"
 
 namespace t3dv {
 namespace {

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "shapes.h"
-#include "t3dv/topology.h"
+#include "t3dv/internal/topology.h"
 #include "test_topology_shapes.h"
 
 namespace t3dv {

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "scratch_dir.h"
-#include "t3dv/analysis_file.h"
+#include "t3dv/internal/analysis_file.h"
 #include "t3dv/io.h"
 #include "test_topology_shapes.h"
 

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "t3dv/synth.h"
-#include "t3dv/topology.h"
+#include "t3dv/internal/synth.h"
+#include "t3dv/internal/topology.h"
 
 namespace t3dv {
 namespace {

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
-#include "t3dv/analysis_file.h"
+#include "t3dv/internal/analysis_file.h"
 
 namespace t3dv::cli {
 namespace {

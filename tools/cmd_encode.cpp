@@ -9,7 +9,7 @@
 
 #include "cli.h"
 #include "t3dv/encoder.h"
-#include "t3dv/topology.h"
+#include "t3dv/internal/topology.h"
 
 namespace t3dv::cli {
 namespace {

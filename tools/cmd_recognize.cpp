@@ -9,9 +9,9 @@
 
 #include "cli.h"
 #include "model.h"
-#include "t3dv/analysis_file.h"
+#include "t3dv/internal/analysis_file.h"
+#include "t3dv/internal/recognition.h"
 #include "t3dv/io.h"
-#include "t3dv/recognition.h"
 
 namespace t3dv::cli {
 namespace {

@@ -12,7 +12,7 @@
 
 #include "cli.h"
 #include "report/heatmap.h"
-#include "t3dv/analysis_file.h"
+#include "t3dv/internal/analysis_file.h"
 
 namespace t3dv::cli {
 namespace {

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
-#include "t3dv/synth.h"
+#include "t3dv/internal/synth.h"
 
 namespace t3dv::cli {
 namespace {

@@ -5,8 +5,8 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "t3dv/internal/reeb_descriptor.h"
 #include "t3dv/io.h"
-#include "t3dv/reeb_descriptor.h"
 #include "t3dv/stored_dictionary.h"
 
 namespace t3dv::cli {

@@ -7,13 +7,13 @@
 #include <string>
 #include <vector>
 
-#include "t3dv/analysis_file.h"
 #include "t3dv/container.h"
 #include "t3dv/dictionary.h"
-#include "t3dv/reeb_oracle.h"
+#include "t3dv/internal/analysis_file.h"
+#include "t3dv/internal/reeb_oracle.h"
+#include "t3dv/internal/topology.h"
 #include "t3dv/skim.h"
 #include "t3dv/status.h"
-#include "t3dv/topology.h"
 
 namespace t3dv::cli {
 

@@ -17,4 +17,17 @@ export PKG_CONFIG_PATH="$tmp/prefix/lib/pkgconfig:$tmp/prefix/lib/x86_64-linux-g
 c++ -std=c++20 "$src/tests/consumer/uses_decoder.cpp" -o "$tmp/pc_decoder" \
   $(pkg-config --cflags t3dv-decoder) $(pkg-config --libs t3dv-decoder)
 "$tmp/pc_decoder"
+# Only the stable API is installed, and each installed header compiles on its own (includes only
+# installed headers): no internal/ directory, with the decoder's pkg-config flags (Eigen).
+if [ -e "$tmp/prefix/include/t3dv/internal" ]; then
+  echo "installed: include/t3dv/internal (internal headers must not be installed)"
+  exit 1
+fi
+for h in "$tmp/prefix/include/t3dv/"*.h; do
+  name=$(basename "$h")
+  printf '#include <t3dv/%s>\n' "$name" >"$tmp/header.cpp"
+  c++ -std=c++20 -fsyntax-only "$tmp/header.cpp" \
+    $(pkg-config --cflags t3dv-decoder) || { echo "installed header t3dv/$name: does not compile alone"; exit 1; }
+done
+echo "installed headers: $(ls "$tmp/prefix/include/t3dv" | tr '\n' ' ')"
 echo "install + consumer: ok"

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "t3dv/internal/topology.h"
 #include "t3dv/io.h"
 #include "t3dv/status.h"
-#include "t3dv/topology.h"
 
 namespace t3dv::report {
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "t3dv/internal/keyframe_codec.h"
 #include "t3dv/io.h"
-#include "t3dv/keyframe_codec.h"
 #include "t3dv/status.h"
 
 namespace t3dv {

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <mutex>
 
-#include "t3dv/analysis_file.h"
+#include "t3dv/internal/analysis_file.h"
 
 namespace t3dv {
 namespace {

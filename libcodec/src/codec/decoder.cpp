@@ -12,11 +12,11 @@
 #include <thread>
 
 #include "residual_chain.h"
-#include "t3dv/codec_payloads.h"
-#include "t3dv/keyframe_codec.h"
-#include "t3dv/residual.h"
-#include "t3dv/skinning.h"
-#include "t3dv/subdivision.h"
+#include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/keyframe_codec.h"
+#include "t3dv/internal/residual.h"
+#include "t3dv/internal/skinning.h"
+#include "t3dv/internal/subdivision.h"
 
 namespace t3dv {
 

@@ -1,4 +1,4 @@
-#include "t3dv/keyframe_codec.h"
+#include "t3dv/internal/keyframe_codec.h"
 
 #include <algorithm>
 #include <numeric>

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <tuple>
 
-#include "t3dv/keyframe_codec.h"
+#include "t3dv/internal/keyframe_codec.h"
 
 namespace t3dv {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "../core/byte_codec.h"
-#include "t3dv/codec_payloads.h"
+#include "t3dv/internal/codec_payloads.h"
 
 namespace t3dv {
 

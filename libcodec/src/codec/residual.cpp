@@ -1,4 +1,4 @@
-#include "t3dv/residual.h"
+#include "t3dv/internal/residual.h"
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <string>
 
-#include "t3dv/codec_payloads.h"
+#include "t3dv/internal/codec_payloads.h"
 
 namespace t3dv {
 

@@ -1,6 +1,6 @@
 // Bit-exact float32 arithmetic: every expression below is written in the evaluation order the
 // spec states, with explicit parentheses; the build disables FMA contraction.
-#include "t3dv/rigid_transform.h"
+#include "t3dv/internal/rigid_transform.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "t3dv/skinning.h"
+#include "t3dv/internal/skinning.h"
 
 #include <algorithm>
 #include <cmath>

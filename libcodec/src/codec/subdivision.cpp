@@ -1,4 +1,4 @@
-#include "t3dv/subdivision.h"
+#include "t3dv/internal/subdivision.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // The recognition cascade (§5.2; spec/dictionary.md "Recognition").
-#include "t3dv/recognition.h"
+#include "t3dv/internal/recognition.h"
 
 #include <algorithm>
 #include <cmath>

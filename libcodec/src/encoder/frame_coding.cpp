@@ -4,10 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#include "t3dv/internal/residual.h"
+#include "t3dv/internal/skinning.h"
+#include "t3dv/internal/subdivision.h"
 #include "t3dv/quality.h"
-#include "t3dv/residual.h"
-#include "t3dv/skinning.h"
-#include "t3dv/subdivision.h"
 
 namespace t3dv::encoder_detail {
 

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "keyframes.h"
-#include "t3dv/codec_payloads.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/fitting.h"
 #include "t3dv/quality.h"
 
 namespace t3dv::encoder_detail {

@@ -5,7 +5,7 @@
 #include <set>
 #include <tuple>
 
-#include "t3dv/codec_payloads.h"
+#include "t3dv/internal/codec_payloads.h"
 
 namespace t3dv::encoder_detail {
 

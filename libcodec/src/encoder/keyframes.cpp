@@ -5,12 +5,12 @@
 #include <cstring>
 
 #include "keyframe_simplify.h"
-#include "t3dv/codec_payloads.h"
 #include "t3dv/container.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/fitting.h"
+#include "t3dv/internal/keyframe_codec.h"
+#include "t3dv/internal/residual.h"
 #include "t3dv/io.h"
-#include "t3dv/keyframe_codec.h"
-#include "t3dv/residual.h"
 
 namespace t3dv::encoder_detail {
 

@@ -10,10 +10,10 @@
 #include "t3dv/container.h"
 #include "t3dv/dictionary.h"
 #include "t3dv/encoder.h"
+#include "t3dv/internal/skinning.h"
+#include "t3dv/internal/subdivision.h"
+#include "t3dv/internal/topology.h"
 #include "t3dv/mesh.h"
-#include "t3dv/skinning.h"
-#include "t3dv/subdivision.h"
-#include "t3dv/topology.h"
 
 namespace t3dv::encoder_detail {
 

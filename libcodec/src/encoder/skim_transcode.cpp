@@ -11,8 +11,8 @@
 
 #include "../codec/residual_chain.h"
 #include "../core/byte_codec.h"
-#include "t3dv/codec_payloads.h"
 #include "t3dv/dictionary.h"
+#include "t3dv/internal/codec_payloads.h"
 #include "t3dv/skim.h"
 #include "t3dv/stored_dictionary.h"
 

@@ -9,7 +9,7 @@
 #include <Eigen/Cholesky>
 
 #include "geometry.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/fitting.h"
 
 namespace t3dv {
 

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
+#include "t3dv/internal/rigid_transform.h"
 #include "t3dv/mesh.h"
-#include "t3dv/rigid_transform.h"
 
 namespace t3dv::fitting_detail {
 

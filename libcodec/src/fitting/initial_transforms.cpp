@@ -7,7 +7,7 @@
 #include <Eigen/SVD>
 
 #include "geometry.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/fitting.h"
 
 namespace t3dv {
 

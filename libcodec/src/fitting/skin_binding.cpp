@@ -8,7 +8,7 @@
 #include "../core/disjoint_sets.h"
 #include "geometry.h"
 #include "kdtree.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/fitting.h"
 
 namespace t3dv {
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "geometry.h"
-#include "t3dv/fitting.h"
+#include "t3dv/internal/fitting.h"
 
 namespace t3dv {
 

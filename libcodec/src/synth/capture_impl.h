@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "t3dv/synth.h"
+#include "t3dv/internal/synth.h"
 #include "timeline.h"
 
 namespace t3dv {

@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "body.h"
-#include "t3dv/synth.h"
+#include "t3dv/internal/synth.h"
 
 namespace t3dv {
 namespace {

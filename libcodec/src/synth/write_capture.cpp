@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "capture_impl.h"
+#include "t3dv/internal/synth.h"
 #include "t3dv/io.h"
-#include "t3dv/synth.h"
 
 namespace t3dv {
 namespace {

@@ -1,5 +1,5 @@
 // The .t3da reader and writer (spec/t3da-format.md): little-endian, bounded, validated.
-#include "t3dv/analysis_format.h"
+#include "t3dv/internal/analysis_format.h"
 
 #include <xxhash.h>
 

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "../core/byte_codec.h"
-#include "t3dv/reeb_descriptor.h"
+#include "t3dv/internal/reeb_descriptor.h"
 
 namespace t3dv {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "graph.h"
 #include "prepare.h"
-#include "t3dv/topology.h"
+#include "t3dv/internal/topology.h"
 
 namespace t3dv {
 namespace td = topology_detail;

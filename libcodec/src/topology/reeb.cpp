@@ -8,7 +8,7 @@
 #include <numeric>
 
 #include "../core/disjoint_sets.h"
-#include "t3dv/topology.h"
+#include "t3dv/internal/topology.h"
 
 namespace t3dv {
 namespace {

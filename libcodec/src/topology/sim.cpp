@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "t3dv/topology.h"
+#include "t3dv/internal/topology.h"
 
 namespace t3dv {
 namespace {

@@ -1,7 +1,7 @@
 // Structural checks of a Reeb graph, so SIM and the codec can index it without further checks.
 #include <cmath>
 
-#include "t3dv/topology.h"
+#include "t3dv/internal/topology.h"
 
 namespace t3dv {
 

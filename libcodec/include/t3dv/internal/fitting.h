@@ -13,11 +13,11 @@
 #include <span>
 #include <vector>
 
+#include "t3dv/internal/rigid_transform.h"
+#include "t3dv/internal/skinning.h"
+#include "t3dv/internal/topology.h"
 #include "t3dv/mesh.h"
-#include "t3dv/rigid_transform.h"
-#include "t3dv/skinning.h"
 #include "t3dv/status.h"
-#include "t3dv/topology.h"
 
 namespace t3dv {
 

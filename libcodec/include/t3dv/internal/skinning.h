@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "t3dv/format.h"
+#include "t3dv/internal/rigid_transform.h"
 #include "t3dv/mesh.h"
-#include "t3dv/rigid_transform.h"
 #include "t3dv/status.h"
 
 namespace t3dv {

@@ -10,8 +10,8 @@
 #include <span>
 #include <vector>
 
+#include "t3dv/internal/residual.h"
 #include "t3dv/mesh.h"
-#include "t3dv/residual.h"
 
 namespace t3dv {
 

@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "t3dv/internal/skinning.h"
 #include "t3dv/mesh.h"
-#include "t3dv/skinning.h"
 
 namespace t3dv {
 

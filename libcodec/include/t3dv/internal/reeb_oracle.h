@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "t3dv/dictionary.h"
-#include "t3dv/topology.h"
+#include "t3dv/internal/topology.h"
 
 namespace t3dv {
 

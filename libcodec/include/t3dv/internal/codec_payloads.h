@@ -13,8 +13,8 @@
 
 #include "t3dv/container.h"
 #include "t3dv/index.h"
-#include "t3dv/rigid_transform.h"
-#include "t3dv/skinning.h"
+#include "t3dv/internal/rigid_transform.h"
+#include "t3dv/internal/skinning.h"
 #include "t3dv/status.h"
 
 namespace t3dv {

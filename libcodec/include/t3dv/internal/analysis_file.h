@@ -6,10 +6,10 @@
 #include <functional>
 #include <string>
 
-#include "t3dv/analysis_format.h"
+#include "t3dv/internal/analysis_format.h"
+#include "t3dv/internal/topology.h"
 #include "t3dv/io.h"
 #include "t3dv/status.h"
-#include "t3dv/topology.h"
 
 namespace t3dv {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "t3dv/internal/topology.h"
 #include "t3dv/status.h"
-#include "t3dv/topology.h"
 
 namespace t3dv {
 

@@ -15,8 +15,8 @@
 #include <span>
 #include <vector>
 
+#include "t3dv/internal/topology.h"
 #include "t3dv/status.h"
-#include "t3dv/topology.h"
 
 namespace t3dv {
 
