@@ -46,7 +46,7 @@ inline Capture open(const fs::path& dir) {
 }
 
 inline EncodeSummary encode(const fs::path& capture, const fs::path& out, EncoderOptions o = {}) {
-  o.psnr_samples = 2;
+  o.advanced.psnr_samples = 2;
   auto s = encode_capture(open(capture), out.string(), o);
   EXPECT_TRUE(s.ok()) << s.status().message();
   return s.ok() ? *s : EncodeSummary{};

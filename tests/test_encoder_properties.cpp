@@ -62,12 +62,12 @@ TEST(Encoder, TheTailGuardLiftsFramesFarUnderTheMean) {
     return n;
   };
   EncoderOptions off, on;
-  off.tail_rounds = 0;
-  on.tail_margin_db = off.tail_margin_db = 1.0;
-  on.tail_rounds = 3;
+  off.advanced.tail_rounds = 0;
+  on.advanced.tail_margin_db = off.advanced.tail_margin_db = 1.0;
+  on.advanced.tail_rounds = 3;
   const EncodeSummary s_off = encode(small_capture(), dir / "off.t3dv", off);
   const EncodeSummary s_on = encode(small_capture(), dir / "on.t3dv", on);
-  const std::size_t allowed = std::size_t(std::floor(on.tail_share * 24));
+  const std::size_t allowed = std::size_t(std::floor(on.advanced.tail_share * 24));
   ASSERT_GT(under(s_off, 1.0), allowed);  // the premise: there is a tail to lift
   EXPECT_LT(under(s_on, 1.0), under(s_off, 1.0));
   EXPECT_GT(s_on.keyframe_count, s_off.keyframe_count);

@@ -66,11 +66,12 @@ fs::path encode_source(std::uint32_t store_level, bool per_frame_atlas = false) 
     EncoderOptions eo;
     eo.tau = 0.25;
     eo.store_level = store_level;
-    eo.max_interpolation_error_mm = 1000;  // drop every frame level 1 may drop: many anchors
-    eo.refine_rounds = 0;
+    eo.advanced.max_interpolation_error_mm =
+        1000;  // drop every frame level 1 may drop: many anchors
+    eo.advanced.refine_rounds = 0;
     // Long residual chains to cut: no tail guard giving the worst frames keyframes of their own.
-    eo.tail_rounds = 0;
-    eo.psnr_samples = 1;
+    eo.advanced.tail_rounds = 0;
+    eo.advanced.psnr_samples = 1;
     eo.threads = 2;
     auto s = encode_capture(*capture, out.string(), eo);  // atomic: concurrent runs are safe
     EXPECT_TRUE(s.ok()) << s.status().message();
@@ -160,7 +161,8 @@ double materialised_bound(const DecodedFrame& f) {
     hi = hi.cwiseMax(p);
   }
   const double extent = double((hi - lo).norm());
-  return std::sqrt(3.0) / 2.0 * double(EncoderOptions{}.translation_step) + 2.5e-4 * extent + 1e-6;
+  return std::sqrt(3.0) / 2.0 * double(EncoderOptions{}.advanced.translation_step) +
+         2.5e-4 * extent + 1e-6;
 }
 
 double max_vertex_distance(const DecodedFrame& a, const DecodedFrame& b) {

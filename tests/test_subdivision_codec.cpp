@@ -52,15 +52,15 @@ const Fixture& fixture() {
     EXPECT_TRUE(cap.ok());
     EncoderOptions o;
     o.quality = 9;
-    o.psnr_samples = 1;
+    o.advanced.psnr_samples = 1;
     // Not the tail guard's test: on 12 frames it may give frames keyframes of their own, and
     // the two encodes must share their keyframes for the comparison below.
-    o.tail_rounds = 0;
+    o.advanced.tail_rounds = 0;
     f.on = f.dir / "on.t3dv";
     f.off = f.dir / "off.t3dv";
     auto a = encode_capture(*cap, f.on.string(), o);
     EXPECT_TRUE(a.ok()) << a.status().message();
-    o.subdivision_quality = kMaxQuality + 1;
+    o.advanced.subdivision_quality = kMaxQuality + 1;
     auto b = encode_capture(*cap, f.off.string(), o);
     EXPECT_TRUE(b.ok()) << b.status().message();
     if (a.ok()) f.s_on = *a;

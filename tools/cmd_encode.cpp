@@ -134,20 +134,20 @@ CommandRegistration reg("encode", [](CLI::App& root, const CommonOptions& common
       ->check(check::integer(0, 1));
   sub->add_option("--labels", o->encoder.labels_path, "labels.json to annotate classes with")
       ->check(check::non_empty());
-  sub->add_option("--max-interpolation-error", o->encoder.max_interpolation_error_mm,
+  sub->add_option("--max-interpolation-error", o->encoder.advanced.max_interpolation_error_mm,
                   "level-1 skim: a frame is interpolated only within this RMS error, mm")
       ->check(check::real(0.0, 1000.0));
   sub->add_option("--merge-rounds", o->encoder.merge_rounds,
                   "rate-distortion keyframe merging rounds (0: off)")
       ->check(check::integer(0, 8));
-  sub->add_option("--tail-rounds", o->encoder.tail_rounds,
+  sub->add_option("--tail-rounds", o->encoder.advanced.tail_rounds,
                   "rounds of keyframes for frames far under the mean PSNR (0: off; default 3 "
                   "with residuals, off at --quality 0)")
       ->check(check::integer(0, 8));
-  sub->add_option("--tail-margin", o->encoder.tail_margin_db,
+  sub->add_option("--tail-margin", o->encoder.advanced.tail_margin_db,
                   "the tail: frames more than this many dB under the mean")
       ->check(check::real(0.0, 100.0));
-  sub->add_option("--subdivision-quality", o->encoder.subdivision_quality,
+  sub->add_option("--subdivision-quality", o->encoder.advanced.subdivision_quality,
                   "qualities at or above this subdivide the residual layer once where it helps "
                   "(10: never)")
       ->check(check::integer(1, kMaxQuality + 1));

@@ -13,7 +13,6 @@
 #include <string>
 #include <vector>
 
-#include "t3dv/internal/keyframe_codec.h"
 #include "t3dv/io.h"
 #include "t3dv/status.h"
 
@@ -23,23 +22,19 @@ inline constexpr int kMinQuality = 0;
 inline constexpr int kMaxQuality = 9;
 inline constexpr int kDefaultQuality = 5;
 
-struct EncoderOptions {
-  double tau = 0.1;  ///< topology-class threshold, in (0, 1]
-  int levels = 4;    ///< Reeb levels R (analysis), 1..5
-  /// 0 = the paper's mode (keyframes + node transforms only); 1..9 = with a residual layer of
-  /// step residual_step_mm(quality).
-  int quality = kDefaultQuality;
-  int store_level = 0;        ///< 0: every frame stores transforms; 1: the skim level-1 set
-  bool faststart = false;     ///< index before the data
-  std::string analysis_path;  ///< a .t3da of this capture to reuse (hashes are checked)
-  std::string labels_path;    ///< labels.json to annotate classes with (optional)
-  int threads = 0;            ///< 0 = all cores; the output does not depend on it
+/// The encoder's research and tuning parameters: UNSTABLE. Their names, defaults and meaning
+/// may change in any release (each changes the output bytes); the defaults are what
+/// `t3dv encode` uses and what the README's figures were measured with. Set only what a study
+/// needs, and expect to revisit it on upgrade. Every field is checked by encode_capture
+/// (kInvalidArgument when out of range).
+struct EncoderAdvancedOptions {
   /// Residual records between two intra records of a run (random access reads at most this
-  /// many records back).
+  /// many records back). >= 1.
   std::uint32_t intra_period = 8;
-  /// Level-1 interpolation error bound, mm: a frame is not stored only when interpolating its
-  /// transforms moves the sampled vertices by at most this (RMS) from its own fit. (RMS, not
-  /// max: independent per-frame fits jitter by about a millimetre at the extremities.)
+  /// Level-1 interpolation error bound, mm (`t3dv encode --max-interpolation-error`): a frame is
+  /// not stored only when interpolating its transforms moves the sampled vertices by at most
+  /// this (RMS) from its own fit. (RMS, not max: independent per-frame fits jitter by about a
+  /// millimetre at the extremities.)
   double max_interpolation_error_mm = 4.0;
   /// Frames whose fit (before residuals) stays below this metric PSNR — or 6 dB below the
   /// capture's median fit, when that is lower — with their class's keyframe are re-fitted against
@@ -47,47 +42,69 @@ struct EncoderOptions {
   /// refine_rounds rounds.
   double min_fit_psnr_db = 50.0;
   int refine_rounds = 2;
-  /// Rate–distortion keyframe merging (after refinement): a keyframe's segments are re-fitted
-  /// with the keyframe their temporal neighbours use most, and the change is adopted when the
-  /// bytes saved (its KFRM + SKIN, and the change in residual bytes) exceed
-  /// merge_bytes_per_db_frame × the PSNR lost, summed over its frames, and no frame falls below
-  /// the refinement bound. Up to merge_rounds rounds; 0 turns merging off.
-  int merge_rounds = 2;
-  /// λ of the merge, bytes per dB per frame; 0 = from the quality: 2000 · 2^(q/2.5) (the slope
-  /// of the codec's rate–distortion curve grows with quality: ~2 kB/dB/frame near q0, over
-  /// 10 kB near q9 on the sample).
+  /// λ of the keyframe merge (EncoderOptions::merge_rounds), bytes per dB per frame; 0 = from
+  /// the quality: 2000 · 2^(q/2.5) (the slope of the codec's rate–distortion curve grows with
+  /// quality: ~2 kB/dB/frame near q0, over 10 kB near q9 on the sample).
   double merge_bytes_per_db_frame = 0;
-  /// The tail guard (after merging): while more than tail_share of the frames score more than
-  /// tail_margin_db under the mean PSNR, their runs are re-fitted against the neighbouring
-  /// segments' keyframes, then against new keyframes — as few as a greedy cover predicts by
-  /// SIM within --tau, as many as the excess needs — for up to tail_rounds rounds (the worst
-  /// frames are what a viewer sees; the target is a 5th percentile within 5 dB of the mean).
-  /// tail_rounds = 0 turns it off; -1 (the default) is 3 rounds with residuals (quality >= 1)
-  /// and off in paper mode, whose point is the fewest bytes (on the sample the guard costs
-  /// paper mode 45 % more bytes, all of them keyframes for frames of crossing legs).
+  /// The tail guard (after merging; `t3dv encode --tail-margin`, `--tail-rounds`): while more
+  /// than tail_share of the frames score more than tail_margin_db under the mean PSNR, their
+  /// runs are re-fitted against the neighbouring segments' keyframes, then against new
+  /// keyframes — as few as a greedy cover predicts by SIM within tau, as many as the excess
+  /// needs — for up to tail_rounds rounds (the worst frames are what a viewer sees; the target
+  /// is a 5th percentile within 5 dB of the mean). tail_rounds = 0 turns it off; -1 (the
+  /// default) is 3 rounds with residuals (quality >= 1) and off in paper mode, whose point is
+  /// the fewest bytes (on the sample the guard costs paper mode 45 % more bytes, all of them
+  /// keyframes for frames of crossing legs).
   double tail_margin_db = 4.75;
   double tail_share = 0.045;
   int tail_rounds = -1;
   /// Keyframe bitstreams: 11-bit positions and 10-bit UVs (Draco's defaults: qp 11 ≈ 0.9 mm
   /// over a 1.8 m body, corrected further by the residual layer), compression level 7.
-  KeyframeEncodeOptions keyframe{11, 10, 7};
-  /// Keyframe simplification bound, mm: a keyframe's mesh is simplified by edge collapses while
-  /// its surface stays within this distance of the frame's (UV seams and borders kept). Every
-  /// vertex costs the keyframe's Draco bits, its skin binding and a residual value in each frame
-  /// it serves, so a vertex is kept only where dropping it moves the surface by more than the
-  /// coding already allows. −1 (the default): half the residual step (the residual layer's own
-  /// quantisation error), or in paper mode half of Draco's position step; 0 keeps every vertex.
-  double keyframe_error_mm = -1;
-  float translation_step = 2e-5f;  ///< metres per translation unit
-  /// Qualities at or above this subdivide the residual layer once (spec/reconstruction.md
-  /// §4.1) where that makes the frame better (a per-frame guard), with midpoint residuals of
-  /// step midpoint_step_factor × residual_step_mm(quality). Above kMaxQuality: never.
+  int keyframe_position_bits = 11;     ///< 1..30
+  int keyframe_uv_bits = 10;           ///< >= 10
+  int keyframe_compression_level = 7;  ///< 0..10 (speed = 10 − level)
+  float translation_step = 2e-5f;      ///< metres per translation unit
+  /// Qualities at or above this (`t3dv encode --subdivision-quality`) subdivide the residual
+  /// layer once (spec/reconstruction.md §4.1) where that makes the frame better (a per-frame
+  /// guard), with midpoint residuals of step midpoint_step_factor × residual_step_mm(quality).
+  /// Above kMaxQuality: never.
   int subdivision_quality = 8;
   double midpoint_step_factor = 2.0;
   std::uint32_t psnr_samples = 8;  ///< frames decoded back and measured for the summary
+};
+
+/// What an encode does: the stable settings (each is a `t3dv encode` option of the same name).
+/// Defaults are `t3dv encode`'s.
+struct EncoderOptions {
+  double tau = 0.1;  ///< topology-class threshold, in (0, 1] (`--tau`)
+  int levels = 4;    ///< Reeb levels R (analysis), 1..5 (`--levels`)
+  /// kMinQuality..kMaxQuality (`--quality`). 0 = the paper's mode (keyframes + node transforms
+  /// only); 1..9 = with a residual layer of step residual_step_mm(quality).
+  int quality = kDefaultQuality;
+  int store_level = 0;        ///< 0: every frame stores transforms; 1: the skim level-1 set
+  bool faststart = false;     ///< index before the data (`--faststart`)
+  std::string analysis_path;  ///< a .t3da of this capture to reuse (hashes are checked)
+  std::string labels_path;    ///< labels.json to annotate classes with (optional)
+  int threads = 0;            ///< 0 = all cores; the output does not depend on it
+  /// Rate–distortion keyframe merging (after refinement; `--merge-rounds`): a keyframe's
+  /// segments are re-fitted with the keyframe their temporal neighbours use most, and the
+  /// change is adopted when the bytes saved (its KFRM + SKIN, and the change in residual bytes)
+  /// exceed λ (advanced.merge_bytes_per_db_frame) × the PSNR lost, summed over its frames, and
+  /// no frame falls below the refinement bound. Up to merge_rounds rounds; 0 turns merging off.
+  int merge_rounds = 2;
+  /// Keyframe simplification bound, mm (`--keyframe-error`): a keyframe's mesh is simplified by
+  /// edge collapses while its surface stays within this distance of the frame's (UV seams and
+  /// borders kept). Every vertex costs the keyframe's Draco bits, its skin binding and a
+  /// residual value in each frame it serves, so a vertex is kept only where dropping it moves
+  /// the surface by more than the coding already allows. −1 (the default): half the residual
+  /// step (the residual layer's own quantisation error), or in paper mode half of Draco's
+  /// position step; 0 keeps every vertex.
+  double keyframe_error_mm = -1;
   /// Called with a stage name, items done and total; calls are serialised but may come from
   /// worker threads.
   std::function<void(const std::string& stage, std::size_t done, std::size_t total)> progress;
+  /// Research and tuning parameters (unstable; see EncoderAdvancedOptions).
+  EncoderAdvancedOptions advanced;
 };
 
 /// Residual quantisation step of a quality level, in mm: 4 · 2^(−(q−1)/2) (q = 1 → 4 mm,
@@ -96,7 +113,7 @@ double residual_step_mm(int quality);
 
 /// Whether an encode with these options may write subdivided residual records.
 inline bool uses_subdivision(const EncoderOptions& o) {
-  return o.quality > 0 && o.quality >= o.subdivision_quality;
+  return o.quality > 0 && o.quality >= o.advanced.subdivision_quality;
 }
 
 struct EncodeSummary {

@@ -82,19 +82,22 @@ Status check_options(const EncoderOptions& o) {
     return invalid_argument("quality must be in 0..9");
   if (o.store_level != 0 && o.store_level != 1)
     return invalid_argument("store level must be 0 or 1");
-  if (o.intra_period == 0) return invalid_argument("intra period must be at least 1");
-  if (!(o.max_interpolation_error_mm >= 0)) return invalid_argument("bad interpolation bound");
-  if (!(o.translation_step > 0) || !std::isfinite(o.translation_step))
+  if (o.advanced.intra_period == 0) return invalid_argument("intra period must be at least 1");
+  if (!(o.advanced.max_interpolation_error_mm >= 0))
+    return invalid_argument("bad interpolation bound");
+  if (!(o.advanced.translation_step > 0) || !std::isfinite(o.advanced.translation_step))
     return invalid_argument("bad translation step");
   if (o.merge_rounds < 0) return invalid_argument("merge rounds must be >= 0");
-  if (o.tail_rounds < -1) return invalid_argument("tail rounds must be >= 0 (or -1: automatic)");
-  if (!(o.tail_margin_db >= 0) || !std::isfinite(o.tail_margin_db) || !(o.tail_share >= 0) ||
-      !(o.tail_share <= 1))
+  if (o.advanced.tail_rounds < -1)
+    return invalid_argument("tail rounds must be >= 0 (or -1: automatic)");
+  if (!(o.advanced.tail_margin_db >= 0) || !std::isfinite(o.advanced.tail_margin_db) ||
+      !(o.advanced.tail_share >= 0) || !(o.advanced.tail_share <= 1))
     return invalid_argument("tail margin must be finite and >= 0, tail share in [0, 1]");
   if (!(o.keyframe_error_mm >= 0 || o.keyframe_error_mm == -1) ||
       !std::isfinite(o.keyframe_error_mm))
     return invalid_argument("keyframe error must be a finite value >= 0 mm (or -1: automatic)");
-  if (!(o.merge_bytes_per_db_frame >= 0) || !std::isfinite(o.merge_bytes_per_db_frame))
+  if (!(o.advanced.merge_bytes_per_db_frame >= 0) ||
+      !std::isfinite(o.advanced.merge_bytes_per_db_frame))
     return invalid_argument("merge bytes per dB must be a finite value >= 0");
   return {};
 }
@@ -233,7 +236,7 @@ double fit_bound(const std::vector<FrameResult>& frames, const EncoderOptions& o
   std::vector<double> plain;
   for (const FrameResult& r : frames) plain.push_back(frame_psnr(r, Measure::kFit));
   std::nth_element(plain.begin(), plain.begin() + plain.size() / 2, plain.end());
-  return std::min(o.min_fit_psnr_db, plain[plain.size() / 2] - 6.0);
+  return std::min(o.advanced.min_fit_psnr_db, plain[plain.size() / 2] - 6.0);
 }
 
 /// Frames the class keyframe cannot reach: the neighbouring segments' keyframes, then (runs
@@ -241,7 +244,7 @@ double fit_bound(const std::vector<FrameResult>& frames, const EncoderOptions& o
 Status refine_keyframes(Assignment& a, const EncoderOptions& o, const NewKeyframe& new_keyframe,
                         const FitSegments& fit, ProgressReporter& progress) {
   const double bound = fit_bound(a.frames, o);
-  for (int round = 0; round < o.refine_rounds; ++round) {
+  for (int round = 0; round < o.advanced.refine_rounds; ++round) {
     const std::vector<Segment> bad = frames_below(a, bound, Measure::kFit);
     if (bad.empty()) break;
     progress.stage("refine " + std::to_string(round + 1), 2 * frames_in(bad));
@@ -561,8 +564,8 @@ class CaptureEncoder {
     if (o_.merge_rounds <= 0) return {};
     progress_.stage("merge keyframes", 1);
     MergeOptions mo;
-    mo.bytes_per_db_frame = o_.merge_bytes_per_db_frame > 0
-                                ? o_.merge_bytes_per_db_frame
+    mo.bytes_per_db_frame = o_.advanced.merge_bytes_per_db_frame > 0
+                                ? o_.advanced.merge_bytes_per_db_frame
                                 : 2000.0 * std::exp2(double(o_.quality) / 2.5);
     // The floor: the refinement bound, or 5 dB under the median frame when that is higher
     // (merging trades mean quality for bytes; it should not make the worst frames worse).
@@ -578,15 +581,16 @@ class CaptureEncoder {
   }
 
   Status lift_the_tail() {
-    const int tail_rounds = o_.tail_rounds >= 0 ? o_.tail_rounds : (o_.quality >= 1 ? 3 : 0);
+    const int tail_rounds =
+        o_.advanced.tail_rounds >= 0 ? o_.advanced.tail_rounds : (o_.quality >= 1 ? 3 : 0);
     if (tail_rounds <= 0) return {};
     // One keyframe may serve hard frames across the capture (a gait passes the same pose each
     // cycle); SIM predicts which, within the class threshold.
     const ShapeDistance distance{
         [&](FrameIndex a, FrameIndex b) { return oracle_->dissimilarity(a, b); }, o_.tau};
     TailOptions to;
-    to.margin_db = o_.tail_margin_db;
-    to.share = o_.tail_share;
+    to.margin_db = o_.advanced.tail_margin_db;
+    to.share = o_.advanced.tail_share;
     to.rounds = tail_rounds;
     Assignment a = assignment();
     return lift_tail(a, to, new_keyframe_function(), fit_function(), distance,
@@ -599,7 +603,7 @@ class CaptureEncoder {
   /// 5. Skims with the real interpolation error.
   Status compute_skim_tables() {
     SkimOptions sopt;
-    sopt.max_error = o_.max_interpolation_error_mm;
+    sopt.max_error = o_.advanced.max_interpolation_error_mm;
     std::vector<ClusterIndex> interpolation_runs(n_);
     std::uint32_t id = 0;
     for (const Segment& s : segments_of(e_.key_of, e_.dict)) {
@@ -716,8 +720,8 @@ class CaptureEncoder {
           // `predicted` is empty unless the chain's base is valid.
           const std::vector<std::uint8_t>& predicted = residuals.predicted[f];
           const std::vector<std::uint8_t>& intra = residuals.intra[f];
-          const bool use_predicted = chain_length < o_.intra_period && !predicted.empty() &&
-                                     predicted.size() < intra.size();
+          const bool use_predicted = chain_length < o_.advanced.intra_period &&
+                                     !predicted.empty() && predicted.size() < intra.size();
           if (!use_predicted) {
             chain_intra = FrameIndex(f);
             chain_length = 0;
@@ -791,7 +795,7 @@ class CaptureEncoder {
         summary.texture_bytes += c.payload_bytes - format::kTexturePrefixBytes;
     for (const ChunkInfo& c : dec.container().chunks())
       summary.chunk_bytes[format::type_name(c.type)] += c.payload_bytes;
-    const std::uint32_t samples = std::min(o_.psnr_samples, n_);
+    const std::uint32_t samples = std::min(o_.advanced.psnr_samples, n_);
     std::vector<std::optional<Result<FrameMetric>>> measured(samples);
     auto sample_frame = [&](std::uint32_t s) {
       return samples == 1 ? 0 : std::uint32_t(std::uint64_t(s) * (n_ - 1) / (samples - 1));

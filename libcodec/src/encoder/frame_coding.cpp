@@ -212,13 +212,14 @@ Result<FrameResult> fit_frame(const SurfaceTarget& target, const ReebGraph& fram
   FitOptions fo;
   fo.rest_normals = kf.rest_normals;
   fo.adjacency = kf.adjacency;
-  fo.translation_step = options.translation_step;
+  fo.translation_step = options.advanced.translation_step;
   fo.error_vertices = 2000;      // the reported error: an even subset is enough
   fo.exact_start_error = false;  // only the never-worse decision needs the start's error
   T3DV_ASSIGN_OR_RETURN(FrameFit fit, fit_node_transforms(kf.rest, kf.skin, target, initial, fo));
   r.fitted = fit.transforms;
   r.fit_error_mm = fit.mean_error * 1000.0;
-  T3DV_ASSIGN_OR_RETURN(r.record, quantize_transforms(fit.transforms, options.translation_step));
+  T3DV_ASSIGN_OR_RETURN(r.record,
+                        quantize_transforms(fit.transforms, options.advanced.translation_step));
   return r;
 }
 
@@ -277,7 +278,7 @@ Status residual_skinned(const SurfaceTarget& target, const FrameReference& refer
   }
   if (kf.subdivision) {
     const SubdivisionTopology& st = *kf.subdivision;
-    const float mstep = float(double(step) * options.midpoint_step_factor);
+    const float mstep = float(double(step) * options.advanced.midpoint_step_factor);
     std::vector<std::int32_t> mids = midpoint_values(st, displaced, normals, target, mstep);
     std::vector<Vec3f> sub(st.vertex_count());
     subdivide_positions(st, displaced, normals, mids, mstep, sub);

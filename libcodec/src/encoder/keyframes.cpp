@@ -74,7 +74,7 @@ void canonicalize_slots(SkinBinding& b) {
 double keyframe_simplify_error(const Mesh& sub, const EncoderOptions& o) {
   if (o.keyframe_error_mm >= 0) return o.keyframe_error_mm / 1000.0;
   if (o.quality > 0) return residual_step_mm(o.quality) / 2.0 / 1000.0;
-  return draco_half_step(sub, o.keyframe.position_bits);
+  return draco_half_step(sub, o.advanced.keyframe_position_bits);
 }
 
 }  // namespace
@@ -177,12 +177,15 @@ Result<PreparedKeyframe> prepare_keyframe(const Mesh& mesh, const std::string& m
   if (subs.empty()) subs.push_back({0, std::uint32_t(mesh.triangle_count()), MaterialIndex()});
   KeyframeLimits limits;
   limits.material_count = 1;
+  const EncoderAdvancedOptions& a = options.advanced;
+  const KeyframeEncodeOptions draco_options{a.keyframe_position_bits, a.keyframe_uv_bits,
+                                            a.keyframe_compression_level};
   for (const Submesh& sm : subs) {
     if (sm.triangle_count == 0) continue;
     Mesh sub = extract_submesh(mesh, sm.first_triangle, sm.triangle_count);
     sub = simplify_keyframe_mesh(sub, keyframe_simplify_error(sub, options));
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> draco,
-                          encode_keyframe_mesh(sub, options.keyframe));
+                          encode_keyframe_mesh(sub, draco_options));
     // The decoder's view of it: what the skin binding and the fit must index.
     auto decoded = decode_keyframe_mesh(draco, limits);
     if (!decoded.ok()) return decoded.status().with_context(mesh_path + ": Draco round trip");
