@@ -15,6 +15,7 @@
 #include "conformance_vectors.h"
 #include "t3dv/codec_hooks.h"
 #include "t3dv/decoder.h"
+#include "t3dv/internal/decoder_access.h"
 #include "t3dv/stored_dictionary.h"
 #include "t3dv/t3dv.h"
 
@@ -156,7 +157,7 @@ TEST(CApi, DictionaryAndSkimsEqualTheCppReaders) {
     ASSERT_TRUE(cpp.ok());
     Handle d;
     ASSERT_EQ(t3dv_decoder_open_file(d, path.c_str()), T3DV_OK);
-    auto dict = read_stored_dictionary(cpp->container());
+    auto dict = read_stored_dictionary(internal::decoder_container(*cpp));
     t3dv_dictionary_info di{};
     di.struct_size = sizeof di;
     const t3dv_status s = t3dv_get_dictionary_info(d, &di);
@@ -183,7 +184,7 @@ TEST(CApi, DictionaryAndSkimsEqualTheCppReaders) {
                 T3DV_ERROR_INVALID_ARGUMENT);
       EXPECT_EQ(t3dv_label_text(d, di.label_count), nullptr);
     }
-    auto skims = read_stored_skims(cpp->container(), cpp->frame_count());
+    auto skims = read_stored_skims(internal::decoder_container(*cpp), cpp->frame_count());
     const std::uint32_t* levels = nullptr;
     std::size_t count = 0;
     const t3dv_status ss = t3dv_get_skim_levels(d, &levels, &count);
@@ -274,9 +275,10 @@ TEST(CApi, ReaderFailureIsAnIoErrorNamingTheOffset) {
   auto cpp = Decoder::open(path);
   ASSERT_TRUE(cpp.ok());
   // Fail inside frame 5's keyframe payload: open works, that frame fails, the others decode.
-  const std::uint32_t k = cpp->container().frame(FrameIndex(5)).keyframe.value();
+  const std::uint32_t k = internal::decoder_container(*cpp).frame(FrameIndex(5)).keyframe.value();
   const ChunkInfo& chunk =
-      cpp->container().chunks()[cpp->container().find_chunk(format::kChunkKeyframe, k)];
+      internal::decoder_container(*cpp)
+          .chunks()[internal::decoder_container(*cpp).find_chunk(format::kChunkKeyframe, k)];
   r.fail_at = chunk.offset + 100;
   Handle d;
   const t3dv_reader rd = r.reader();
@@ -289,7 +291,7 @@ TEST(CApi, ReaderFailureIsAnIoErrorNamingTheOffset) {
   view.struct_size = sizeof view;
   EXPECT_EQ(t3dv_get_frame_view(d, &view), T3DV_ERROR_INVALID_ARGUMENT);  // no frame now
   std::uint32_t other = 0;
-  while (cpp->container().frame(FrameIndex(other)).keyframe.value() == k) ++other;
+  while (internal::decoder_container(*cpp).frame(FrameIndex(other)).keyframe.value() == k) ++other;
   EXPECT_EQ(t3dv_decode_frame(d, other, 0, nullptr), T3DV_OK) << t3dv_decoder_error(d);
   EXPECT_STREQ(t3dv_decoder_error(d), "");
 }

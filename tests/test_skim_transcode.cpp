@@ -21,6 +21,7 @@
 #include "t3dv/decoder.h"
 #include "t3dv/encoder.h"
 #include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/decoder_access.h"
 #include "t3dv/internal/synth.h"
 #include "t3dv/io.h"
 #include "t3dv/skim.h"
@@ -401,7 +402,8 @@ TEST(SkimTranscode, TexturesOfDroppedKeyframesAreDropped) {
   SkimTranscodeOptions o;
   o.timeline.emplace();
   for (std::uint32_t f = 0; f < in->frame_count(); ++f)
-    if (in->container().frame(FrameIndex(f)).keyframe == last) o.timeline->push_back(FrameIndex(f));
+    if (internal::decoder_container(*in).frame(FrameIndex(f)).keyframe == last)
+      o.timeline->push_back(FrameIndex(f));
   ASSERT_FALSE(o.timeline->empty());
   const fs::path out = dir / "last.t3dv";
   const SkimTranscodeSummary s = transcode(src, out, o);

@@ -17,6 +17,7 @@
 #include "conformance_vectors.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
+#include "t3dv/internal/decoder_access.h"
 #include "t3dv/t3dv.h"
 
 namespace t3dv {
@@ -84,7 +85,7 @@ Reference reference(const std::string& path) {
   auto dec = Decoder::open(path);
   EXPECT_TRUE(dec.ok()) << dec.status().to_string();
   if (!dec.ok()) return ref;
-  ref.need = needed_bytes(dec->container());
+  ref.need = needed_bytes(internal::decoder_container(*dec));
   ref.faststart = (dec->header().flags & f::kFileFlagFaststart) != 0;
   DecodedFrame frame;
   for (std::uint32_t i = 0; i < dec->frame_count(); ++i) {
@@ -151,10 +152,10 @@ void stream_and_check(const Reference& ref, std::uint64_t piece) {
   }
   ASSERT_TRUE(dec.end_of_input().ok());
   ASSERT_TRUE(dec.opened());
-  EXPECT_TRUE(dec.container().complete());
+  EXPECT_TRUE(internal::decoder_container(dec).complete());
   check_frames(dec, ref, arrived, decoded);
   EXPECT_TRUE(std::all_of(decoded.begin(), decoded.end(), [](bool b) { return b; }));
-  EXPECT_TRUE(dec.container().verify().ok());
+  EXPECT_TRUE(internal::decoder_container(dec).verify().ok());
 }
 
 TEST(PushStream, EveryVectorFrameIsReadyExactlyWhenItsChunksHaveArrived) {
@@ -187,7 +188,7 @@ TEST(PushStream, ByteByByteOnAFaststartVector) {
     check_frames(dec, ref, at + 1, decoded);
     if (HasFatalFailure()) return;
   }
-  EXPECT_TRUE(dec.container().complete());
+  EXPECT_TRUE(internal::decoder_container(dec).complete());
   EXPECT_TRUE(dec.end_of_input().ok());
 }
 

@@ -67,7 +67,7 @@ Result<Selection> select_frames(Decoder& dec, const DecodeCli& o) {
   Selection sel;
   const std::uint32_t n = dec.frame_count();
   if (o.skim >= 0) {
-    auto skims = read_stored_skims(dec.container(), n);
+    auto skims = read_stored_skims(dec);
     if (!skims.ok()) return skims.status().with_context(o.input);
     const SkimLevel* level = nullptr;
     for (const SkimLevel& l : *skims)

@@ -21,6 +21,10 @@
 
 namespace t3dv {
 
+namespace internal {
+struct DecoderAccess;  // the library's own access to a Decoder's container and a frame's owner
+}  // namespace internal
+
 struct DecoderOptions {
   DecoderLimits limits;  ///< defaults: the baseline profile
   /// Decoded keyframes (mesh + skin binding) kept for reuse, in bytes. The keyframe being
@@ -74,8 +78,11 @@ struct DecodedFrame {
   /// when present), triangles (u32 LE). Normals and submeshes are not part of it.
   std::vector<std::uint8_t> canonical_bytes() const;
 
-  // Identity of the connectivity currently held (set by the decoder).
-  const void* topology_owner = nullptr;
+ private:
+  friend struct internal::DecoderAccess;
+  // Identity of the connectivity currently held (set by the decoder: a frame of the same
+  // keyframe decoded into this object again does not copy its triangles).
+  const void* topology_owner_ = nullptr;
 };
 
 /// The file name decode writes texture t to: "texture_<t>.<png|jpg>".
@@ -139,7 +146,6 @@ class Decoder {
   Decoder& operator=(Decoder&&) noexcept;
   ~Decoder();
 
-  const ContainerReader& container() const;
   const FileHeader& header() const;
   std::uint32_t frame_count() const;
   double fps() const;
@@ -166,8 +172,11 @@ class Decoder {
   Stats stats() const;
 
  private:
+  friend struct internal::DecoderAccess;
   struct Impl;
   explicit Decoder(std::unique_ptr<Impl> impl);
+  // The validating container reader of the file (the library's; see internal/decoder_access.h).
+  const ContainerReader& container() const;
   static Decoder from_reader(ContainerReader r, const DecoderOptions& options);
   std::unique_ptr<Impl> impl_;
 };

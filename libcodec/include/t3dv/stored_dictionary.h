@@ -17,6 +17,8 @@
 
 namespace t3dv {
 
+class Decoder;
+
 /// First four bytes of a skim chunk payload (after which: version u16, flags u16).
 inline constexpr char kSkimPayloadMagic[4] = {'T', 'S', 'K', 'M'};
 inline constexpr std::uint16_t kSkimPayloadVersion = 1;
@@ -61,6 +63,17 @@ Result<ParsedDictionary> read_stored_dictionary(const ContainerReader& file,
 /// prefixed "skim chunk at byte N".
 Result<std::vector<SkimLevel>> read_stored_skims(const ContainerReader& file,
                                                  std::uint32_t frame_count,
+                                                 const DictionaryLimits& limits = {});
+
+/// read_stored_dictionary of the file a Decoder has open (t3dv/decoder.h). On a push stream:
+/// kNotFound until the index has arrived (Decoder::opened), then kNeedMoreInput until the
+/// `dict` chunk has. Must not overlap other calls on the same decoder.
+Result<ParsedDictionary> read_stored_dictionary(const Decoder& file,
+                                                const DictionaryLimits& limits = {});
+
+/// read_stored_skims of the file a Decoder has open, with its frame count; on a push stream
+/// as read_stored_dictionary.
+Result<std::vector<SkimLevel>> read_stored_skims(const Decoder& file,
                                                  const DictionaryLimits& limits = {});
 
 }  // namespace t3dv

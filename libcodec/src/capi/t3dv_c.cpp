@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "t3dv/decoder.h"
+#include "t3dv/internal/decoder_access.h"
 #include "t3dv/stored_dictionary.h"
 #define T3DV_BUILDING_LIBRARY 1
 #include "t3dv/t3dv.h"
@@ -170,7 +171,7 @@ struct t3dv_decoder {
 Status t3dv_decoder::load_dictionary() {
   if (dict_loaded) return dict_status;
   dict_loaded = true;
-  auto d = t3dv::read_stored_dictionary(dec->container());
+  auto d = t3dv::read_stored_dictionary(*dec);
   if (!d.ok()) {
     dict_loaded = d.status().code() != StatusCode::kNeedMoreInput;  // retried once it arrives
     dict_status = in_file(d.status());
@@ -194,7 +195,7 @@ Status t3dv_decoder::load_dictionary() {
 Status t3dv_decoder::load_skims() {
   if (skims_loaded) return skims_status;
   skims_loaded = true;
-  auto s = t3dv::read_stored_skims(dec->container(), dec->frame_count());
+  auto s = t3dv::read_stored_skims(*dec);
   if (!s.ok()) {
     skims_loaded = s.status().code() != StatusCode::kNeedMoreInput;
     skims_status = in_file(s.status());
@@ -527,7 +528,7 @@ t3dv_status t3dv_prefetch(t3dv_decoder* d, uint32_t first_frame, uint32_t count,
 }
 
 uint64_t t3dv_stream_bytes(const t3dv_decoder* d) {
-  return d && d->dec ? d->dec->container().arrived_bytes() : 0;
+  return d && d->dec ? t3dv::internal::decoder_container(*d->dec).arrived_bytes() : 0;
 }
 
 void t3dv_decoder_close(t3dv_decoder* d) {
@@ -545,7 +546,7 @@ t3dv_status t3dv_get_file_info(t3dv_decoder* d, t3dv_file_info* info) {
     std::memset(info, 0, size);
     info->struct_size = sizeof(t3dv_file_info);
     const t3dv::FileHeader& h = d->dec->header();
-    const t3dv::ContainerReader& c = d->dec->container();
+    const t3dv::ContainerReader& c = t3dv::internal::decoder_container(*d->dec);
     info->version_major = h.version_major;
     info->version_minor = h.version_minor;
     info->profile = h.profile;

@@ -13,6 +13,7 @@
 
 #include "residual_chain.h"
 #include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/decoder_access.h"
 #include "t3dv/internal/keyframe_codec.h"
 #include "t3dv/internal/residual.h"
 #include "t3dv/internal/skinning.h"
@@ -557,7 +558,7 @@ void decode_subdivided(const Keyframe& kf, const SubdivisionTopology& st,
       s.first_triangle *= 4;
       s.triangle_count *= 4;
     }
-    out.topology_owner = &kf;
+    internal::DecoderAccess::topology_owner(out) = &kf;
     out.subdivided = true;
   }
 }
@@ -587,7 +588,8 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
     m.matrices[n] = bone_matrix(m.transforms[n], kf->skin.bone_pivots[n]);
 
   const std::size_t nv = kf->rest.size();
-  const bool same_topology = out.topology_owner == kf.get() && out.keyframe == entry.keyframe;
+  const bool same_topology =
+      internal::DecoderAccess::topology_owner(out) == kf.get() && out.keyframe == entry.keyframe;
   out.positions.resize(nv);
   m.positions.resize(nv);
   // spec/reconstruction.md §2 and §4, in the padded layout: the same operations per vertex.
@@ -625,7 +627,7 @@ Status Decoder::decode(FrameIndex i, DecodedFrame& out, bool normals) {
       out.uvs = kf->uvs;
       out.triangles = kf->triangles;
       out.submeshes = kf->submeshes;
-      out.topology_owner = kf.get();
+      internal::DecoderAccess::topology_owner(out) = kf.get();
       out.subdivided = false;
     }
   }

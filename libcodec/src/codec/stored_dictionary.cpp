@@ -8,6 +8,8 @@
 #include <string>
 
 #include "../core/byte_codec.h"
+#include "t3dv/decoder.h"
+#include "t3dv/internal/decoder_access.h"
 
 namespace t3dv {
 namespace {
@@ -176,6 +178,16 @@ Result<std::vector<SkimLevel>> read_stored_skims(const ContainerReader& file,
   auto levels = parse_skim_chunk(*payload, frame_count, limits);
   if (!levels.ok()) return levels.status().with_context(where);
   return levels;
+}
+
+Result<ParsedDictionary> read_stored_dictionary(const Decoder& file,
+                                                const DictionaryLimits& limits) {
+  return read_stored_dictionary(internal::decoder_container(file), limits);
+}
+
+Result<std::vector<SkimLevel>> read_stored_skims(const Decoder& file,
+                                                 const DictionaryLimits& limits) {
+  return read_stored_skims(internal::decoder_container(file), file.frame_count(), limits);
 }
 
 }  // namespace t3dv

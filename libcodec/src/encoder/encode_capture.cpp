@@ -25,6 +25,7 @@
 #include "t3dv/decoder.h"
 #include "t3dv/encoder.h"
 #include "t3dv/internal/analysis_file.h"
+#include "t3dv/internal/decoder_access.h"
 #include "t3dv/internal/reeb_descriptor.h"
 #include "t3dv/internal/reeb_oracle.h"
 #include "t3dv/io.h"
@@ -789,11 +790,11 @@ class CaptureEncoder {
     summary.class_count = e_.dict.class_count();
     summary.keyframe_count = std::uint32_t(e_.keyframes.size());
     T3DV_ASSIGN_OR_RETURN(Decoder dec, Decoder::open(out_path_));
-    summary.file_bytes = dec.container().file_bytes();
-    for (const ChunkInfo& c : dec.container().chunks())
+    summary.file_bytes = internal::decoder_container(dec).file_bytes();
+    for (const ChunkInfo& c : internal::decoder_container(dec).chunks())
       if (c.type == format::kChunkTexture)
         summary.texture_bytes += c.payload_bytes - format::kTexturePrefixBytes;
-    for (const ChunkInfo& c : dec.container().chunks())
+    for (const ChunkInfo& c : internal::decoder_container(dec).chunks())
       summary.chunk_bytes[format::type_name(c.type)] += c.payload_bytes;
     const std::uint32_t samples = std::min(o_.advanced.psnr_samples, n_);
     std::vector<std::optional<Result<FrameMetric>>> measured(samples);
