@@ -48,9 +48,9 @@ struct SceneDeleter {
   }
 };
 
-}  // namespace
-
-struct SurfaceTarget::Impl {
+/// What SurfaceTarget::Impl holds, at namespace scope so that the Embree callbacks below can
+/// read it (Impl itself is private to SurfaceTarget).
+struct SurfaceData {
   /// Per triangle what a closest-point query reads, in one cache line: the three corners, the
   /// unit normal (zero for a degenerate triangle: no plane to reject by) and the normal a hit
   /// reports (the unit normal, or the first corner's vertex normal for a degenerate triangle).
@@ -64,12 +64,16 @@ struct SurfaceTarget::Impl {
   std::size_t bvh_bytes = 0;
 };
 
+}  // namespace
+
+struct SurfaceTarget::Impl : SurfaceData {};
+
 namespace {
 
 /// A point query's running best: squared distance, then the lower triangle index on a tie, so
 /// that the answer does not depend on the order Embree visits the triangles in.
 struct ClosestSearch {
-  const SurfaceTarget::Impl* target;
+  const SurfaceData* target;
   Vec3f p;
   float best_d2 = std::numeric_limits<float>::infinity();
   std::uint32_t best = std::numeric_limits<std::uint32_t>::max();
@@ -99,7 +103,7 @@ void ClosestSearch::take(std::uint32_t t, const Vec3f& q, float d2) {
 bool closest_callback(RTCPointQueryFunctionArguments* args) {
   auto& s = *static_cast<ClosestSearch*>(args->userPtr);
   const std::uint32_t t = args->primID;
-  const SurfaceTarget::Impl::Facet& f = s.target->facets[t];
+  const SurfaceData::Facet& f = s.target->facets[t];
   // The triangle's plane is no nearer than the triangle: a cheap rejection of most candidates.
   // The margin exceeds the rounding of both distances, so that a triangle is rejected only
   // when it is truly farther: the answer must not depend on the order triangles come in.

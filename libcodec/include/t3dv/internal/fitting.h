@@ -62,9 +62,8 @@ class SurfaceTarget {
   /// Area-weighted unit vertex normals (zero for a vertex without a non-degenerate triangle).
   std::span<const Vec3f> vertex_normals() const;
 
-  struct Impl;
-
  private:
+  struct Impl;
   std::shared_ptr<const Impl> impl_;
 };
 
