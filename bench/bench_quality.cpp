@@ -3,8 +3,8 @@
 // Prints the median over 21 runs of the whole comparison and of its two halves: voxelizing
 // both meshes, and the nearest-voxel searches in both directions. Also a pair 2 voxels apart
 // (the sphere scaled by 1.02) where few voxels coincide, and the sample capture's performer
-// (t3dv/synth.h, ~30k triangles): against itself with 1 mm noise, two consecutive frames, and
-// with its upper half moved 4 cm (far voxels, as in a badly fitted trial coding).
+// (t3dv/internal/synth.h, ~30k triangles): against itself with 1 mm noise, two consecutive frames,
+// and with its upper half moved 4 cm (far voxels, as in a badly fitted trial coding).
 #include <time.h>
 #include <algorithm>
 #include <chrono>

@@ -5,7 +5,7 @@ if(TARGET t3dv_fitting)
     SOURCES test_fitting_surface.cpp test_fitting_skin.cpp test_fitting_fit.cpp
     MODULES ${T3DV_FITTING_MODULES}
     LIBS draco::draco zstd::libzstd_shared PkgConfig::XXHASH TBB::tbb)
-  # On sample-capture frames (t3dv/synth.h), through the real Draco round trip.
+  # On sample-capture frames (t3dv/internal/synth.h), through the real Draco round trip.
   if(TARGET t3dv_synth)
     t3dv_add_test(test_fitting_sample SOURCES test_fitting_sample.cpp
       MODULES ${T3DV_FITTING_MODULES} synth

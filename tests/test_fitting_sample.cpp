@@ -1,5 +1,5 @@
-// The fit on sample-capture frames (t3dv/synth.h, 10k triangles), through the real Draco round
-// trip: two frames of one hold, and two near but different poses of a cyclic action.
+// The fit on sample-capture frames (t3dv/internal/synth.h, 10k triangles), through the real Draco
+// round trip: two frames of one hold, and two near but different poses of a cyclic action.
 #include <gtest/gtest.h>
 
 #include <cstdio>

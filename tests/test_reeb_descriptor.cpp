@@ -1,4 +1,4 @@
-// Leader descriptors (t3dv/reeb_descriptor.h): SIM on parsed descriptors equals SIM on the
+// Leader descriptors (t3dv/internal/reeb_descriptor.h): SIM on parsed descriptors equals SIM on the
 // original graphs exactly (so a SIM field missing from the layout is caught), the bytes are
 // canonical and small, and damaged bytes give errors, never crashes.
 #include <gtest/gtest.h>

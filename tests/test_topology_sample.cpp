@@ -1,6 +1,6 @@
-// SIM on the built-in sample capture (t3dv/synth.h): holds (the same pose re-meshed with other
-// grid offsets and noise) are close, different actions are apart, rigid motions do not matter.
-// The analysis reads only meshes; segments() only tells the test which frames are holds.
+// SIM on the built-in sample capture (t3dv/internal/synth.h): holds (the same pose re-meshed with
+// other grid offsets and noise) are close, different actions are apart, rigid motions do not
+// matter. The analysis reads only meshes; segments() only tells the test which frames are holds.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,7 +1,7 @@
 t3dv_add_test(test_topology SOURCES test_topology.cpp MODULES core mesh io topology)
 t3dv_add_test(test_topology_file SOURCES test_topology_file.cpp
               MODULES core mesh io topology analysis)
-# On the sample capture (t3dv/synth.h); 30k-triangle frames as calibrated (spec/topology.md §6).
+# On the sample capture (t3dv/internal/synth.h); 30k-triangle frames as calibrated (spec/topology.md §6).
 if(TARGET t3dv_synth)
   t3dv_add_test(test_topology_sample SOURCES test_topology_sample.cpp
                 MODULES core mesh io synth topology LABELS slow)

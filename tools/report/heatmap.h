@@ -1,5 +1,5 @@
-// The report's similarity-matrix heat map: SIM dissimilarities (t3dv/topology.h) between the
-// stored class leaders of a .t3dv, or between evenly sampled frames of a capture analysed on
+// The report's similarity-matrix heat map: SIM dissimilarities (t3dv/internal/topology.h) between
+// the stored class leaders of a .t3dv, or between evenly sampled frames of a capture analysed on
 // the fly, drawn dark = similar (as the paper's Figure 4, and `t3dv sim --matrix`).
 #pragma once
 

@@ -11,6 +11,11 @@
 // vectors decide).
 //
 // Advanced interface: players use t3dv/t3dv.h (or t3dv/decoder.h) and never need this header.
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). set_codec_hooks() is process-wide: call it
+// before the first decoder decodes, never while another thread decodes. Hooks themselves may be
+// called from several threads at once (one per decoder) and must be reentrant.
 #pragma once
 
 #include <cstddef>

@@ -7,6 +7,11 @@
 // table, every chunk header and padding, and every cross-reference in the index before it
 // returns, with overflow-checked arithmetic and allocations bounded by DecoderLimits. Payload
 // checksums are checked lazily, when a payload or record is read; verify() checks all of them.
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). the file layer under Decoder, for tools that
+// inspect or rewrite files. Threading: a ContainerReader's const members may be called from several
+// threads (push streams: not while push() runs); a ContainerWriter belongs to one thread.
 #pragma once
 
 #include <cstdint>

@@ -7,6 +7,11 @@
 // validates every chunk and record it touches before use (Draco's header is pre-parsed and its
 // output checked against the keyframe table and the skin binding). A frame damaged in its own
 // payload fails to decode with an error naming the frame and chunk; other frames still decode.
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). Threading: one Decoder per thread (calls on one
+// decoder must not overlap; it may move between threads between calls); different decoders are
+// independent, even on one file.
 #pragma once
 
 #include <cstdint>

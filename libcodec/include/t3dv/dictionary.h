@@ -3,9 +3,13 @@
 // isolated patterns, class annotations, action segments and queries.
 //
 // The dictionary sees frames only through a ShapeOracle (a dissimilarity in [0,1]), so it does
-// not depend on how shapes are described (the aMRG/SIM of t3dv/topology.h is one oracle).
-// Skim levels are in t3dv/skim.h, recognition in t3dv/recognition.h, the byte layout in
-// t3dv/dictionary_io.h.
+// not depend on how shapes are described (the library's aMRG/SIM is one oracle, internal).
+// Skim levels are in t3dv/skim.h, the byte layout in t3dv/dictionary_io.h; recognition is
+// internal (`t3dv recognize`).
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). Threading: the free functions touch only their
+// arguments and are reentrant; a Dictionary is a value (copy it, or share it read-only).
 #pragma once
 
 #include <cstdint>

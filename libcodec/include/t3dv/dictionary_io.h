@@ -1,6 +1,10 @@
 // Byte layout of a dictionary and its skim tables (spec/dictionary.md "Serialised layout"): the
 // payload the container stores in its dictionary chunks. Framing, checksums and chunk types are
 // the container's; this header only produces and consumes payload bytes.
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). Threading: pure functions over bytes,
+// reentrant.
 #pragma once
 
 #include <cstdint>

@@ -5,6 +5,11 @@
 //
 // Deterministic: the same capture and options give a byte-identical file for any thread count.
 // labels.json is read only for labels (options.labels_path); nothing else depends on it.
+//
+// Public API (installed with t3dv::codec; stable within a major version, docs/architecture.md
+// "Public API and internals"). EncoderOptions is the stable part; EncoderAdvancedOptions is not
+// (its fields may change in any release). Threading: encode_capture parallelises internally (TBB,
+// up to options.threads); its progress callback is serialised. Concurrent encodes are not tested.
 #pragma once
 
 #include <cstdint>

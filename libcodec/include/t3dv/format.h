@@ -1,6 +1,10 @@
 // Every constant of the .t3dv container format: signature, versions, chunk types, flags, field
 // sizes and the baseline profile. spec/t3dv-format.md is the normative description; the values
 // here are the ones it names, and nothing else in the SDK spells a magic number of the format.
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). Header-only constants and constexpr helpers:
+// usable from any thread.
 #pragma once
 
 #include <array>

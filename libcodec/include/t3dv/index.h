@@ -1,4 +1,7 @@
 // Typed indices: a FrameIndex cannot be passed where a NodeIndex is expected.
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). Header-only value types.
 #pragma once
 
 #include <compare>

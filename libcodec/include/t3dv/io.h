@@ -1,6 +1,10 @@
 // Reading and writing meshes (OBJ + MTL, PLY), texture images (through OpenImageIO) and
 // capture directories. Every reader is strict: malformed input is an error naming the file and
 // the line (text) or byte offset (binary), never a silently empty or partial mesh.
+//
+// Public API (installed with t3dv::codec; stable within a major version, docs/architecture.md
+// "Public API and internals"). Threading: the free functions may run concurrently on different
+// files (the encoder reads frames in parallel); StagedDirectory has one owner.
 #pragma once
 
 #include <cstdint>

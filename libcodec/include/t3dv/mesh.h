@@ -1,5 +1,9 @@
 // The mesh data model shared by every t3dv module: one textured triangle mesh (one frame of a
 // capture, or one keyframe). Several connected components are allowed.
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). Threading: Mesh is a value; the free functions
+// only read their arguments and are reentrant.
 #pragma once
 
 #include <Eigen/Core>

@@ -5,6 +5,9 @@
 // Everything here is deterministic: the same meshes give bit-identical numbers on every run,
 // thread count and machine (IEEE double arithmetic, no fused multiply-add, integer sums).
 // Every function is single-threaded and reentrant; compare frames in parallel at the caller.
+//
+// Public API (installed with t3dv::codec; stable within a major version, docs/architecture.md
+// "Public API and internals"). (threading: see above).
 #pragma once
 
 #include <cstddef>

@@ -6,6 +6,10 @@
 //   level 2: level 1 plus the cycle occurrences shorter than 2 s cut from the timeline;
 //   level 3: level 2 plus the largest occurrences of the current timeline cut, greedily, until
 //            a target ratio (classes of fewer than level3_min_class_seconds may vanish).
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). Threading: the free functions only read their
+// arguments and are reentrant.
 #pragma once
 
 #include <cstdint>

@@ -13,6 +13,10 @@
 //     renumbered); otherwise it is re-coded intra from the decoded integer residual (exact).
 // Every other frame decodes byte-identically to its source frame (canonical bytes; a texture
 // ordinal is renumbered when unused textures were dropped, the image being the same).
+//
+// Public API (installed with t3dv::codec; stable within a major version, docs/architecture.md
+// "Public API and internals"). Threading: independent calls (different inputs or outputs) may run
+// concurrently; the call itself is single-threaded.
 #pragma once
 
 #include <cstdint>

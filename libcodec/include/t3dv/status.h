@@ -1,5 +1,9 @@
 // Error values for every fallible t3dv call. No exception crosses the public API: functions
 // return Status (no value) or Result<T> (a value or the Status saying why not).
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). Status and Result are values, safe to pass
+// between threads.
 #pragma once
 
 #include <cstdint>

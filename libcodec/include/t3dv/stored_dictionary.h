@@ -3,7 +3,12 @@
 // t3dv/dictionary_io.h with every class's leader descriptor) and of the `skim` chunk (the skim
 // levels as runs of frames), their encoders for the writer and their validating readers.
 // Decode-side: part of t3dv::decoder (no topology code; leader descriptors stay opaque bytes,
-// t3dv/reeb_descriptor.h parses them).
+// spec/dictionary.md §12; the library's own parser is internal).
+//
+// Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
+// docs/architecture.md "Public API and internals"). Threading: reentrant; the readers only call a
+// ContainerReader's const members (thread-safe), the overloads over a Decoder follow the Decoder's
+// rule (no call overlapping another on the same decoder).
 #pragma once
 
 #include <cstdint>

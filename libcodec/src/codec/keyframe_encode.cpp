@@ -1,4 +1,4 @@
-// The keyframe encoder (t3dv/keyframe_codec.h): a mesh to a Draco Edgebreaker bitstream.
+// The keyframe encoder (t3dv/internal/keyframe_codec.h): a mesh to a Draco Edgebreaker bitstream.
 // Encoder side: part of t3dv::codec, not of the decoder library (keyframe_codec.cpp decodes).
 #include <draco/compression/expert_encode.h>
 #include <draco/mesh/mesh.h>

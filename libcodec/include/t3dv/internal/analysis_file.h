@@ -1,6 +1,9 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // The capture-level side of .t3da analysis files (module analysis): every frame of a capture
 // analysed in parallel, a stored analysis checked against the capture's files, and the files
-// read and written. Their bytes are t3dv/analysis_format.h's (module topology).
+// read and written. Their bytes are t3dv/internal/analysis_format.h's (module topology).
 #pragma once
 
 #include <functional>

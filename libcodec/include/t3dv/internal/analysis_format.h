@@ -1,7 +1,10 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // The .t3da analysis file's bytes (spec/t3da-format.md): the aMRG of every frame of a capture,
 // each with the XXH3-64 hash of its frame file so that a stale analysis is detected. Part of the
-// topology module, which reads and writes no file: t3dv/analysis_file.h (module analysis) reads
-// captures and .t3da files and analyses captures in parallel.
+// topology module, which reads and writes no file: t3dv/internal/analysis_file.h (module analysis)
+// reads captures and .t3da files and analyses captures in parallel.
 #pragma once
 
 #include <cstdint>

@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // Byte layouts of the codec's chunks and records (spec/t3dv-format.md §7): SKIN (a keyframe's
 // skin binding), XFRM records (a frame's node transforms, stored or interpolated) and RESD
 // records (a frame's quantised residual displacements). Parsers take untrusted bytes: every
@@ -81,8 +84,8 @@ struct ResidualRecord {
   FrameIndex base;  ///< kResidualPredicted only
   std::vector<std::int32_t> values;
   /// Subdivision level (0 or 1): level 1 subdivides the frame's output
-  /// (t3dv/subdivision.h) and carries one value per midpoint in units of midpoint_step. The
-  /// midpoint values are the frame's own (never added to the base frame's).
+  /// (t3dv/internal/subdivision.h) and carries one value per midpoint in units of midpoint_step.
+  /// The midpoint values are the frame's own (never added to the base frame's).
   std::uint8_t subdivision = 0;
   float midpoint_step = 0;
   std::vector<std::int32_t> midpoints;

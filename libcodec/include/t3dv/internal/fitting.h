@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // Encoder-side geometry of the codec (not part of the decoder): closest-point queries against a
 // frame's surface, the skin binding of a keyframe to its Reeb nodes (bones), the starting node
 // transforms from SIM's matched node pairs, and the per-frame fit of node transforms.

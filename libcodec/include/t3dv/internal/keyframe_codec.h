@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // Keyframe meshes as Draco bitstreams (third-party players already have Draco): positions,
 // per-corner UVs and a per-face material id. The decoded layout is canonical — it is what the
 // skin binding indexes and what conforming decoders output (spec/t3dv-format.md, "Keyframe").

@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // Recognition of new frames against a learned dictionary (paper §5.2; spec/dictionary.md
 // "Recognition"): a cascade over the Markov graph starting at the previous frame's class.
 #pragma once

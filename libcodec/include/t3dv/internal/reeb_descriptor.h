@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // The leader descriptor (spec/dictionary.md "Leader descriptor"): a compact, self-contained form
 // of one aMRG holding exactly what SIM reads, stored once per dictionary class in a .t3dv so
 // that recognition and shape queries need nothing but the file.

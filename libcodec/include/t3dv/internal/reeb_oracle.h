@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // The dictionary's view of a capture's shapes (dictionary.h's ShapeOracle) over aMRGs: SIM as
 // the dissimilarity and its proven lower bound (topology.h) for exact pruning of the leader rule.
 // Header-only, so that the dictionary module itself does not depend on the topology module.

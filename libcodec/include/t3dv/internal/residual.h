@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // The residual layer's normative arithmetic (spec/reconstruction.md §4): a keyframe vertex is
 // displaced along the normal of the skinned surface by its decoded residual. Normals are
 // accumulated over *weld classes* (vertices with bit-identical rest positions, i.e. the copies

@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // Node (bone) transforms as the decoder evaluates them: rotations as unit quaternions stored
 // smallest-three quantised, translations on a stored step, and slerp for frames that are
 // interpolated. Every function here is specified bit-exactly in float32 (spec/t3dv-format.md,

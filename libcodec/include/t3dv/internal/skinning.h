@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // Linear blend skinning of a keyframe by its nodes (bones), as the decoder evaluates it.
 // Weights are integers summing to 2^15 per vertex, indexed by the keyframe's *decoded* vertices
 // (after the Draco round trip), at most four bones per vertex; the arithmetic is bit-exact

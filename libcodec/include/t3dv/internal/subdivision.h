@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // The residual layer's normative level-1 midpoint subdivision (spec/reconstruction.md §4.1):
 // every keyframe triangle (a, b, c) becomes four, with one new vertex per edge at the midpoint
 // of its weld roots, displaced along the normalised sum of their §4 normals by a quantised

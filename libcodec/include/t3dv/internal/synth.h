@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // The built-in sample capture (`t3dv synth`): a procedurally animated, textured human figure,
 // meshed independently every frame like a multi-view-stereo reconstruction.
 //

@@ -1,3 +1,6 @@
+// Internal: not installed, may change in any commit (docs/architecture.md "Public API and
+// internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
+//
 // Topology analysis of one frame (paper §3): the Morse function μ (integral geodesic distance,
 // after Hilaga et al. 2001), the augmented multiresolution Reeb graph (aMRG) built from it, and
 // SIM, the coarse-to-fine dissimilarity of two aMRGs with its matched node pairs.
