@@ -148,6 +148,8 @@ class ContainerReader {
   ContainerReader& operator=(ContainerReader&&) noexcept;
   ~ContainerReader();
 
+  /// The HEAD fields (validated at open) and the file's size in bytes (on a push stream
+  /// provisional until the trailer has arrived).
   const FileHeader& header() const;
   std::uint64_t file_bytes() const;
   /// Every chunk in file order (HEAD first, TRLR last).
@@ -159,6 +161,7 @@ class ContainerReader {
   /// Keyframe k is the k-th KFRM chunk, texture t the t-th TEXR chunk.
   std::uint32_t keyframe_count() const;
   std::uint32_t texture_count() const;
+  /// Record slots per INDX frame entry (format::kRecordSlots for format 1.0).
   std::uint32_t record_slots() const;
 
   /// Frame i's index entry. Precondition: i < header().frame_count.
@@ -304,6 +307,7 @@ struct TextureChunk {
 Result<TextureChunk> parse_texture_chunk(std::span<const std::uint8_t> payload,
                                          const DecoderLimits& limits = {},
                                          format::Reserved reserved = format::Reserved::kReject);
+/// Lays out a TEXR payload. Precondition: the fields are what parse_texture_chunk accepts.
 std::vector<std::uint8_t> encode_texture_chunk(const TextureChunk& texture);
 
 /// One submesh of a KFRM payload (spec §7.1): its own Draco bitstream and material.
@@ -334,6 +338,7 @@ std::vector<std::uint8_t> encode_keyframe_chunk(const KeyframeChunk& keyframe);
 struct DictionarySummary {
   std::uint32_t class_count = 0;
 };
+/// Errors: kParseError (shorter than the 8-byte prefix, reserved field not zero).
 Result<DictionarySummary> parse_dictionary_summary(std::span<const std::uint8_t> payload);
 
 /// XXH3-64 (libxxhash) of bytes, the checksum of every chunk, record and the file.

@@ -151,9 +151,11 @@ class Decoder {
   Decoder& operator=(Decoder&&) noexcept;
   ~Decoder();
 
+  /// The file's HEAD (spec/t3dv-format.md §4) and what it and the index say. On a push stream
+  /// whose index has not arrived (opened() false) they read as an empty file's (0 frames).
   const FileHeader& header() const;
   std::uint32_t frame_count() const;
-  double fps() const;
+  double fps() const;  ///< fps_num / fps_den
   std::uint32_t keyframe_count() const;
   std::uint32_t texture_count() const;
 
