@@ -97,6 +97,22 @@ TEST(Encoder, DeterministicForAnyThreadCount) {
   EXPECT_EQ(file_bytes(dir / "j1.t3dv"), file_bytes(dir / "j2.t3dv"));
 }
 
+TEST(Encoder, PaperModeKeyframesTakeQualityOnesBound) {
+  // Paper mode's default simplification bound is quality 1's (half its 4 mm step): the same
+  // file as that bound given explicitly, and fewer keyframe bytes than a finer bound.
+  const fs::path dir = temp_dir("paper_bound");
+  EncoderOptions by_default, explicit_2mm, finer;
+  by_default.quality = explicit_2mm.quality = finer.quality = 0;
+  explicit_2mm.keyframe_error_mm = residual_step_mm(1) / 2;
+  finer.keyframe_error_mm = 0.5;
+  const EncodeSummary d = encode(small_capture(), dir / "default.t3dv", by_default);
+  encode(small_capture(), dir / "2mm.t3dv", explicit_2mm);
+  const EncodeSummary f = encode(small_capture(), dir / "finer.t3dv", finer);
+  EXPECT_EQ(file_bytes(dir / "default.t3dv"), file_bytes(dir / "2mm.t3dv"));
+  ASSERT_TRUE(d.chunk_bytes.count("KFRM") && f.chunk_bytes.count("KFRM"));
+  EXPECT_LT(d.chunk_bytes.at("KFRM"), f.chunk_bytes.at("KFRM"));
+}
+
 TEST(Encoder, StoreLevelOneInterpolates) {
   // A held pose: the frames a level-1 skim drops are those of long runs of one class.
   const fs::path dir = temp_dir("level1");

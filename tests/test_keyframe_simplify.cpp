@@ -117,13 +117,5 @@ TEST(KeyframeSimplify, OpenBordersStayInPlace) {
   EXPECT_LT(s.vertex_count(), half.vertex_count());
 }
 
-TEST(KeyframeSimplify, HalfStepFollowsTheLargestSide) {
-  Mesh m;
-  m.positions = {Vec3f(0, 0, 0), Vec3f(2.047f, 0, 0), Vec3f(0, 1, 0.5f)};
-  m.triangles = {{0, 1, 2}};
-  EXPECT_NEAR(draco_half_step(m, 11), 2.047 / (2 * 2047.0), 1e-9);
-  EXPECT_EQ(draco_half_step(Mesh{}, 11), 0.0);
-}
-
 }  // namespace
 }  // namespace t3dv::encoder_detail

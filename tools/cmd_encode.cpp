@@ -153,8 +153,8 @@ CommandRegistration reg("encode", [](CLI::App& root, const CommonOptions& common
       ->check(check::integer(1, kMaxQuality + 1));
   sub->add_option("--keyframe-error", o->encoder.keyframe_error_mm,
                   "keyframes are simplified while their surface stays within this many mm of "
-                  "the frame's (0: keep every vertex; default: half the residual step, or half "
-                  "of Draco's position step at --quality 0)")
+                  "the frame's (0: keep every vertex; default: half the residual step, at "
+                  "--quality 0 that of --quality 1: 2 mm)")
       ->check(check::real(0.0, 100.0));
   sub->add_flag("--faststart", o->encoder.faststart, "put the index before the data");
   sub->add_flag("--json", o->json, "print a JSON summary");

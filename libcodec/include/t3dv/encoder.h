@@ -76,7 +76,7 @@ struct EncoderOptions {
   /// vertex costs the keyframe's Draco bits, its skin binding and a residual value in each frame
   /// it serves, so a vertex is kept only where dropping it moves the surface by more than the
   /// coding already allows. −1 (the default): half the residual step (the residual layer's own
-  /// quantisation error), or in paper mode half of Draco's position step; 0 keeps every vertex.
+  /// quantisation error), in paper mode that of quality 1 (2 mm); 0 keeps every vertex.
   double keyframe_error_mm = -1;
   float translation_step = 2e-5f;  ///< metres per translation unit
   /// Qualities at or above this subdivide the residual layer once (spec/reconstruction.md

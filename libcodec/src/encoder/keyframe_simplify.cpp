@@ -14,17 +14,6 @@ namespace {
 constexpr std::uint32_t kUnset = ~0u;
 }  // namespace
 
-double draco_half_step(const Mesh& mesh, int position_bits) {
-  if (mesh.positions.empty()) return 0;
-  Vec3f lo = mesh.positions[0], hi = mesh.positions[0];
-  for (const Vec3f& p : mesh.positions) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double range = double((hi - lo).maxCoeff());
-  return range / (2.0 * (std::exp2(position_bits) - 1.0));
-}
-
 Mesh simplify_keyframe_mesh(const Mesh& mesh, double max_error) {
   if (!(max_error > 0) || mesh.triangles.empty()) return mesh;
   // meshoptimizer indexes one attribute set per vertex: a vertex per (position, UV) pair. A

@@ -5,10 +5,6 @@
 
 namespace t3dv::encoder_detail {
 
-/// Half of Draco's position quantisation step for `mesh` at `position_bits` (Draco quantises
-/// over the largest side of the bounding box): the error every keyframe vertex already has.
-double draco_half_step(const Mesh& mesh, int position_bits);
-
 /// `mesh` (one submesh, as extract_submesh makes it) simplified by edge collapses while the
 /// surface stays within `max_error` metres of the original (meshoptimizer's quadric error).
 /// UV seams and open borders are kept in place, so textures stay mapped and submeshes that

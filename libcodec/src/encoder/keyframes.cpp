@@ -70,11 +70,15 @@ void canonicalize_slots(SkinBinding& b) {
   }
 }
 
-/// The simplification bound of a keyframe submesh, metres (EncoderOptions::keyframe_error_mm).
-double keyframe_simplify_error(const Mesh& sub, const EncoderOptions& o) {
+/// The simplification bound of a keyframe, metres (EncoderOptions::keyframe_error_mm). Paper
+/// mode takes the coarsest residual quality's bound: its frames are the skinned keyframes
+/// alone, whose fit error (a millimetre or more on average) dwarfs a finer bound, and a mode
+/// below q1 on the rate–distortion curve has no use for keyframes finer than q1's. (Half of
+/// Draco's position step, ~0.45 mm, cost paper mode twice the bytes for 0.0–1.1 dB on five
+/// captures, bench/README.md.)
+double keyframe_simplify_error(const EncoderOptions& o) {
   if (o.keyframe_error_mm >= 0) return o.keyframe_error_mm / 1000.0;
-  if (o.quality > 0) return residual_step_mm(o.quality) / 2.0 / 1000.0;
-  return draco_half_step(sub, o.keyframe.position_bits);
+  return residual_step_mm(std::max(o.quality, 1)) / 2.0 / 1000.0;
 }
 
 }  // namespace
@@ -180,7 +184,7 @@ Result<PreparedKeyframe> prepare_keyframe(const Mesh& mesh, const std::string& m
   for (const Submesh& sm : subs) {
     if (sm.triangle_count == 0) continue;
     Mesh sub = extract_submesh(mesh, sm.first_triangle, sm.triangle_count);
-    sub = simplify_keyframe_mesh(sub, keyframe_simplify_error(sub, options));
+    sub = simplify_keyframe_mesh(sub, keyframe_simplify_error(options));
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> draco,
                           encode_keyframe_mesh(sub, options.keyframe));
     // The decoder's view of it: what the skin binding and the fit must index.
