@@ -8,13 +8,11 @@ if(TARGET t3dv_encoder AND TARGET t3dv_codec)
                             ${_cmp}/compare_draco.cpp)
   target_link_libraries(bench_play PRIVATE t3dv::decoder draco::draco nlohmann_json::nlohmann_json)
   foreach(b bench_compare bench_decode)
-    if(EXISTS ${_cmp}/${b}.cpp)
-      add_executable(${b} ${_cmp}/${b}.cpp ${_cmp}/compare_bd_rate.cpp ${_cmp}/compare_svg.cpp
-                          ${_cmp}/compare_draco.cpp ${_cmp}/compare_util.cpp
-                          ${_cmp}/compare_playback.cpp ${_cmp}/compare_motion.cpp)
-      target_link_libraries(${b} PRIVATE t3dv::codec draco::draco nlohmann_json::nlohmann_json
-                                         CLI11::CLI11)
-      add_dependencies(${b} bench_play)
-    endif()
+    add_executable(${b} ${_cmp}/${b}.cpp ${_cmp}/compare_bd_rate.cpp ${_cmp}/compare_svg.cpp
+                        ${_cmp}/compare_draco.cpp ${_cmp}/compare_util.cpp
+                        ${_cmp}/compare_playback.cpp ${_cmp}/compare_motion.cpp)
+    target_link_libraries(${b} PRIVATE t3dv::codec draco::draco nlohmann_json::nlohmann_json
+                                       CLI11::CLI11)
+    add_dependencies(${b} bench_play)
   endforeach()
 endif()
