@@ -25,7 +25,9 @@ nlohmann::json finite_or_null(double v) {
 }
 
 /// Before any work: the output replaces no input (a frame, its material or texture, the
-/// labels, the analysis) and its directory takes a new file.
+/// labels, the analysis). That its directory takes a new file is encode_capture's own first
+/// check (before any work too, with the message check_output_writable gives), so the directory
+/// is probed once.
 int check_encode_paths(const EncodeCli& o) {
   auto inputs = capture_input_files(o.input);
   if (!inputs.ok()) return fail("encode", inputs.status());
@@ -33,7 +35,6 @@ int check_encode_paths(const EncodeCli& o) {
     if (!extra.empty()) inputs->push_back(extra);
   if (const Status s = check_output_not_input(o.output, *inputs); !s.ok())
     return usage_error("encode", s);
-  if (const Status s = check_output_writable(o.output); !s.ok()) return fail("encode", s);
   return kExitOk;
 }
 

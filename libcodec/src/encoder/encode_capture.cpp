@@ -105,7 +105,7 @@ Status check_output_path(const std::string& out_path) {
   std::error_code ec;
   if (out_path.empty()) return invalid_argument("the output path is empty");
   if (std::filesystem::is_directory(target, ec))
-    return invalid_argument(out_path + ": is a directory");
+    return invalid_argument(out_path + ": is a directory; give a file name");
   return check_directory_writable(target.has_parent_path() ? target.parent_path().string() : ".")
       .with_context("cannot write " + out_path);
 }
