@@ -14,6 +14,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "t3dv/io.h"
 
@@ -99,13 +100,29 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool is_sidecar(const fs::path& p) {
+/// What a file is to the output checks, by its extension.
+enum class InputKind {
+  kOther,    // read by itself (a .t3dv, a .t3da, ...)
+  kCapture,  // a mesh (a one-frame capture) or a frame list: expanded to the capture's files
+  kSidecar,  // beside a capture's frames, read with them: a material, a texture, labels.json
+};
+
+/// The one table input_files and capture_input_files classify paths by (lower-case
+/// extensions); a directory is a capture whatever its name.
+constexpr std::pair<const char*, InputKind> kInputKinds[] = {
+    {".obj", InputKind::kCapture}, {".ply", InputKind::kCapture},  {".txt", InputKind::kCapture},
+    {".lst", InputKind::kCapture}, {".list", InputKind::kCapture}, {".mtl", InputKind::kSidecar},
+    {".png", InputKind::kSidecar}, {".jpg", InputKind::kSidecar},  {".jpeg", InputKind::kSidecar},
+    {".tif", InputKind::kSidecar}, {".tiff", InputKind::kSidecar}, {".bmp", InputKind::kSidecar},
+    {".tga", InputKind::kSidecar}, {".exr", InputKind::kSidecar},  {".json", InputKind::kSidecar},
+};
+
+InputKind input_kind(const fs::path& p) {
   std::string ext = p.extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  for (const char* e :
-       {".mtl", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".tga", ".exr", ".json"})
-    if (ext == e) return true;
-  return false;
+  for (const auto& [e, kind] : kInputKinds)
+    if (ext == e) return kind;
+  return InputKind::kOther;
 }
 
 }  // namespace
@@ -145,7 +162,7 @@ Result<std::vector<std::string>> capture_input_files(const std::string& capture_
     std::error_code list_ec;
     for (fs::directory_iterator it(d.empty() ? fs::path(".") : d, list_ec), end;
          !list_ec && it != end; it.increment(list_ec))
-      if (is_sidecar(it->path())) files.push_back(it->path().string());
+      if (input_kind(it->path()) == InputKind::kSidecar) files.push_back(it->path().string());
   }
   return files;
 }
@@ -250,10 +267,7 @@ Status TextureChecks::check_mesh(const Mesh& mesh, const std::string& mesh_path)
 
 Result<std::vector<std::string>> input_files(const std::string& path) {
   std::error_code ec;
-  std::string ext = fs::path(path).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (fs::is_directory(path, ec) || ext == ".obj" || ext == ".ply" || ext == ".txt" ||
-      ext == ".lst" || ext == ".list")
+  if (fs::is_directory(path, ec) || input_kind(path) == InputKind::kCapture)
     return capture_input_files(path);
   return std::vector<std::string>{path};
 }

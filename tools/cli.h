@@ -79,7 +79,8 @@ Status check_output_writable(const std::string& output);
 Result<std::vector<std::string>> capture_input_files(const std::string& capture_path);
 
 /// The files reading `path` means: a capture's (capture_input_files) for a capture directory,
-/// a frame list (itself included) or a mesh; otherwise `path` itself.
+/// a frame list (itself included) or a mesh; otherwise `path` itself. Files are told apart by
+/// one table of extensions (cli.cpp, kInputKinds: .obj .ply .txt .lst .list are captures).
 Result<std::vector<std::string>> input_files(const std::string& path);
 
 /// For a command about to write `output` ("-" is standard output: nothing to check) from
