@@ -50,7 +50,7 @@ if(BUILD_SHARED_LIBS)
 endif()
 
 # Decoding is specified bit-exactly in float32; FMA contraction would change rounding.
-add_compile_options(-ffp-contract=off -Wall -Wextra -Wpedantic)
+add_compile_options(-ffp-contract=off -Wall -Wextra -Wpedantic -Wshadow)
 if(NOT T3DV_SIMD)
   add_compile_definitions(T3DV_NO_SIMD)
 endif()

@@ -400,12 +400,12 @@ int recognition(const Args& a, const Pair& p) {
       const std::string l =
           f.label_class == kNoLabelClass ? "-" : dict->classes[f.label_class].label;
       if (l == train->labels[t]) continue;
-      std::uint32_t p = t, q = t;
-      while (p > 0 && dict->frame_class[p - 1] == dict->frame_class[t]) --p;
-      while (q + 1 < n && dict->frame_class[q + 1] == dict->frame_class[t]) ++q;
+      std::uint32_t first = t, last = t;  // the frame's run of its class
+      while (first > 0 && dict->frame_class[first - 1] == dict->frame_class[t]) --first;
+      while (last + 1 < n && dict->frame_class[last + 1] == dict->frame_class[t]) ++last;
       std::printf("  train frame %u: class %u (own %u, run %u..%u, size %u) label %s, truth %s%s\n",
-                  t, f.id, dict->frame_class[t].value(), p, q, dict->classes[f.id].size, l.c_str(),
-                  train->labels[t].c_str(), train->blend[t] ? " (blend)" : "");
+                  t, f.id, dict->frame_class[t].value(), first, last, dict->classes[f.id].size,
+                  l.c_str(), train->labels[t].c_str(), train->blend[t] ? " (blend)" : "");
     }
   }
   LabelSwitchModel seen_only = *switches;  // without the per-class lengths

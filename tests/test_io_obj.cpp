@@ -176,8 +176,8 @@ INSTANTIATE_TEST_SUITE_P(
                StatusCode::kNotFound, 1},
         BadObj{"free form", "v 0 0 0\nv 1 0 0\nv 0 1 0\ncstype bspline\nf 1 2 3\n",
                StatusCode::kUnsupported, 4}),
-    [](const auto& info) {
-      std::string n = info.param.name;
+    [](const auto& test_param) {
+      std::string n = test_param.param.name;
       for (char& c : n) {
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
       }

@@ -54,9 +54,9 @@ TEST_P(PlyRoundTrip, PerVertexUvsKeepTheirIndexing) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Encodings, PlyRoundTrip, ::testing::ValuesIn(kEncodings),
-                         [](const auto& info) {
-                           return info.param == PlyEncoding::kAscii ? std::string("ascii")
-                                  : info.param == PlyEncoding::kBinaryLittleEndian
+                         [](const auto& test_param) {
+                           return test_param.param == PlyEncoding::kAscii ? std::string("ascii")
+                                  : test_param.param == PlyEncoding::kBinaryLittleEndian
                                       ? std::string("binary_le")
                                       : std::string("binary_be");
                          });
@@ -221,8 +221,8 @@ INSTANTIATE_TEST_SUITE_P(
                "ply\nformat ascii 1.0\ncomment TextureFile nothere.png\n" + kHead.substr(21) +
                    kVerts + "3 0 1 2\n",
                StatusCode::kNotFound, ":3:"}),
-    [](const auto& info) {
-      std::string n = info.param.name;
+    [](const auto& test_param) {
+      std::string n = test_param.param.name;
       for (char& c : n) {
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
       }

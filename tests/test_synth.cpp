@@ -249,10 +249,10 @@ TEST(Synth, PerFrameAtlasDiffersPerFrame) {
   ASSERT_TRUE(s0.ok() && sa.ok());
   ASSERT_TRUE(s0->mesh.triangles == f0->mesh.triangles);
   auto red = [](const Image& img, const Mesh& m, std::size_t t) {
-    Vec2f c = Vec2f::Zero();
-    for (std::uint32_t i : m.uv_triangles[t]) c += m.uvs[i] / 3.0f;
-    const int x = std::clamp(int(c.x() * float(img.width)), 0, img.width - 1);
-    const int y = std::clamp(int((1 - c.y()) * float(img.height)), 0, img.height - 1);
+    Vec2f centre = Vec2f::Zero();
+    for (std::uint32_t i : m.uv_triangles[t]) centre += m.uvs[i] / 3.0f;
+    const int x = std::clamp(int(centre.x() * float(img.width)), 0, img.width - 1);
+    const int y = std::clamp(int((1 - centre.y()) * float(img.height)), 0, img.height - 1);
     return double(img.pixels[(std::size_t(y) * std::size_t(img.width) + std::size_t(x)) * 3]);
   };
   double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
