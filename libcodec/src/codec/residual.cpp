@@ -310,7 +310,7 @@ void weld_normals(std::span<const Vec3fPadded> p, std::span<const Triangle> tria
       normalise(roots[r].v);
     }
   }
-  for (std::size_t r = plan.root_count; r < padded_roots; ++r) roots[r] = {};
+  for (std::size_t pad = plan.root_count; pad < padded_roots; ++pad) roots[pad] = {};
 #endif
 }
 
