@@ -5,7 +5,8 @@
 //   node bench/web_bench.mjs [--frames 300] [--triangles 30000] [--play-seconds S]
 //                            [--viewport 800x600] [--build build/release]
 //                            [--native-bin DIR] [--file IN.t3dv] [--decode-render 0|1]
-//                            [--decode-tick timer|raf] [--decode-pass-only 1]
+//                            [--decode-tick timer|raf] [--decode-ahead N[,N...]]
+//                            [--decode-pass-only 1]
 //
 // Makes a capture (t3dv synth), encodes it with t3dv (default quality) and every frame with
 // Debian's draco_encoder (cl 7, qp 11, qt 10: the README's Draco baseline), or with --file
@@ -27,8 +28,11 @@
 //   but the WebGL draw: its worker decodes, copies and transfers each frame, with the keyframe
 //   prefetch hints the player sends, the page puts it into the scene's buffers) plays one whole
 //   pass of the file at its fps, and for every position the page logs when it fell due, when
-//   it was requested and when the frame was ready on the page (received from the worker).
-//   Printed: frames ready within their own frame interval, ready more than one interval after
+//   it was requested, when the frame was received from the worker and when it was shown (put
+//   into the scene's buffers: "ready"). The player requests frames ahead of the play head (3
+//   frame intervals by default); --decode-ahead N runs the pass with ?ahead=N, a list (3,0) runs
+//   one pass per value in the same run (0: each frame requested only once it is due).
+//   Printed: frames shown within their own frame interval, shown more than one interval after
 //   they fell due, never ready (skipped: the player was behind), the median, p99 and worst
 //   lateness, and the worker's decode ms per frame (median, p99, max), keyframe loads apart.
 //   The page's play clock ticks on requestAnimationFrame and, with ?tick=timer (the default
@@ -77,6 +81,7 @@ const drcBytes = only ? 0 :
 // One pass of the file at its fps on a player page (the decode side of playback, see the
 // header): from position 0 to the last, not looping, every position logged by the page.
 async function decodePass(p) {
+  const loadStart = loadavg()[0];
   const info = await p.evaluate(async () => {
     const t = window.t3dvTest;
     document.getElementById('loop').checked = false;
@@ -95,7 +100,8 @@ async function decodePass(p) {
     }).observe({ type: 'longtask' });
     window.benchT0 = performance.now();
     t.play();
-    return { n, fps: t.info.fps, drawing: t.drawing,
+    const ahead = new URLSearchParams(location.search).get('ahead');
+    return { n, fps: t.info.fps, drawing: t.drawing, ahead: ahead === null ? 3 : Number(ahead),
              timer: location.search.includes('tick=timer') };
   });
   await p.waitForFunction(() => !window.t3dvTest.playing,
@@ -110,6 +116,7 @@ async function decodePass(p) {
     error: window.t3dvTest.error,
   }));
   r.load = loadavg()[0];
+  r.loadStart = loadStart;
   await p.close();
   if (r.error) throw new Error(`decode pass: the page failed: ${r.error}`);
   return { ...info, ...r };
@@ -133,19 +140,25 @@ function printPass(p) {
   const pf = p.prefetch.filter((e) => e.load);
   console.log(`decode side of playback: player page ${p.drawing ? 'rendering (WebGL)' :
               '?render=0 (no WebGL draw)'}, clock on ${p.timer ? 'a timer at each due time' :
-              'requestAnimationFrame only'}, one pass of ${p.n} positions at ${f2(p.fps)} fps ` +
+              'requestAnimationFrame only'}, frames requested ${p.ahead ? `${p.ahead} ` +
+              'intervals ahead' : 'when due (ahead=0)'}, one pass of ${p.n} positions at ` +
+              `${f2(p.fps)} fps ` +
               `(interval ${f1(interval)} ms) in ${f1(p.ms / 1000)} s; the page repainted ` +
-              `${f1((1000 * p.raf) / p.ms)} times/s; load average ${f2(p.load)} on ` +
+              `${f1((1000 * p.raf) / p.ms)} times/s; load average ${f2(p.loadStart)} -> ` +
+              `${f2(p.load)} (start -> end) on ` +
               `${cpus().length} CPUs`);
-  console.log(`  ready on the page within one interval of falling due: ${onTime}; more than one ` +
+  console.log(`  shown on the page within one interval of falling due: ${onTime}; more than one ` +
               `interval late: ${log.length - onTime} (player's own count ${p.stats.late}); ` +
               `never ready (skipped, the player behind): ${p.n - log.length}`);
-  console.log(`  lateness (ready - due), ms: ${trio(late)}; against the wall-clock schedule: ` +
+  console.log(`  lateness (shown - due), ms: ${trio(late)}; against the wall-clock schedule: ` +
               `p99 ${f2(q(wall, 0.99))}, max ${f2(max(wall))}`);
-  console.log(`    due -> requested (the page's tick): ` +
-              `${trio(log.map((e) => e.requested - e.due))}`);
-  console.log(`    requested -> ready (worker round trip): ` +
-              `${trio(log.map((e) => e.ready - e.requested))}`);
+  console.log(`    requested -> received (worker round trip): ` +
+              `${trio(log.map((e) => e.received - e.requested))}`);
+  console.log(`    received -> due (the frame's margin; negative: it came after falling due): ` +
+              `${trio(log.map((e) => e.due - e.received))}, ` +
+              `${log.filter((e) => e.received > e.due).length} came after falling due`);
+  console.log(`    max(due, received) -> shown (the page's tick and the buffer fill): ` +
+              `${trio(log.map((e) => e.ready - Math.max(e.due, e.received)))}`);
   console.log(`    the page's main thread: ${p.long.length} tasks of 50 ms or more ` +
               `(${p.long.length ? `max ${f1(max(p.long))}, total ` +
                 `${f1(p.long.reduce((a, b) => a + b, 0))} ms` : 'none'})`);
@@ -294,10 +307,14 @@ try {
   };
   const decodeRender = opt['decode-render'] === '1';
   const decodeTick = opt['decode-tick'] || 'timer';
-  const pass = await decodePass(await openPlayer((decodeRender ? '' : '&render=0') +
-                                                 (decodeTick === 'timer' ? '&tick=timer' : '')));
+  const passes = [];
+  for (const ahead of (opt['decode-ahead'] || '3').split(',')) {
+    passes.push(await decodePass(await openPlayer((decodeRender ? '' : '&render=0') +
+                                                  (decodeTick === 'timer' ? '&tick=timer' : '') +
+                                                  `&ahead=${Number(ahead)}`)));
+  }
   if (only) {
-    printPass(pass);
+    for (const pass of passes) printPass(pass);
   } else {
     const player = await openPlayer('');
     const fps = await player.evaluate(() => window.t3dvTest.info.fps);
@@ -374,7 +391,7 @@ try {
                                ''));
     console.log(`shipped: t3dv_core.wasm + t3dv_core.js + t3dv.js ${core} bytes; with draco3d ` +
                 `and zstddec ${core + deps} bytes`);
-    printPass(pass);
+    for (const pass of passes) printPass(pass);
   }
 } finally {
   await browser.close();

@@ -4,7 +4,9 @@
 // bench/web_bench.mjs) does everything but the WebGL draw: the frames are decoded, received and
 // put into the scene's buffers at the file's fps, never drawn (nor uploaded to the GPU).
 // ?tick=timer advances the play clock also on a timer set to each position's due time, so that
-// frames are requested when due even where the page repaints seldom (software WebGL).
+// frames are shown when due even where the page repaints seldom (software WebGL). ?ahead=N: the
+// frames requested ahead of the play head, in frame intervals at 1x (default 3; 0: each frame is
+// requested only once it is due, the player before issue 22's pipeline, for comparison).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
@@ -13,6 +15,7 @@ import { canonicalDigest } from './t3dv.js';
 const params = new URLSearchParams(location.search);
 const drawing = params.get('render') !== '0';
 const timerTicks = params.get('tick') === 'timer';
+const aheadFrames = Math.max(0, Math.min(16, Number(params.get('ahead') ?? 3) | 0));
 const $ = (id) => document.getElementById(id);
 const ui = {
   canvas: $('canvas'), status: $('status'), error: $('error'), timeline: $('timeline'),
@@ -37,7 +40,9 @@ worker.onmessage = (e) => {
     return;
   }
   pending.delete(m.id);
-  if (m.type === 'error') p.reject(Object.assign(new Error(m.message), { status: m.status }));
+  if (m.type === 'error') {
+    p.reject(Object.assign(new Error(m.message), { status: m.status, fatal: !!m.fatal }));
+  }
   else p.resolve(m);
 };
 worker.onerror = (e) => showError(`decoder thread failed: ${e.message || 'could not start'}`);
@@ -81,15 +86,20 @@ function resize() {
 const st = {
   state: 'loading', error: null, info: null, levels: [0], timelines: {}, classes: null,
   labels: [], classCount: 0, textures: [], timeline: null, level: 0,
-  playing: false, posF: 0, shownPos: -1, requestedPos: -1, inflight: false, wantPos: null,
-  lastFrame: null, shownCount: 0, waiters: [], shownTimes: [],
+  playing: false, posF: 0, shownPos: -1, lastFrame: null, shownCount: 0, waiters: [],
+  shownTimes: [],
+  // The frame pipeline (see "frames" below): decoded frames waiting for their position (pos ->
+  // frame, or {error}), the requests on their way (pos -> token), how many replies are
+  // outstanding, the generation (changes on a seek or level change: older replies are dropped),
+  // the connectivity received (topology key -> {indices, uvs}).
+  queue: new Map(), asked: new Map(), outstanding: 0, gen: 1, topologies: new Map(),
   streamed: false, bytesPushed: 0, firstShownBytes: null, fileBytes: 0, streamDone: false,
   // Playback timing (t3dvTest.playStats): when each position fell due, frames shown while
   // playing, those shown more than one frame interval after they fell due, and positions
   // skipped (fell due but never shown: the player was behind).
   due: new Map(), played: 0, late: 0, skipped: 0, lastDuePos: -1,
-  // Per position shown while playing (t3dvTest.playLog): when it fell due, was requested and
-  // was ready here (received from the worker), and the worker's timings.
+  // Per position shown while playing (t3dvTest.playLog): when it fell due, was requested, was
+  // received from the worker and was shown (ready), and the worker's timings.
   log: [],
 };
 
@@ -161,6 +171,8 @@ async function openBuffer(buffer, name) {
 // Shows a file the worker has opened (whole, or a stream whose index has arrived).
 async function applyOpened(r) {
   st.info = r.info;
+  st.topologies.clear();
+  if (mesh) mesh.userData.topology = null;
   await makeMaterials(r.textures);
   applyMeta(r);
   fitted = false;
@@ -230,6 +242,8 @@ function materialFor(sub) {
 
 function setLevel(level) {
   st.level = level;
+  flush();
+  st.shownPos = -1;  // a position of the other timeline
   const tl = st.timelines[level];
   st.timeline = tl && tl.length ? tl : Uint32Array.from({ length: st.info.frameCount }, (_, i) => i);
   ui.seek.max = String(st.timeline.length - 1);
@@ -238,45 +252,135 @@ function setLevel(level) {
 }
 
 // --- frames ---------------------------------------------------------------------------------
-function requestPos(pos) {
-  if (st.state !== 'ready') return;
-  if (st.inflight) {
-    st.wantPos = pos;
-    return;
+// The pipeline: while playing, the frames of the current position and of the next ones in play
+// order (a window of `aheadFrames` frame intervals, wider at faster speeds, at most 16
+// positions) are requested from the worker ahead of the play head; each decoded frame waits in
+// st.queue until its position falls due and is shown then (present). Paused, only the current
+// position is wanted. At most the window + 2 requests are outstanding, so the queue and the
+// worker's backlog stay bounded; frames dropped from the window and the previous shown frame
+// hand their position and normal buffers back to the worker ('recycle'). A seek or a level
+// change flushes everything (a new generation: replies of older ones are dropped, and the
+// worker skips their queued requests); a speed or loop change only reshapes the window.
+const curPos = () => Math.max(0, Math.min(st.timeline.length - 1, Math.floor(st.posF)));
+
+function wanted() {
+  const n = st.timeline.length, pos = curPos(), out = [pos];
+  const w = st.playing ?
+    Math.min(n - 1, 16, Math.ceil(aheadFrames * Math.max(1, Number(ui.speed.value)))) : 0;
+  for (let k = 1; k <= w; ++k) {
+    let p = pos + k;
+    if (p >= n) {
+      if (!ui.loop.checked) break;
+      p -= n;
+    }
+    out.push(p);
   }
-  st.inflight = true;
-  st.requestedPos = pos;
+  return out;
+}
+
+function recycleFrame(f) {
+  const buffers = [];
+  if (f.positions && f.positions.byteLength) buffers.push(f.positions.buffer);
+  if (f.normals && f.normals.byteLength) buffers.push(f.normals.buffer);
+  if (buffers.length) worker.postMessage({ type: 'recycle', buffers }, buffers);
+}
+
+function flush() {
+  st.gen++;
+  worker.postMessage({ type: 'gen', gen: st.gen });  // the worker skips older requests from now
+  for (const f of st.queue.values()) recycleFrame(f);
+  st.queue.clear();
+  st.asked.clear();
+}
+
+// Requests what the window wants and is neither shown, queued nor on its way; drops the rest.
+function refill() {
+  if (st.state !== 'ready' || !st.timeline) return;
+  const want = wanted();
+  const keep = new Set(want);
+  for (const [p, f] of st.queue) {
+    if (!keep.has(p)) {
+      st.queue.delete(p);
+      recycleFrame(f);
+    }
+  }
+  for (const p of [...st.asked.keys()]) if (!keep.has(p)) st.asked.delete(p);
+  for (const p of want) {
+    if (st.outstanding >= want.length + 2) break;
+    if (p !== st.shownPos && !st.queue.has(p) && !st.asked.has(p)) ask(p);
+  }
+}
+
+function ask(pos) {
+  const token = {};
+  st.asked.set(pos, token);
+  st.outstanding++;
   const requested = performance.now();
   const frame = st.timeline[pos];
-  // When playing: the frame half a second ahead, for the worker to warm its keyframe cache.
+  // When playing: the frame half a second after this one, for the worker to warm its keyframe
+  // cache when it has nothing else to do.
   const n = st.timeline.length;
   const step = Math.max(1, Math.round(0.5 * st.info.fps * Number(ui.speed.value)));
   const aheadPos = pos + step < n ? pos + step : ui.loop.checked ? (pos + step) % n : null;
   const ahead = st.playing && aheadPos !== null ? st.timeline[aheadPos] : undefined;
-  request({ type: 'decode', frame, ahead })
-    .then((f) => show(pos, f, requested))
-    .catch((e) => showError(/ of |frame \d/.test(e.message) ? e.message :
-                                                            `frame ${frame}: ${e.message}`))
-    .finally(() => {
-      st.inflight = false;
-      if (st.wantPos !== null && st.state === 'ready') {
-        const p = st.wantPos;
-        st.wantPos = null;
-        if (p !== st.shownPos) requestPos(p);
-        else resolveWaiters(p);
-      }
-    });
+  request({ type: 'decode', frame, gen: st.gen, ahead })
+    .then((f) => received(pos, token, f, requested),
+          (e) => received(pos, token, { frame, error: e }, requested));
 }
 
-let topology = null;  // {key, indices, uvs} of the frames shown (worker.js sends it on change)
-let attrs = null;  // the shown geometry's position and normal attributes, refilled per frame
-function show(pos, f, requested) {
+function frameError(f) {
+  const e = f.error;
+  showError(/ of |frame \d/.test(e.message) ? e.message : `frame ${f.frame}: ${e.message}`);
+}
+
+function received(pos, token, f, requested) {
+  st.outstanding--;
+  if (f.indices) {
+    // Kept whether or not this frame is shown: the next frames of its topology come without.
+    st.topologies.delete(f.topology);
+    st.topologies.set(f.topology, { indices: f.indices, uvs: f.uvs });
+    if (st.topologies.size > 4) st.topologies.delete(st.topologies.keys().next().value);
+  }
+  const mine = st.asked.get(pos) === token;
+  if (mine) st.asked.delete(pos);
+  if (f.error && f.error.fatal) {
+    if (st.state === 'ready') frameError(f);  // the stream failed: at once, wherever it was
+    return;
+  }
+  if (!mine || f.stale || st.state !== 'ready') {
+    recycleFrame(f);
+  } else {
+    f.requested = requested;
+    f.received = performance.now();
+    st.queue.set(pos, f);
+    present();
+  }
+  refill();
+}
+
+// Shows the current position's frame if it has arrived.
+function present() {
+  if (st.state !== 'ready') return;
+  const pos = curPos();
+  if (pos === st.shownPos) {
+    resolveWaiters(pos);
+    return;
+  }
+  const f = st.queue.get(pos);
+  if (!f) return;  // on its way
+  st.queue.delete(pos);
+  if (f.error) frameError(f);
+  else show(pos, f);
+}
+
+function show(pos, f) {
   const ready = performance.now();
   const due = st.due.get(pos);
   if (due !== undefined) {
     if (st.log.length < 100000) {
-      st.log.push({ pos, frame: f.frame, keyframe: f.keyframe, due, requested, ready,
-                    decodeMs: f.decodeMs, workerMs: f.workerMs, load: f.load });
+      st.log.push({ pos, frame: f.frame, keyframe: f.keyframe, due, requested: f.requested,
+                    received: f.received, ready, decodeMs: f.decodeMs, workerMs: f.workerMs,
+                    load: f.load });
     }
     st.due.delete(pos);
     // Positions that fell due before this one and were never shown: dropped, so late.
@@ -289,15 +393,14 @@ function show(pos, f, requested) {
     st.played++;
     if (ready - due > 1000 / (st.info.fps * Number(ui.speed.value))) st.late++;
   }
-  const fresh = f.indices !== null;  // connectivity sent with this frame: a new geometry
-  if (fresh) topology = { key: f.topology, indices: f.indices, uvs: f.uvs };
-  if (!topology || topology.key !== f.topology) {
+  const t = st.topologies.get(f.topology);
+  if (!t) {
     showError(`frame ${f.frame}: its connectivity was not received`);
     return;
   }
-  f.indices = topology.indices;
-  f.uvs = topology.uvs;
-  if (mesh && !fresh && mesh.userData.topology === f.topology && !!f.normals === !!attrs.normal) {
+  f.indices = t.indices;
+  f.uvs = t.uvs;
+  if (mesh && mesh.userData.topology === f.topology && !!f.normals === !!attrs.normal) {
     // Same connectivity: the new positions and normals into the existing buffers.
     attrs.position.array.set(f.positions);
     attrs.position.needsUpdate = true;
@@ -344,6 +447,7 @@ function show(pos, f, requested) {
     controls.update();
     fitted = true;
   }
+  if (st.lastFrame && st.lastFrame !== f) recycleFrame(st.lastFrame);
   st.lastFrame = f;
   st.shownPos = pos;
   st.shownCount++;
@@ -364,12 +468,16 @@ function resolveWaiters(pos) {
   st.waiters = st.waiters.filter((w) => (w.pos === pos ? (w.resolve(), false) : true));
 }
 
+// Resolves once position `pos` is shown (or at once when a later seek replaces it).
 function seek(pos) {
   pos = Math.max(0, Math.min(st.timeline.length - 1, pos | 0));
-  st.posF = pos;
+  for (const w of st.waiters) w.resolve();
+  st.waiters = [];
   const done = new Promise((resolve) => st.waiters.push({ pos, resolve }));
-  if (pos === st.shownPos && !st.inflight) resolveWaiters(pos);
-  else requestPos(pos);
+  st.posF = pos;
+  flush();
+  present();
+  refill();
   return done;
 }
 
@@ -377,11 +485,13 @@ function setPlaying(on) {
   st.playing = on && st.state === 'ready';
   ui.play.textContent = st.playing ? 'pause' : 'play';
   if (st.playing && st.shownPos >= st.timeline.length - 1 && !ui.loop.checked) st.posF = 0;
+  refill();
 }
 
 let last = performance.now();
 let clockTimer = 0;
-// The play clock: advances the position, notes when it fell due, requests its frame.
+// The play clock: advances the position, notes when it fell due, shows its frame if it is there
+// and moves the window of requests on.
 function advance(now) {
   const dt = Math.max(0, Math.min(0.25, (now - last) / 1000));
   last = Math.max(last, now);
@@ -403,8 +513,9 @@ function advance(now) {
       if (st.lastDuePos >= 0 && pos > st.lastDuePos + 1) st.skipped += pos - st.lastDuePos - 1;
       if (st.due.size > 64) st.due.delete(st.due.keys().next().value);
       st.lastDuePos = pos;
+      present();
+      refill();
     }
-    if (pos !== st.requestedPos && pos !== st.wantPos) requestPos(pos);
   }
   if (timerTicks) {
     clearTimeout(clockTimer);
@@ -430,6 +541,8 @@ requestAnimationFrame(tick);
 
 // --- controls -------------------------------------------------------------------------------
 ui.play.onclick = () => setPlaying(!st.playing);
+ui.speed.onchange = () => refill();
+ui.loop.onchange = () => refill();
 ui.seek.oninput = () => seek(Number(ui.seek.value));
 ui.skim.onchange = () => {
   setLevel(Number(ui.skim.value));
@@ -534,9 +647,15 @@ window.t3dvTest = {
   /** Playback timing since resetPlayStats: frames shown while playing, those shown more than
    * one frame interval after they fell due, positions skipped. */
   get playStats() { return { played: st.played, late: st.late, skipped: st.skipped }; },
+  /** The frame pipeline now: decoded frames queued, requests outstanding, and the window (the
+   * positions wanted ahead of the current one). */
+  get pipeline() {
+    return { queued: st.queue.size, outstanding: st.outstanding,
+             window: st.timeline ? wanted().length - 1 : 0 };
+  },
   /** Per position shown while playing since resetPlayStats: {pos, frame, keyframe, due,
-   * requested, ready (performance.now() ms on this page), decodeMs (the decode call),
-   * workerMs (the worker's time for the request), load (a keyframe load)}. */
+   * requested, received, ready (shown; performance.now() ms on this page), decodeMs (the decode
+   * call), workerMs (the worker's time for the request), load (a keyframe load)}. */
   get playLog() { return st.log; },
   /** The worker's keyframe prefetches (decodes of the `ahead` hints) since the file opened. */
   prefetchLog: () => request({ type: 'prefetchLog' }).then((r) => r.log),

@@ -1,14 +1,22 @@
 // The player's decoder thread: owns the WASM decoder and the open file, answers the page's
 // requests in order, and transfers the decoded arrays: the frame is decoded in place (views
 // over the decoder's memory), its positions and normals copied once into buffers that are
-// transferred; its connectivity (indices, UVs) only when it differs from the last frame sent
-// (a new keyframe, or subdivision on or off), otherwise null with the same `topology` key.
+// transferred (buffers the page hands back with 'recycle' are reused); its connectivity
+// (indices, UVs) only when it differs from the last frame sent (a new keyframe, or subdivision
+// on or off), otherwise null with the same `topology` key.
 //
 // Requests:  {type: 'open', id, buffer, name}   -> {type: 'opened', id, info, ...}
-//            {type: 'decode', id, frame, ahead} -> {type: 'frame', id, frame, topology...}
-// `ahead` (optional) is a frame the play head reaches soon: decoded when the thread is idle and
-// thrown away, so that its keyframe is in the decoder's cache before it is needed (keyframe
-// loads are ~30x a cached frame's decode).
+//            {type: 'decode', id, frame, gen, ahead}
+//                                               -> {type: 'frame', id, frame, topology...}, or
+//                                                  {type: 'frame', id, stale: true} when a
+//                                                  request of a newer `gen` came meanwhile
+// `ahead` (optional) is a frame the play head reaches soon: decoded when no request is waiting
+// and thrown away, so that its keyframe is in the decoder's cache before it is needed (keyframe
+// loads are ~30x a cached frame's decode); a request that needs an uncached keyframe loads it.
+//            {type: 'gen', gen}                 (no reply: the page's generation changed, the
+//                                                  older requests still queued are stale)
+//            {type: 'recycle', buffers}         (no reply: transferred buffers of frames the
+//                                                  page is done with, for the next frames)
 //            {type: 'stream', id, name}         -> {type: 'opened', id, ...} once the index and
 //                                                  the textures have arrived
 //            {type: 'chunk', buffer}            (push stream bytes, in file order; no reply)
@@ -90,6 +98,31 @@ function opened(id) {
 let sentTopology = null;  // the topology key of the last frame sent
 const decodedKeyframes = new Set();  // keyframes this thread has decoded (frames or prefetch)
 let prefetchLog = [];
+
+// Buffers the page has finished with ({type: 'recycle'}), by byte length: a frame's positions
+// and normals are copied into one of these when one of the right size is at hand (no
+// allocation), else into a new one. At most 4 sizes of at most 4 buffers each are kept.
+const pool = new Map();
+function recycle(buffers) {
+  for (const b of buffers) {
+    if (!(b instanceof ArrayBuffer) || !b.byteLength) continue;
+    let list = pool.get(b.byteLength);
+    if (!list) {
+      if (pool.size >= 4) pool.delete(pool.keys().next().value);  // the oldest size
+      pool.set(b.byteLength, (list = []));
+    }
+    if (list.length < 4) list.push(b);
+  }
+}
+function copyOut(view) {
+  const list = pool.get(view.byteLength);
+  const b = list && list.pop();
+  if (!b) return view.slice();
+  const a = new view.constructor(b);
+  a.set(view);
+  return a;
+}
+
 function decode(id, frame) {
   const t0 = performance.now();
   const v = file.decode(frame, { normals: true, view: true });
@@ -99,7 +132,7 @@ function decode(id, frame) {
   const fresh = topology !== sentTopology;
   const f = {
     ...v, view: false, topology,
-    positions: v.positions.slice(), normals: v.normals ? v.normals.slice() : null,
+    positions: copyOut(v.positions), normals: v.normals ? copyOut(v.normals) : null,
     uvs: fresh && v.uvs ? v.uvs.slice() : null, indices: fresh ? v.indices.slice() : null,
   };
   sentTopology = topology;
@@ -117,31 +150,38 @@ function decode(id, frame) {
                 label: c ? c.label : null, load, workerMs: performance.now() - t0 }, transfer);
 }
 
-let prefetchTimer = 0;
+// The keyframe prefetch: the latest `ahead` hint, decoded (its keyframe loaded) only when no
+// request is waiting, one frame per task, so that a frame request arriving meanwhile waits at
+// most for one keyframe load.
+let prefetchFrame = null;
 const prefetched = new Set();
-function schedulePrefetch(frame) {
-  clearTimeout(prefetchTimer);
-  if (frame === undefined || frame === null || prefetched.has(frame)) return;
-  prefetchTimer = setTimeout(() => {
-    try {
-      if (file && frame < file.info.frameCount && (!file.streaming || file.ready(frame))) {
-        const v = file.decode(frame, { normals: false, view: true });
-        const load = !decodedKeyframes.has(v.keyframe);
-        decodedKeyframes.add(v.keyframe);
-        if (prefetchLog.length < 100000) {
-          prefetchLog.push({ frame, keyframe: v.keyframe, ms: v.decodeMs, load });
-        }
-        prefetched.add(frame);
-        if (prefetched.size > 64) prefetched.clear();
-      }
-    } catch {
-      // A damaged frame is reported when it is displayed.
+function prefetchWanted() {
+  try {
+    return file !== null && prefetchFrame !== null && !prefetched.has(prefetchFrame) &&
+           prefetchFrame < file.info.frameCount && (!file.streaming || file.ready(prefetchFrame));
+  } catch {
+    return false;  // a stream that ended short: the frame's request reports it
+  }
+}
+function prefetchOne() {
+  const frame = prefetchFrame;
+  prefetchFrame = null;
+  try {
+    const v = file.decode(frame, { normals: false, view: true });
+    const load = !decodedKeyframes.has(v.keyframe);
+    decodedKeyframes.add(v.keyframe);
+    if (prefetchLog.length < 100000) {
+      prefetchLog.push({ frame, keyframe: v.keyframe, ms: v.decodeMs, load });
     }
-  }, 0);
+    prefetched.add(frame);
+    if (prefetched.size > 64) prefetched.clear();
+  } catch {
+    // A damaged frame is reported when it is requested.
+  }
 }
 
 let streamId = 0;  // the pending 'stream' request, until 'opened'
-let waiting = null;  // a decode request whose frame has not arrived
+let waiting = [];  // decode requests whose frames have not arrived, in order
 function afterPush() {
   if (streamId && file.info && opened(streamId)) streamId = 0;
   if (!streamId && !metaSent) {
@@ -152,22 +192,54 @@ function afterPush() {
       postMessage({ type: 'meta', ...rest }, transfer);
     }
   }
-  if (waiting && file.ready(waiting.frame)) {
-    const w = waiting;
-    waiting = null;
-    decode(w.id, w.frame);
+  while (waiting.length && file && file.ready(waiting[0].frame)) {
+    const w = waiting.shift();
+    if (w.gen < latestGen) stale(w.id);
+    else decode(w.id, w.frame);
   }
 }
 
-// Requests are handled strictly in order (chunks may arrive while the decoder still loads).
-let chain = Promise.resolve();
+// Requests wait in `inbox` and are handled in order, one per task (chunks may arrive while the
+// decoder still loads); prefetch work runs only when the inbox is empty. A decode request
+// carries the page's generation `gen` (it changes on a seek or a skim level change): one older
+// than the newest seen when its turn comes is answered {type: 'frame', id, stale: true}
+// without decoding, so that a run of seeks costs one decode, not one each.
+const inbox = [];
+let latestGen = 0;
+let pumping = false;
+const wake = new MessageChannel();  // a task per step (setTimeout(0) is clamped when nested)
+wake.port1.onmessage = () => pump();
+function schedule() {
+  if (!pumping) {
+    pumping = true;
+    wake.port2.postMessage(0);
+  }
+}
 self.onmessage = (e) => {
-  clearTimeout(prefetchTimer);
-  chain = chain.then(() => handle(e.data));
+  const msg = e.data;
+  if (msg.type === 'recycle') {
+    recycle(msg.buffers);
+    return;
+  }
+  if ((msg.type === 'decode' || msg.type === 'gen') && msg.gen > latestGen) latestGen = msg.gen;
+  if (msg.type === 'gen') return;
+  inbox.push(msg);
+  schedule();
 };
+async function pump() {
+  if (inbox.length) {
+    await handle(inbox.shift());
+  } else if (prefetchWanted()) {
+    prefetchOne();
+  } else {
+    pumping = false;
+    return;
+  }
+  wake.port2.postMessage(0);
+}
+const stale = (id) => postMessage({ type: 'frame', id, stale: true });
 
 async function handle(msg) {
-  clearTimeout(prefetchTimer);
   if (msg.type === 'chunk' || msg.type === 'end') {
     try {
       await ready;
@@ -178,9 +250,9 @@ async function handle(msg) {
       if (msg.type === 'end' && streamId) file.loadInfo();  // throws: no index
       if (msg.type === 'end' && streamId) throw new Error('truncated: textures missing');
     } catch (err) {
-      const id = streamId || (waiting && waiting.id) || 0;
+      const id = streamId || (waiting.length && waiting[0].id) || 0;
       streamId = 0;
-      waiting = null;
+      waiting = [];
       if (file) file.close();
       file = null;
       postMessage({ type: 'error', id, request: msg.type, fatal: true,
@@ -191,26 +263,23 @@ async function handle(msg) {
   }
   try {
     const t3dv = await ready;
-    if (msg.type === 'open') {
+    if (msg.type === 'open' || msg.type === 'stream') {
       if (file) file.close();
       file = null;
       prefetched.clear();
-      decodedKeyframes.clear();
-      prefetchLog = [];
-      sentTopology = null;
-      file = t3dv.open(new Uint8Array(msg.buffer), { name: msg.name });
-      opened(msg.id);
-    } else if (msg.type === 'stream') {
-      if (file) file.close();
-      file = null;
-      prefetched.clear();
+      prefetchFrame = null;
       decodedKeyframes.clear();
       prefetchLog = [];
       metaSent = false;
-      waiting = null;
+      waiting = [];
       sentTopology = null;
-      file = t3dv.openStream({ name: msg.name });
-      streamId = msg.id;
+      if (msg.type === 'open') {
+        file = t3dv.open(new Uint8Array(msg.buffer), { name: msg.name });
+        opened(msg.id);
+      } else {
+        file = t3dv.openStream({ name: msg.name });
+        streamId = msg.id;
+      }
     } else if (msg.type === 'prefetchLog') {
       postMessage({ type: 'prefetchLog', id: msg.id, log: prefetchLog });
     } else if (msg.type === 'memory') {
@@ -218,12 +287,16 @@ async function handle(msg) {
                     draco: decoder.m.t3dvDraco.HEAPU8.length });
     } else if (msg.type === 'decode') {
       if (!file) throw new Error('no file open');
-      if (file.streaming && !file.ready(msg.frame)) {
-        waiting = { id: msg.id, frame: msg.frame };
+      if (msg.gen < latestGen) {
+        stale(msg.id);
+        return;
+      }
+      if (msg.ahead !== undefined && msg.ahead !== null) prefetchFrame = msg.ahead;
+      if (file.streaming && (waiting.length || !file.ready(msg.frame))) {
+        waiting.push({ id: msg.id, frame: msg.frame, gen: msg.gen });
         return;
       }
       decode(msg.id, msg.frame);
-      schedulePrefetch(msg.ahead);
     }
   } catch (err) {
     postMessage({ type: 'error', id: msg.id, request: msg.type,

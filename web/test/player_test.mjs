@@ -8,6 +8,10 @@
 // - the clip plays: the frame counter advances, the canvas is not blank (pixel statistics);
 // - frame k's geometry digest in the page (window.t3dvTest.digest) equals the C decoder's
 //   (t3dv_c_decode → PLY → conformance/lib/canon.py), reached by sequential play and by a seek;
+// - the frame pipeline (frames requested ahead of the play head, buffers recycled): while
+//   playing through a loop its queue and outstanding requests stay within their bounds, the
+//   frame shown after playing and after a burst of seeks (not awaited) has the C decoder's
+//   digest;
 // - a damaged file, a newer major version and a failed fetch show their error text.
 import { copyFileSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -75,7 +79,27 @@ try {
         `at timeline position ${later[0]} of ${frames})`);
   const text = await page.$eval('#frame', (e) => e.textContent);
   check(/^\d+ \(\d+\/\d+\)$/.test(text), `the page shows the frame number ("${text}")`);
+  // Through the loop's end and on (the queue wraps): its bounds sampled meanwhile.
+  const bounds = await page.evaluate(async (n) => {
+    const t = window.t3dvTest;
+    const start = t.shownCount, worst = { queued: 0, outstanding: 0, window: 0 };
+    const t0 = performance.now();
+    while (t.shownCount < start + n + 10 && performance.now() - t0 < 30000) {
+      const q = t.pipeline;
+      for (const k of Object.keys(worst)) worst[k] = Math.max(worst[k], q[k]);
+      await new Promise((r) => setTimeout(r, 5));
+    }
+    return { ...worst, shown: t.shownCount - start };
+  }, frames);
+  check(bounds.queued <= bounds.window + 1 && bounds.outstanding <= bounds.window + 3 &&
+        bounds.window >= 1,
+        `while playing ${bounds.shown} frames: at most ${bounds.queued} decoded frames queued ` +
+        `and ${bounds.outstanding} requests outstanding (window ${bounds.window} positions ahead)`);
   await page.evaluate(() => window.t3dvTest.pause());
+  const played = await page.evaluate(() => window.t3dvTest.shown);
+  const playedDigest = await page.evaluate(() => window.t3dvTest.digest());
+  check(playedDigest === nativeDigest(played.frame),
+        `after playing, the frame shown (${played.frame}) has the C decoder's digest`);
   const px = await page.evaluate(() => window.t3dvTest.pixelStats());
   if (process.env.T3DV_SCREENSHOT) await page.screenshot({ path: process.env.T3DV_SCREENSHOT });
   check(px.nonBackground > 0.02 && px.std > 4,
@@ -94,6 +118,17 @@ try {
   await page.evaluate((p) => window.t3dvTest.seek(p), k);
   const seekDigest = await page.evaluate(() => window.t3dvTest.digest());
   check(seekDigest === seqDigest, `frame ${k} after a seek: ${seekDigest.slice(0, 16)}…`);
+  // A burst of seeks, only the last awaited: the earlier ones' requests are dropped.
+  const burst = await page.evaluate(async (n) => {
+    const t = window.t3dvTest;
+    let last = null;
+    for (let i = 1; i <= 10; ++i) last = t.seek((i * 7) % n);
+    await last;
+    return t.shown;
+  }, frames);
+  const burstDigest = await page.evaluate(() => window.t3dvTest.digest());
+  check(burst.pos === (10 * 7) % frames && burstDigest === nativeDigest(burst.frame),
+        `after a burst of 10 seeks: position ${burst.pos}, the C decoder's digest`);
   const n0 = nativeDigest(0);
   await page.evaluate(() => window.t3dvTest.seek(0));
   check(await page.evaluate(() => window.t3dvTest.digest()) === n0, 'frame 0 after a seek back');
