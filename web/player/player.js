@@ -373,6 +373,7 @@ function present() {
   else show(pos, f);
 }
 
+let attrs = null;  // the shown geometry's position and normal attributes, refilled per frame
 function show(pos, f) {
   const ready = performance.now();
   const due = st.due.get(pos);
