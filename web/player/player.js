@@ -483,10 +483,17 @@ function seek(pos) {
 }
 
 function setPlaying(on) {
+  const started = !st.playing && on && st.state === 'ready';
   st.playing = on && st.state === 'ready';
   ui.play.textContent = st.playing ? 'pause' : 'play';
   if (st.playing && st.shownPos >= st.timeline.length - 1 && !ui.loop.checked) st.posF = 0;
   refill();
+  if (started) {
+    // The clock starts now: the time since the last tick (a repaint interval, or much more
+    // where the page repaints seldom) is not played, or the first positions would be skipped.
+    last = performance.now();
+    advance(last);
+  }
 }
 
 let last = performance.now();

@@ -227,13 +227,20 @@ self.onmessage = (e) => {
   schedule();
 };
 async function pump() {
-  if (inbox.length) {
-    await handle(inbox.shift());
-  } else if (prefetchWanted()) {
-    prefetchOne();
-  } else {
-    pumping = false;
-    return;
+  try {
+    if (inbox.length) {
+      await handle(inbox.shift());
+    } else if (prefetchWanted()) {
+      prefetchOne();
+    } else {
+      pumping = false;
+      return;
+    }
+  } catch (err) {
+    // handle() answers its own failures; this is a bug in this thread. Report it and go on, so
+    // that one exception does not leave `pumping` set and the thread deaf to every request.
+    postMessage({ type: 'error', id: 0, message: `decoder thread: ${err && err.message || err}`,
+                  status: null });
   }
   wake.port2.postMessage(0);
 }
