@@ -150,6 +150,23 @@ function printPass(p) {
   console.log(`  shown on the page within one interval of falling due: ${onTime}; more than one ` +
               `interval late: ${log.length - onTime} (player's own count ${p.stats.late}); ` +
               `never ready (skipped, the player behind): ${p.n - log.length}`);
+  if (log.length < p.n) {
+    // Where the skipped positions are, and the play clock's step over them (the time between
+    // the due times of the positions shown either side): a step of two intervals or more is a
+    // clock tick that came late (the page's main thread), a short one a frame that did not.
+    const byPos = new Map(log.map((e) => [e.pos, e]));
+    const skipped = [];
+    for (let pos = 0; pos < p.n && skipped.length < 10; ++pos) {
+      if (byPos.has(pos)) continue;
+      let a = pos - 1, b = pos + 1;
+      while (a >= 0 && !byPos.has(a)) --a;
+      while (b < p.n && !byPos.has(b)) ++b;
+      const step = a >= 0 && b < p.n ?
+        `, clock step ${f1(byPos.get(b).due - byPos.get(a).due)} ms from ${a} to ${b}` : '';
+      skipped.push(`${pos}${step}`);
+    }
+    console.log(`    skipped positions (the first 10): ${skipped.join('; ')}`);
+  }
   console.log(`  lateness (shown - due), ms: ${trio(late)}; against the wall-clock schedule: ` +
               `p99 ${f2(q(wall, 0.99))}, max ${f2(max(wall))}`);
   console.log(`    requested -> received (worker round trip): ` +
