@@ -37,6 +37,17 @@ if(T3DV_WEB_ENABLED)
                    --vector ${PROJECT_SOURCE_DIR}/conformance/vectors/single_mesh.t3dv)
   set_tests_properties(web.oom PROPERTIES LABELS "web" TIMEOUT 120)
 endif()
+# web.lint: the page, its worker, the JS module and the Node scripts through the pinned ESLint
+# (eslint.config.js): an undeclared name in the player shows in no other test until its line runs.
+if(T3DV_WEB_ENABLED)
+  add_test(NAME web.lint
+           COMMAND ${T3DV_NODE} ${PROJECT_BINARY_DIR}/web-deps/node_modules/eslint/bin/eslint.js
+                   --max-warnings 0 web/player web/t3dv.js web/decode.mjs web/serve.mjs web/test
+                   bench/web_bench.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(web.lint PROPERTIES LABELS "web" TIMEOUT 120)
+endif()
+
 # web.types: web/t3dv.d.ts type-checks a typed example (web/test/types/example.ts) with the
 # pinned TypeScript compiler (tsc --strict --noEmit).
 if(T3DV_WEB_ENABLED)
