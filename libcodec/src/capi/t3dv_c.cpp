@@ -239,6 +239,35 @@ t3dv_status guarded(t3dv_decoder* d, F&& body) {
   }
 }
 
+// What an entry point needs of the decoder before its own argument checks.
+enum class Needs {
+  kInput,       // an open input (else need_input)
+  kIndex,       // an open input whose index has arrived (else need_index)
+  kDictionary,  // that, and the stored dictionary loaded (else the load's status)
+  kFrame,       // a decoded frame (else need_frame)
+};
+
+// The preamble of the entry points on an open decoder: a null handle is
+// T3DV_ERROR_INVALID_ARGUMENT (there is nowhere to keep a message), then what `needs` asks for,
+// in the order above, then `body` (returning t3dv_status); all of it guarded.
+template <typename F>
+t3dv_status entry(t3dv_decoder* d, Needs needs, F&& body) {
+  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
+  return guarded(d, [&]() -> t3dv_status {
+    if (needs == Needs::kFrame) {
+      if (!d->has_frame) return d->need_frame();
+      return body();
+    }
+    if (!d->dec) return d->need_input();
+    if (needs != Needs::kInput && d->waiting_for_index()) return d->need_index();
+    if (needs == Needs::kDictionary) {
+      const Status s = d->load_dictionary();
+      if (!s.ok()) return d->fail(s);
+    }
+    return body();
+  });
+}
+
 bool has_nonzero(const void* p, std::size_t from, std::size_t to) {
   const auto* b = static_cast<const unsigned char*>(p);
   for (std::size_t i = from; i < to; ++i)
@@ -505,9 +534,7 @@ t3dv_status t3dv_decoder_push_end(t3dv_decoder* d) {
 }
 
 t3dv_status t3dv_frame_ready(t3dv_decoder* d, uint32_t frame) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->dec) return d->need_input();
+  return entry(d, Needs::kInput, [&]() -> t3dv_status {
     const Status s = d->dec->ready(t3dv::FrameIndex(frame));
     if (!s.ok()) return d->fail(d->in_file(s));
     return d->ok();
@@ -516,10 +543,8 @@ t3dv_status t3dv_frame_ready(t3dv_decoder* d, uint32_t frame) {
 
 t3dv_status t3dv_prefetch(t3dv_decoder* d, uint32_t first_frame, uint32_t count,
                           uint32_t* decoded) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (decoded) *decoded = 0;
-    if (!d->dec) return d->need_input();
+  if (d && decoded) *decoded = 0;
+  return entry(d, Needs::kInput, [&]() -> t3dv_status {
     auto r = d->dec->prefetch(t3dv::FrameIndex(first_frame), count);
     if (!r.ok()) return d->fail(d->in_file(r.status()));
     if (decoded) *decoded = *r;
@@ -536,10 +561,7 @@ void t3dv_decoder_close(t3dv_decoder* d) {
 }
 
 t3dv_status t3dv_get_file_info(t3dv_decoder* d, t3dv_file_info* info) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->dec) return d->need_input();
-    if (d->waiting_for_index()) return d->need_index();
+  return entry(d, Needs::kIndex, [&]() -> t3dv_status {
     if (!info || info->struct_size < sizeof(t3dv_file_info))
       return d->fail(StatusCode::kInvalidArgument, "file_info: NULL or struct_size too small");
     const std::uint32_t size = info->struct_size;
@@ -572,10 +594,8 @@ double t3dv_fps(const t3dv_decoder* d) {
 
 t3dv_status t3dv_decode_frame(t3dv_decoder* d, uint32_t frame, uint32_t flags,
                               t3dv_frame_info* info) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    d->has_frame = false;
-    if (!d->dec) return d->need_input();
+  if (d) d->has_frame = false;
+  return entry(d, Needs::kInput, [&]() -> t3dv_status {
     if (flags & ~T3DV_DECODE_NORMALS)
       return d->fail(StatusCode::kInvalidArgument, "decode_frame: unknown flags");
     if (info && info->struct_size < sizeof(t3dv_frame_info))
@@ -619,9 +639,7 @@ t3dv_status t3dv_decode_frame(t3dv_decoder* d, uint32_t frame, uint32_t flags,
 
 t3dv_status t3dv_copy_attribute(t3dv_decoder* d, t3dv_attribute attribute, void* dst,
                                 size_t dst_bytes, size_t stride) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->has_frame) return d->need_frame();
+  return entry(d, Needs::kFrame, [&]() -> t3dv_status {
     const t3dv::DecodedFrame& f = d->frame;
     switch (attribute) {
       case T3DV_ATTRIBUTE_POSITIONS:
@@ -649,9 +667,7 @@ t3dv_status t3dv_copy_attribute(t3dv_decoder* d, t3dv_attribute attribute, void*
 }
 
 t3dv_status t3dv_copy_submeshes(t3dv_decoder* d, t3dv_submesh* dst, size_t capacity) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->has_frame) return d->need_frame();
+  return entry(d, Needs::kFrame, [&]() -> t3dv_status {
     if (capacity < d->submeshes.size() || (!dst && !d->submeshes.empty()))
       return d->fail(StatusCode::kInvalidArgument,
                      "copy_submeshes: " + std::to_string(d->submeshes.size()) +
@@ -663,9 +679,7 @@ t3dv_status t3dv_copy_submeshes(t3dv_decoder* d, t3dv_submesh* dst, size_t capac
 }
 
 t3dv_status t3dv_get_frame_view(t3dv_decoder* d, t3dv_frame_view* view) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->has_frame) return d->need_frame();
+  return entry(d, Needs::kFrame, [&]() -> t3dv_status {
     if (!view || view->struct_size < sizeof(t3dv_frame_view))
       return d->fail(StatusCode::kInvalidArgument, "frame_view: NULL or struct_size too small");
     const t3dv::DecodedFrame& f = d->frame;
@@ -685,10 +699,7 @@ t3dv_status t3dv_get_frame_view(t3dv_decoder* d, t3dv_frame_view* view) {
 }
 
 t3dv_status t3dv_get_texture(t3dv_decoder* d, uint32_t texture, t3dv_texture* out) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->dec) return d->need_input();
-    if (d->waiting_for_index()) return d->need_index();
+  return entry(d, Needs::kIndex, [&]() -> t3dv_status {
     if (!out || out->struct_size < sizeof(t3dv_texture))
       return d->fail(StatusCode::kInvalidArgument, "get_texture: NULL or struct_size too small");
     auto t = d->dec->texture(texture);
@@ -707,10 +718,7 @@ t3dv_status t3dv_get_texture(t3dv_decoder* d, uint32_t texture, t3dv_texture* ou
 }
 
 t3dv_status t3dv_get_dictionary_info(t3dv_decoder* d, t3dv_dictionary_info* info) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->dec) return d->need_input();
-    if (d->waiting_for_index()) return d->need_index();
+  return entry(d, Needs::kIndex, [&]() -> t3dv_status {
     if (!info || info->struct_size < sizeof(t3dv_dictionary_info))
       return d->fail(StatusCode::kInvalidArgument,
                      "dictionary_info: NULL or struct_size too small");
@@ -728,12 +736,7 @@ t3dv_status t3dv_get_dictionary_info(t3dv_decoder* d, t3dv_dictionary_info* info
 
 t3dv_status t3dv_get_frame_class(t3dv_decoder* d, uint32_t frame, uint32_t* class_id,
                                  uint32_t* label) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->dec) return d->need_input();
-    if (d->waiting_for_index()) return d->need_index();
-    const Status s = d->load_dictionary();
-    if (!s.ok()) return d->fail(s);
+  return entry(d, Needs::kDictionary, [&]() -> t3dv_status {
     if (frame >= d->frame_class.size())
       return d->fail(StatusCode::kInvalidArgument, "frame_class: frame " + std::to_string(frame) +
                                                        " of " +
@@ -746,12 +749,7 @@ t3dv_status t3dv_get_frame_class(t3dv_decoder* d, uint32_t frame, uint32_t* clas
 }
 
 t3dv_status t3dv_get_class_label(t3dv_decoder* d, uint32_t class_id, uint32_t* label) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->dec) return d->need_input();
-    if (d->waiting_for_index()) return d->need_index();
-    const Status s = d->load_dictionary();
-    if (!s.ok()) return d->fail(s);
+  return entry(d, Needs::kDictionary, [&]() -> t3dv_status {
     if (class_id >= d->class_label.size())
       return d->fail(StatusCode::kInvalidArgument, "class_label: class " +
                                                        std::to_string(class_id) + " of " +
@@ -772,10 +770,7 @@ const char* t3dv_label_text(t3dv_decoder* d, uint32_t label) {
 }
 
 t3dv_status t3dv_get_skim_levels(t3dv_decoder* d, const uint32_t** levels, size_t* count) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->dec) return d->need_input();
-    if (d->waiting_for_index()) return d->need_index();
+  return entry(d, Needs::kIndex, [&]() -> t3dv_status {
     if (!levels || !count) return d->fail(StatusCode::kInvalidArgument, "skim_levels: NULL");
     const Status s = d->load_skims();
     if (!s.ok()) return d->fail(s);
@@ -788,10 +783,7 @@ t3dv_status t3dv_get_skim_levels(t3dv_decoder* d, const uint32_t** levels, size_
 t3dv_status t3dv_get_skim_timeline(t3dv_decoder* d, uint32_t level, const uint32_t** timeline,
                                    size_t* timeline_count, const uint32_t** stored,
                                    size_t* stored_count) {
-  if (!d) return T3DV_ERROR_INVALID_ARGUMENT;
-  return guarded(d, [&]() -> t3dv_status {
-    if (!d->dec) return d->need_input();
-    if (d->waiting_for_index()) return d->need_index();
+  return entry(d, Needs::kIndex, [&]() -> t3dv_status {
     if (!timeline || !timeline_count)
       return d->fail(StatusCode::kInvalidArgument, "skim_timeline: NULL");
     const Status s = d->load_skims();
