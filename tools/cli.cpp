@@ -152,9 +152,13 @@ Status check_output_writable(const std::string& output) {
 
 Result<std::vector<std::string>> capture_input_files(const std::string& capture_path) {
   T3DV_ASSIGN_OR_RETURN(const Capture capture, open_capture(capture_path, 25.0));
+  return capture_input_files(capture);
+}
+
+std::vector<std::string> capture_input_files(const Capture& capture) {
   std::vector<std::string> files = capture.frame_paths;
   std::error_code ec;
-  if (fs::is_regular_file(capture_path, ec)) files.push_back(capture_path);  // a list or a mesh
+  if (fs::is_regular_file(capture.source, ec)) files.push_back(capture.source);  // a list or a mesh
   if (!capture.labels_path.empty()) files.push_back(capture.labels_path);
   std::set<fs::path> dirs;
   for (const std::string& f : capture.frame_paths) dirs.insert(fs::path(f).parent_path());

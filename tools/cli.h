@@ -75,8 +75,10 @@ Status check_output_not_input(const std::string& output, const std::vector<std::
 Status check_output_writable(const std::string& output);
 
 /// The files a capture's encode reads: its frames, labels.json, and the material and image
-/// files beside the frames (their textures).
+/// files beside the frames (their textures). Opens the capture (open_capture) to list them.
 Result<std::vector<std::string>> capture_input_files(const std::string& capture_path);
+/// The same for a capture already open: `capture.source` as open_capture was given it.
+std::vector<std::string> capture_input_files(const Capture& capture);
 
 /// The files reading `path` means: a capture's (capture_input_files) for a capture directory,
 /// a frame list (itself included) or a mesh; otherwise `path` itself. Files are told apart by

@@ -27,13 +27,13 @@ nlohmann::json finite_or_null(double v) {
 /// Before any work: the output replaces no input (a frame, its material or texture, the
 /// labels, the analysis). That its directory takes a new file is encode_capture's own first
 /// check (before any work too, with the message check_output_writable gives), so the directory
-/// is probed once.
-int check_encode_paths(const EncodeCli& o) {
-  auto inputs = capture_input_files(o.input);
-  if (!inputs.ok()) return fail("encode", inputs.status());
+/// is probed once. The inputs are listed from `capture`, the one run_encode opened, so the
+/// capture is opened and read once.
+int check_encode_paths(const EncodeCli& o, const Capture& capture) {
+  std::vector<std::string> inputs = capture_input_files(capture);
   for (const std::string& extra : {o.encoder.analysis_path, o.encoder.labels_path})
-    if (!extra.empty()) inputs->push_back(extra);
-  if (const Status s = check_output_not_input(o.output, *inputs); !s.ok())
+    if (!extra.empty()) inputs.push_back(extra);
+  if (const Status s = check_output_not_input(o.output, inputs); !s.ok())
     return usage_error("encode", s);
   return kExitOk;
 }
@@ -41,7 +41,7 @@ int check_encode_paths(const EncodeCli& o) {
 int run_encode(EncodeCli& o, const CommonOptions& common) {
   auto capture = open_capture(o.input, common.fps);
   if (!capture.ok()) return fail("encode", capture.status());
-  if (const int code = check_encode_paths(o); code != kExitOk) return code;
+  if (const int code = check_encode_paths(o, *capture); code != kExitOk) return code;
   o.encoder.threads = common.threads;
   std::unique_ptr<Progress> bar;
   std::string stage;
