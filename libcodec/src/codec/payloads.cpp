@@ -3,6 +3,7 @@
 // frames: bone ids, weight bytes and residual bytes of neighbouring vertices (Draco's traversal
 // order is spatially coherent) sit next to each other, which is what zstd compresses well.
 #include <cmath>
+#include <limits>
 #include <string>
 #include <tuple>
 
@@ -14,6 +15,9 @@ namespace t3dv {
 
 using namespace byte_codec;
 namespace f = format;
+
+// SKIN stores bone ids as u8 planes (format.h), so the profile's bone bound must fit them.
+static_assert(f::BaselineProfile::max_bones - 1 <= std::numeric_limits<std::uint8_t>::max());
 
 namespace {
 
@@ -73,9 +77,10 @@ Result<SkinBinding> parse_skin_chunk(std::span<const std::uint8_t> p, std::uint3
   const std::uint32_t weight_bits = r.u32();
   const std::uint32_t packed_bytes = r.u32();
   if (bones == 0) return corrupt(at(0, "SKIN has no bones"));
-  if (bones > limits.max_bones || bones > 256)
-    return limit_exceeded(at(0, "SKIN has " + std::to_string(bones) + " bones, limit " +
-                                    std::to_string(std::min(limits.max_bones, 256u))));
+  if (bones > limits.max_bones || bones > f::BaselineProfile::max_bones)
+    return limit_exceeded(
+        at(0, "SKIN has " + std::to_string(bones) + " bones, limit " +
+                  std::to_string(std::min(limits.max_bones, f::BaselineProfile::max_bones))));
   if (n != vertex_count)
     return corrupt(at(4, "SKIN binds " + std::to_string(n) + " vertices, its keyframe has " +
                              std::to_string(vertex_count)));

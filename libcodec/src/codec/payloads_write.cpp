@@ -53,9 +53,9 @@ Result<std::vector<std::uint8_t>> pack_values(std::span<const std::int32_t> valu
 Result<std::vector<std::uint8_t>> encode_skin_chunk(const SkinBinding& b) {
   if (Status s = validate_skin_binding(b, b.vertex_count()); !s.ok())
     return invalid_argument(s.message());
-  if (b.bone_count() == 0 || b.bone_count() > 256)
-    return invalid_argument("skin binding with " + std::to_string(b.bone_count()) +
-                            " bones (1..256 allowed)");
+  if (b.bone_count() == 0 || b.bone_count() > f::BaselineProfile::max_bones)
+    return invalid_argument("skin binding with " + std::to_string(b.bone_count()) + " bones (1.." +
+                            std::to_string(f::BaselineProfile::max_bones) + " allowed)");
   const std::size_t n = b.vertex_count();
   // Slot 0's weight is implied (2^15 minus the others): 10 planes instead of 12, 39 % fewer
   // bytes on the sample's keyframes.

@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "t3dv/format.h"
 #include "t3dv/mesh.h"
 #include "t3dv/status.h"
 
@@ -27,10 +28,11 @@ struct KeyframeEncodeOptions {
 Result<std::vector<std::uint8_t>> encode_keyframe_mesh(const Mesh& mesh,
                                                        const KeyframeEncodeOptions& options = {});
 
-/// Bounds applied to a keyframe bitstream before and after Draco decodes it.
+/// Bounds applied to a keyframe bitstream before and after Draco decodes it. The defaults are
+/// the baseline profile's (format.h), with as many triangles per vertex as the decoder allows.
 struct KeyframeLimits {
-  std::uint32_t max_vertices = 2'000'000;
-  std::uint32_t max_triangles = 4'000'000;
+  std::uint32_t max_vertices = format::BaselineProfile::max_vertices_per_keyframe;
+  std::uint32_t max_triangles = 2 * format::BaselineProfile::max_vertices_per_keyframe;
   std::uint32_t material_count = 65535;  ///< material ids must be < this
 };
 
