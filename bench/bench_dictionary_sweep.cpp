@@ -281,6 +281,186 @@ Result<Sample> sample(std::uint64_t seed, const Args& args, const std::filesyste
   return s;
 }
 
+/// What every stage of the recognition benchmark reads: the two samples, the dictionary learned
+/// on the first and the memoised dissimilarities within and between them.
+struct RecognitionRun {
+  const Args& a;
+  const Sample& train;
+  const Sample& test;
+  const CachedOracle& oracle;  ///< within the training sample
+  const Dictionary& dict;
+  const CrossOracle& x;  ///< test frames against training frames, and against each other
+  std::uint32_t n = 0;   ///< frames per sample
+  std::uint32_t k = 0;   ///< dictionary classes
+
+  /// "accuracy (no-blend accuracy)" of `ok` right frames of n and `okb` of the `nb` outside
+  /// blend-ins.
+  std::string frac(std::uint32_t ok, std::uint32_t okb, std::uint32_t nb) const {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.3f (no-blend %.3f)", double(ok) / n,
+                  nb ? double(okb) / nb : 0.0);
+    return std::string(buf);
+  }
+};
+
+/// Exhaustive reference: the leader rule's scan in creation order, first match wins.
+void print_exhaustive_leader_rule(const RecognitionRun& run) {
+  const std::uint32_t n = run.n;
+  std::uint64_t calls = 0;
+  std::uint32_t ok = 0, okb = 0, nb = 0, none = 0;
+  for (std::uint32_t t = 0; t < n; ++t) {
+    std::uint64_t sc = 0;
+    auto c = class_of_shape(
+        run.dict, [&](FrameIndex leader) { return run.x.cross(t, leader.value()); }, &sc);
+    calls += sc;
+    bool right = false;
+    if (c.ok() && c->has_value())
+      right = run.dict.classes[c->value().value()].label == run.test.labels[t];
+    else
+      ++none;
+    ok += right;
+    if (!run.test.blend[t]) ++nb, okb += right;
+  }
+  std::printf(
+      "exhaustive leader rule: accuracy %s, %.1f SIM calls/frame (of %u classes), %u frames "
+      "match no class\n",
+      run.frac(ok, okb, nb).c_str(), double(calls) / n, run.k, none);
+}
+
+/// Ceilings of labelling by shape: the nearest class leader (no threshold, k calls/frame) and
+/// the nearest training frame (1-NN, n calls/frame).
+void print_ceilings(const RecognitionRun& run) {
+  const std::uint32_t n = run.n;
+  const Dictionary& dict = run.dict;
+  std::uint32_t ok_leader = 0, okb_leader = 0, ok_nn = 0, okb_nn = 0, nb = 0;
+  std::uint32_t within2 = 0;
+  for (std::uint32_t t = 0; t < n; ++t) {
+    double best = 2;
+    std::uint32_t arg = 0;
+    for (std::uint32_t c = 0; c < run.k; ++c) {
+      const double d = run.x.cross(t, dict.classes[c].leader.value());
+      if (d < best) best = d, arg = c;
+    }
+    within2 += best < 2 * run.a.tau;
+    const bool rl = dict.classes[arg].label == run.test.labels[t];
+    best = 2;
+    std::uint32_t nn = 0;
+    for (std::uint32_t f = 0; f < n; ++f) {
+      const double d = run.x.cross(t, f);
+      if (d < best) best = d, nn = f;
+    }
+    const bool rn = run.train.labels[nn] == run.test.labels[t];
+    ok_leader += rl;
+    ok_nn += rn;
+    if (!run.test.blend[t]) ++nb, okb_leader += rl, okb_nn += rn;
+  }
+  std::printf("ceiling, nearest class leader: accuracy %s (%u frames within 2 tau)\n",
+              run.frac(ok_leader, okb_leader, nb).c_str(), within2);
+  std::printf("ceiling, nearest training frame (1-NN): accuracy %s\n",
+              run.frac(ok_nn, okb_nn, nb).c_str());
+}
+
+void print_label_switches(const LabelSwitchModel& switches) {
+  std::uint32_t relabelled = 0;
+  std::uint32_t with = 0, classes = 0;
+  for (const LabelSwitch& sw : switches.switches) relabelled += sw.frames, with += sw.frames > 0;
+  for (std::uint32_t f : switches.class_frames) classes += f > 0;
+  std::printf(
+      "label switches learned: %u of %zu transitions switch (%u trailing frames in all), %u "
+      "classes switch before another label\n",
+      with, switches.switches.size(), relabelled, classes);
+}
+
+/// --diagnose: the training frames the class labels plus switches label wrongly (the timeline
+/// as learned). Returns false when recognition fails.
+bool print_training_mislabels(const RecognitionRun& run, const LabelSwitchModel& switches) {
+  const std::uint32_t n = run.n;
+  const Dictionary& dict = run.dict;
+  std::vector<RecognizedFrame> tl(n);
+  for (std::uint32_t t = 0; t < n; ++t) tl[t].id = tl[t].label_class = dict.frame_class[t].value();
+  RecognitionOptions ro;
+  ro.label_switches = &switches;
+  auto same_cmp = [&](FrameIndex f, const ClassLeader& l) {
+    return run.oracle.dissimilarity(f, l.frame);
+  };
+  auto rs = recognize_sequence(dict, n, same_cmp, ro);
+  if (!rs.ok()) return false;
+  for (std::uint32_t t = 0; t < n; ++t) {
+    const auto& f = (*rs)[t];
+    const std::string l = f.label_class == kNoLabelClass ? "-" : dict.classes[f.label_class].label;
+    if (l == run.train.labels[t]) continue;
+    std::uint32_t first = t, last = t;  // the frame's run of its class
+    while (first > 0 && dict.frame_class[first - 1] == dict.frame_class[t]) --first;
+    while (last + 1 < n && dict.frame_class[last + 1] == dict.frame_class[t]) ++last;
+    std::printf("  train frame %u: class %u (own %u, run %u..%u, size %u) label %s, truth %s%s\n",
+                t, f.id, dict.frame_class[t].value(), first, last, dict.classes[f.id].size,
+                l.c_str(), run.train.labels[t].c_str(), run.train.blend[t] ? " (blend)" : "");
+  }
+  return true;
+}
+
+/// One variant's rows: recognising the test sample at depth 0, 1, 2 and unlimited, the depth-2
+/// row followed by self-recognition of the training sample and why it misses. Returns false
+/// when recognition fails.
+bool print_variant(const RecognitionRun& run, const Variant& v) {
+  const std::uint32_t n = run.n;
+  const Dictionary& dict = run.dict;
+  auto cross = [&](FrameIndex f, const ClassLeader& l) {
+    return l.provisional ? run.x.own(f.value(), l.frame.value())
+                         : run.x.cross(f.value(), l.frame.value());
+  };
+  auto self = [&](FrameIndex f, const ClassLeader& l) {
+    return run.oracle.dissimilarity(f, l.frame);
+  };
+  RecognitionOptions base;
+  base.tau = run.a.tau;
+  v.set(base);
+  // Self-recognition (depth 2).
+  auto rs = recognize_sequence(dict, n, self, base);
+  if (!rs.ok()) return false;
+  std::uint32_t same = 0;
+  for (std::uint32_t t = 0; t < n; ++t)
+    same += !(*rs)[t].provisional && (*rs)[t].id == dict.frame_class[t].value();
+  const Score ss = score(dict, *rs, run.train.labels, run.train.blend);
+  // Why self-recognition misses: a class created earlier than the training class (the
+  // training frame was moved by the isolated-pattern pass, or the recognizer's own pass
+  // moved it), a later one (the cascade met it first and the earlier one was not
+  // compared), or a provisional class.
+  std::uint32_t earlier = 0, later = 0, later_matching = 0, prov = 0;
+  for (std::uint32_t t = 0; t < n; ++t) {
+    const auto& f = (*rs)[t];
+    const std::uint32_t j = dict.frame_class[t].value();
+    if (f.provisional) {
+      ++prov;
+    } else if (f.id < j) {
+      ++earlier;
+    } else if (f.id > j) {
+      ++later;
+      later_matching += run.oracle.dissimilarity(FrameIndex(t), dict.classes[j].leader) < run.a.tau;
+    }
+  }
+  for (std::uint32_t depth : {0u, 1u, 2u, RecognitionOptions::kUnlimited}) {
+    RecognitionOptions ro = base;
+    ro.depth = depth;
+    auto r = recognize_sequence(dict, n, cross, ro);
+    if (!r.ok()) return false;
+    const Score s = score(dict, *r, run.test.labels, run.test.blend);
+    std::printf(
+        "%-28s %-9s %8.3f %9.3f %10.2f %6.1f%% %6u", v.name,
+        depth == RecognitionOptions::kUnlimited ? "unlimited" : std::to_string(depth).c_str(),
+        s.accuracy, s.accuracy_no_blend, s.calls, 100.0 * s.calls / run.k, s.provisional_classes);
+    if (depth == 2)
+      std::printf(
+          " | %.4f, %.3f, %.2f calls/frame (misses: %u earlier class, %u later (%u matching "
+          "their own), %u provisional)",
+          double(same) / n, ss.accuracy, ss.calls, earlier, later, later_matching, prov);
+    std::printf("\n");
+  }
+  return true;
+}
+
+/// Learns a dictionary on the pair's training seed and recognises its test seed with it: the
+/// exhaustive reference, the ceilings, the label switches learned, then every variant.
 int recognition(const Args& a, const Pair& p) {
   auto train = sample(p.train, a, a.cache, a.fresh);
   auto test = sample(p.test, a, a.cache, a.fresh);
@@ -298,164 +478,26 @@ int recognition(const Args& a, const Pair& p) {
   if (!dict.ok() || !annotate_classes(*dict, train->labels).ok()) return 1;
   const std::uint32_t k = dict->class_count();
   CrossOracle x(train->analysis, test->analysis);
-  const auto& blend = test->blend;
+  const RecognitionRun run{a, *train, *test, oracle, *dict, x, n, k};
   std::uint32_t blend_count = 0;
-  for (bool b : blend) blend_count += b;
+  for (bool b : test->blend) blend_count += b;
   std::printf(
       "\n== recognition: train seed %llu (%u classes at tau %g, purity %.3f), recognise seed "
       "%llu (%u of %u frames in 0.4 s blend-ins) ==\n",
       (unsigned long long)p.train, k, a.tau, purity(*dict, train->labels),
       (unsigned long long)p.test, blend_count, n);
-  auto frac = [&](std::uint32_t ok, std::uint32_t okb, std::uint32_t nb) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.3f (no-blend %.3f)", double(ok) / n,
-                  nb ? double(okb) / nb : 0.0);
-    return std::string(buf);
-  };
-  // Exhaustive reference: the leader rule's scan in creation order, first match wins.
-  {
-    std::uint64_t calls = 0;
-    std::uint32_t ok = 0, okb = 0, nb = 0, none = 0;
-    for (std::uint32_t t = 0; t < n; ++t) {
-      std::uint64_t sc = 0;
-      auto c = class_of_shape(
-          *dict, [&](FrameIndex leader) { return x.cross(t, leader.value()); }, &sc);
-      calls += sc;
-      bool right = false;
-      if (c.ok() && c->has_value())
-        right = dict->classes[c->value().value()].label == test->labels[t];
-      else
-        ++none;
-      ok += right;
-      if (!blend[t]) ++nb, okb += right;
-    }
-    std::printf(
-        "exhaustive leader rule: accuracy %s, %.1f SIM calls/frame (of %u classes), %u frames "
-        "match no class\n",
-        frac(ok, okb, nb).c_str(), double(calls) / n, k, none);
-  }
-  if (a.ceilings) {
-    // Ceilings of labelling by shape: the nearest class leader (no threshold, k calls/frame)
-    // and the nearest training frame (1-NN, n calls/frame).
-    std::uint32_t ok_leader = 0, okb_leader = 0, ok_nn = 0, okb_nn = 0, nb = 0;
-    std::uint32_t within2 = 0;
-    for (std::uint32_t t = 0; t < n; ++t) {
-      double best = 2;
-      std::uint32_t arg = 0;
-      for (std::uint32_t c = 0; c < k; ++c) {
-        const double d = x.cross(t, dict->classes[c].leader.value());
-        if (d < best) best = d, arg = c;
-      }
-      within2 += best < 2 * a.tau;
-      const bool rl = dict->classes[arg].label == test->labels[t];
-      best = 2;
-      std::uint32_t nn = 0;
-      for (std::uint32_t f = 0; f < n; ++f) {
-        const double d = x.cross(t, f);
-        if (d < best) best = d, nn = f;
-      }
-      const bool rn = train->labels[nn] == test->labels[t];
-      ok_leader += rl;
-      ok_nn += rn;
-      if (!blend[t]) ++nb, okb_leader += rl, okb_nn += rn;
-    }
-    std::printf("ceiling, nearest class leader: accuracy %s (%u frames within 2 tau)\n",
-                frac(ok_leader, okb_leader, nb).c_str(), within2);
-    std::printf("ceiling, nearest training frame (1-NN): accuracy %s\n",
-                frac(ok_nn, okb_nn, nb).c_str());
-  }
-  auto cross = [&](FrameIndex f, const ClassLeader& l) {
-    return l.provisional ? x.own(f.value(), l.frame.value()) : x.cross(f.value(), l.frame.value());
-  };
-  auto self = [&](FrameIndex f, const ClassLeader& l) { return oracle.dissimilarity(f, l.frame); };
-  std::vector<bool> train_blend = train->blend;
+  print_exhaustive_leader_rule(run);
+  if (a.ceilings) print_ceilings(run);
   auto switches = learn_label_switches(*dict, train->labels);
   if (!switches.ok()) return 1;
-  {
-    std::uint32_t relabelled = 0;
-    std::uint32_t with = 0, classes = 0;
-    for (const LabelSwitch& sw : switches->switches) relabelled += sw.frames, with += sw.frames > 0;
-    for (std::uint32_t f : switches->class_frames) classes += f > 0;
-    std::printf(
-        "label switches learned: %u of %zu transitions switch (%u trailing frames in all), %u "
-        "classes switch before another label\n",
-        with, switches->switches.size(), relabelled, classes);
-  }
+  print_label_switches(*switches);
   std::printf("%-28s %-9s %8s %9s %10s %7s %6s | %s\n", "variant", "depth", "accuracy", "no-blend",
               "calls/frm", "% of k", "prov", "self: own class, label acc");
-  if (a.diagnose) {
-    // Training frames the class labels plus switches label wrongly (the timeline as learned).
-    std::vector<RecognizedFrame> tl(n);
-    for (std::uint32_t t = 0; t < n; ++t)
-      tl[t].id = tl[t].label_class = dict->frame_class[t].value();
-    RecognitionOptions ro;
-    ro.label_switches = &*switches;
-    auto same_cmp = [&](FrameIndex f, const ClassLeader& l) {
-      return oracle.dissimilarity(f, l.frame);
-    };
-    auto rs = recognize_sequence(*dict, n, same_cmp, ro);
-    if (!rs.ok()) return 1;
-    for (std::uint32_t t = 0; t < n; ++t) {
-      const auto& f = (*rs)[t];
-      const std::string l =
-          f.label_class == kNoLabelClass ? "-" : dict->classes[f.label_class].label;
-      if (l == train->labels[t]) continue;
-      std::uint32_t first = t, last = t;  // the frame's run of its class
-      while (first > 0 && dict->frame_class[first - 1] == dict->frame_class[t]) --first;
-      while (last + 1 < n && dict->frame_class[last + 1] == dict->frame_class[t]) ++last;
-      std::printf("  train frame %u: class %u (own %u, run %u..%u, size %u) label %s, truth %s%s\n",
-                  t, f.id, dict->frame_class[t].value(), first, last, dict->classes[f.id].size,
-                  l.c_str(), train->labels[t].c_str(), train->blend[t] ? " (blend)" : "");
-    }
-  }
+  if (a.diagnose && !print_training_mislabels(run, *switches)) return 1;
   LabelSwitchModel seen_only = *switches;  // without the per-class lengths
   std::fill(seen_only.class_frames.begin(), seen_only.class_frames.end(), 0u);
-  for (const Variant& v : variants(&*switches, &seen_only, a.quick)) {
-    RecognitionOptions base;
-    base.tau = a.tau;
-    v.set(base);
-    // Self-recognition (depth 2).
-    auto rs = recognize_sequence(*dict, n, self, base);
-    if (!rs.ok()) return 1;
-    std::uint32_t same = 0;
-    for (std::uint32_t t = 0; t < n; ++t)
-      same += !(*rs)[t].provisional && (*rs)[t].id == dict->frame_class[t].value();
-    const Score ss = score(*dict, *rs, train->labels, train_blend);
-    // Why self-recognition misses: a class created earlier than the training class (the
-    // training frame was moved by the isolated-pattern pass, or the recognizer's own pass
-    // moved it), a later one (the cascade met it first and the earlier one was not
-    // compared), or a provisional class.
-    std::uint32_t earlier = 0, later = 0, later_matching = 0, prov = 0;
-    for (std::uint32_t t = 0; t < n; ++t) {
-      const auto& f = (*rs)[t];
-      const std::uint32_t j = dict->frame_class[t].value();
-      if (f.provisional) {
-        ++prov;
-      } else if (f.id < j) {
-        ++earlier;
-      } else if (f.id > j) {
-        ++later;
-        later_matching += oracle.dissimilarity(FrameIndex(t), dict->classes[j].leader) < a.tau;
-      }
-    }
-    for (std::uint32_t depth : {0u, 1u, 2u, RecognitionOptions::kUnlimited}) {
-      RecognitionOptions ro = base;
-      ro.depth = depth;
-      auto r = recognize_sequence(*dict, n, cross, ro);
-      if (!r.ok()) return 1;
-      const Score s = score(*dict, *r, test->labels, blend);
-      std::printf(
-          "%-28s %-9s %8.3f %9.3f %10.2f %6.1f%% %6u", v.name,
-          depth == RecognitionOptions::kUnlimited ? "unlimited" : std::to_string(depth).c_str(),
-          s.accuracy, s.accuracy_no_blend, s.calls, 100.0 * s.calls / k, s.provisional_classes);
-      if (depth == 2)
-        std::printf(
-            " | %.4f, %.3f, %.2f calls/frame (misses: %u earlier class, %u later (%u matching "
-            "their own), %u provisional)",
-            double(same) / n, ss.accuracy, ss.calls, earlier, later, later_matching, prov);
-      std::printf("\n");
-    }
-  }
+  for (const Variant& v : variants(&*switches, &seen_only, a.quick))
+    if (!print_variant(run, v)) return 1;
   return 0;
 }
 
