@@ -137,6 +137,14 @@ void skin_positions(std::span<const Vec3f> rest, const SkinBinding& binding,
   }
 }
 
+Vec3f skin_position(const Vec3f& rest, const SkinBinding& binding, std::size_t v,
+                    std::span<const BoneMatrix> bones) {
+  float acc[3];
+  skin_vertex_reference(rest.data(), binding.bones[v].data(), binding.weights[v].data(), bones,
+                        acc);
+  return Vec3f(acc[0], acc[1], acc[2]);
+}
+
 std::size_t SkinPlan::bytes() const {
   return sizeof(SkinPlan) + slot_begin.size() * 4 + slots.size() * sizeof(Slot);
 }

@@ -169,26 +169,14 @@ double interpolation_error_mm(const EncodedKeyframe& kf, const TransformRecord& 
   }
   double worst = 0;
   for (std::uint32_t v : kf.sample) {
-    Vec3f p[2];
-    for (int which = 0; which < 2; ++which) {
-      const auto& m = which == 0 ? mf : mi;
-      Vec3f acc = Vec3f::Zero();
-      for (int k = 0; k < kMaxBonesPerVertex; ++k) {
-        const float w = float(kf.skin.weights[v][k]) / float(kSkinWeightSum);
-        const float* r = m[kf.skin.bones[v][k]].m;
-        const Vec3f& x = kf.rest[v];
-        acc += w * Vec3f(r[0] * x.x() + r[1] * x.y() + r[2] * x.z() + r[3],
-                         r[4] * x.x() + r[5] * x.y() + r[6] * x.z() + r[7],
-                         r[8] * x.x() + r[9] * x.y() + r[10] * x.z() + r[11]);
-      }
-      p[which] = acc;
-    }
+    const Vec3f pf = skin_position(kf.rest[v], kf.skin, v, mf);
+    const Vec3f pi = skin_position(kf.rest[v], kf.skin, v, mi);
     // Only the normal component counts: per-frame fits slide along the surface (a limb's
     // twist, a translation along it) by centimetres without changing the surface, so the
     // tangential difference says nothing about the interpolated frame's error.
     const Quat& q = tf[kf.skin.bones[v][0]].rotation;  // slot 0 is the dominant bone
     const Vec3f n = quat_to_eigen(q).normalized() * kf.rest_normals[v];
-    const double d = double((p[0] - p[1]).dot(n));
+    const double d = double((pf - pi).dot(n));
     worst += d * d;
   }
   return kf.sample.empty() ? 0.0 : std::sqrt(worst / double(kf.sample.size())) * 1000.0;

@@ -46,6 +46,13 @@ Status validate_skin_binding(const SkinBinding& binding, std::size_t vertex_coun
 void skin_positions(std::span<const Vec3f> rest, const SkinBinding& binding,
                     std::span<const BoneMatrix> bones, std::span<Vec3f> out);
 
+/// One vertex of that sum: vertex `v` of `binding`, at rest position `rest`, the same bits as
+/// skin_positions gives it (for callers that skin a sample of the vertices).
+/// Preconditions: validate_skin_binding succeeded; bones.size() == binding.bone_count();
+/// v < binding.vertex_count().
+Vec3f skin_position(const Vec3f& rest, const SkinBinding& binding, std::size_t v,
+                    std::span<const BoneMatrix> bones);
+
 /// A position padded to 16 bytes, (x, y, z, w); the decoder's working layout (one SIMD register
 /// per vertex). w carries no meaning.
 struct alignas(16) Vec3fPadded {
