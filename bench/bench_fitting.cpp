@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
     auto key = capture->frame(FrameIndex(k));
     if (!key.ok()) return 1;
     auto graph = analyze_mesh(key->mesh);
-    auto bits = encode_keyframe_mesh(key->mesh);
+    auto bits = encode_keyframe_mesh(key->mesh, {12, 12, 7});  // as in earlier results
     if (!graph.ok() || !bits.ok()) return 1;
     auto decoded = decode_keyframe_mesh(*bits);
     if (!decoded.ok()) return 1;

@@ -227,6 +227,7 @@ int main(int argc, char** argv) {
   std::vector<ReebGraph> g4, g5;
   KeyframeEncodeOptions ko;
   ko.position_bits = 11;
+  ko.uv_bits = 12;  // as in earlier results
   ko.compression_level = 7;
   for (const Mesh& m : meshes) {
     for (int run = 0; run < 3; ++run) {

@@ -34,7 +34,8 @@ Keyframe keyframe(std::uint32_t f) {
   Keyframe k;
   k.source = capture().frame(FrameIndex(f)).value().mesh;
   k.graph = analyze_mesh(k.source).value();
-  k.decoded = decode_keyframe_mesh(encode_keyframe_mesh(k.source).value()).value();
+  // 12-bit positions and UVs: the settings the thresholds below were measured with.
+  k.decoded = decode_keyframe_mesh(encode_keyframe_mesh(k.source, {12, 12, 7}).value()).value();
   k.binding = build_skin_binding(k.decoded.positions, k.source, k.graph).value();
   k.adjacency = bone_adjacency(k.graph);
   k.normals = vertex_normals(k.decoded);

@@ -19,7 +19,7 @@ Mesh two_material_sphere() {
 
 TEST(KeyframeCodec, RoundTripKeepsGeometryUvsAndMaterials) {
   const Mesh m = two_material_sphere();
-  auto bytes = encode_keyframe_mesh(m);
+  auto bytes = encode_keyframe_mesh(m, {12, 12, 7});  // the bounds below are for 12 bits
   ASSERT_TRUE(bytes.ok()) << bytes.status().to_string();
   auto decoded = decode_keyframe_mesh(*bytes);
   ASSERT_TRUE(decoded.ok()) << decoded.status().to_string();

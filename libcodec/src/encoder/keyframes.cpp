@@ -182,6 +182,12 @@ Result<PreparedKeyframe> prepare_keyframe(const Mesh& mesh, const std::string& m
   KeyframeLimits limits;
   limits.material_count = 1;
   const EncoderAdvancedOptions& a = options.advanced;
+  static_assert(
+      KeyframeEncodeOptions{}.position_bits == EncoderAdvancedOptions{}.keyframe_position_bits &&
+          KeyframeEncodeOptions{}.uv_bits == EncoderAdvancedOptions{}.keyframe_uv_bits &&
+          KeyframeEncodeOptions{}.compression_level ==
+              EncoderAdvancedOptions{}.keyframe_compression_level,
+      "one set of Draco defaults: the keyframe codec's are the encoder's");
   const KeyframeEncodeOptions draco_options{a.keyframe_position_bits, a.keyframe_uv_bits,
                                             a.keyframe_compression_level};
   for (const Submesh& sm : subs) {

@@ -3,7 +3,8 @@
 //
 // Keyframe meshes as Draco bitstreams (third-party players already have Draco): positions,
 // per-corner UVs and a per-face material id. The decoded layout is canonical — it is what the
-// skin binding indexes and what conforming decoders output (spec/t3dv-format.md, "Keyframe").
+// skin binding indexes and what conforming decoders output (spec/t3dv-format.md §7.1, "Decoded
+// layout (canonical)").
 #pragma once
 
 #include <cstdint>
@@ -16,9 +17,11 @@
 
 namespace t3dv {
 
+/// Draco settings of a keyframe bitstream. The defaults are the encoder's
+/// (EncoderAdvancedOptions::keyframe_*; keyframes.cpp checks that they agree).
 struct KeyframeEncodeOptions {
-  int position_bits = 12;     ///< Draco position quantisation (1..30); 12 bits ≈ 0.5 mm over 2 m
-  int uv_bits = 12;           ///< Draco texture-coordinate quantisation (≥ 10, Draco's default)
+  int position_bits = 11;  ///< Draco position quantisation (1..30); 11 bits ≈ 0.9 mm over 1.8 m
+  int uv_bits = 10;        ///< Draco texture-coordinate quantisation (≥ 10, Draco's default)
   int compression_level = 7;  ///< 0..10, as Draco's tools (speed = 10 − level)
 };
 
