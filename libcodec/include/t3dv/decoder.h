@@ -54,10 +54,11 @@ struct DecodedSubmesh {
   Vec3f diffuse{1.0f, 1.0f, 1.0f};
 };
 
-/// A decoded frame in the canonical layout (spec/t3dv-format.md "Decoded frame"): the keyframe's
-/// vertices (Draco's decoded order, submeshes concatenated in table order) with per-vertex UVs,
-/// its triangles and submeshes. Buffers are reused across calls: decoding into the same object
-/// allocates nothing in steady state, and connectivity is only copied when the keyframe changes.
+/// A decoded frame in the canonical layout (spec/t3dv-format.md §7.1 "Decoded layout (canonical)",
+/// reconstruction.md §5): the keyframe's vertices (Draco's decoded order, submeshes concatenated in
+/// table order) with per-vertex UVs, its triangles and submeshes. Buffers are reused across calls:
+/// decoding into the same object allocates nothing in steady state, and connectivity is only copied
+/// when the keyframe changes.
 struct DecodedFrame {
   FrameIndex frame;
   KeyframeIndex keyframe;

@@ -72,7 +72,7 @@ constexpr bool is_valid_type(std::uint32_t type) {
 /// "HEAD", or "0x12345678" when the bytes are not printable.
 std::string type_name(std::uint32_t type);
 
-// Chunk types defined by version 1.0 (spec section "Chunk types").
+// Chunk types defined by version 1.0 (spec/t3dv-format.md §3.3).
 inline constexpr std::uint32_t kChunkHeader = fourcc("HEAD");      ///< file header, first chunk
 inline constexpr std::uint32_t kChunkKeyframe = fourcc("KFRM");    ///< keyframe mesh
 inline constexpr std::uint32_t kChunkTexture = fourcc("TEXR");     ///< embedded texture image

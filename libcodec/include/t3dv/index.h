@@ -1,7 +1,8 @@
 // Typed indices: a FrameIndex cannot be passed where a NodeIndex is expected.
 //
 // Public API (installed with t3dv::decoder and t3dv::codec; stable within a major version,
-// docs/architecture.md "Public API and internals"). Header-only value types.
+// docs/architecture.md "Public API and internals"). Header-only value types: no shared state,
+// usable from any thread.
 #pragma once
 
 #include <compare>

@@ -83,6 +83,7 @@ struct Bounds {
   Vec3f center() const { return (min + max) * 0.5f; }
   Vec3f extent() const { return max - min; }
 };
+/// The box of mesh.positions (every vertex, referenced or not); an empty mesh gives an empty box.
 Bounds bounding_box(const Mesh& mesh);
 
 /// Per connected component (triangles sharing vertices) topology.
