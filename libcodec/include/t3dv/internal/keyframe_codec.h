@@ -3,21 +3,25 @@
 //
 // Keyframe meshes as Draco bitstreams (third-party players already have Draco): positions,
 // per-corner UVs and a per-face material id. The decoded layout is canonical — it is what the
-// skin binding indexes and what conforming decoders output (spec/t3dv-format.md, "Keyframe").
+// skin binding indexes and what conforming decoders output (spec/t3dv-format.md §7.1, "Decoded
+// layout (canonical)").
 #pragma once
 
 #include <cstdint>
 #include <span>
 #include <vector>
 
+#include "t3dv/format.h"
 #include "t3dv/mesh.h"
 #include "t3dv/status.h"
 
 namespace t3dv {
 
+/// Draco settings of a keyframe bitstream. The defaults are the encoder's
+/// (EncoderAdvancedOptions::keyframe_*; keyframes.cpp checks that they agree).
 struct KeyframeEncodeOptions {
-  int position_bits = 12;     ///< Draco position quantisation (1..30); 12 bits ≈ 0.5 mm over 2 m
-  int uv_bits = 12;           ///< Draco texture-coordinate quantisation (≥ 10, Draco's default)
+  int position_bits = 11;  ///< Draco position quantisation (1..30); 11 bits ≈ 0.9 mm over 1.8 m
+  int uv_bits = 10;        ///< Draco texture-coordinate quantisation (≥ 10, Draco's default)
   int compression_level = 7;  ///< 0..10, as Draco's tools (speed = 10 − level)
 };
 
@@ -27,10 +31,11 @@ struct KeyframeEncodeOptions {
 Result<std::vector<std::uint8_t>> encode_keyframe_mesh(const Mesh& mesh,
                                                        const KeyframeEncodeOptions& options = {});
 
-/// Bounds applied to a keyframe bitstream before and after Draco decodes it.
+/// Bounds applied to a keyframe bitstream before and after Draco decodes it. The defaults are
+/// the baseline profile's (format.h), with as many triangles per vertex as the decoder allows.
 struct KeyframeLimits {
-  std::uint32_t max_vertices = 2'000'000;
-  std::uint32_t max_triangles = 4'000'000;
+  std::uint32_t max_vertices = format::BaselineProfile::max_vertices_per_keyframe;
+  std::uint32_t max_triangles = 2 * format::BaselineProfile::max_vertices_per_keyframe;
   std::uint32_t material_count = 65535;  ///< material ids must be < this
 };
 
