@@ -5,6 +5,9 @@
 #                  Static, or shared with -DBUILD_SHARED_LIBS=ON (exports t3dv_* only).
 #   t3dv::codec    everything (decoder + analysis, encoder, I/O, synth, metric); static.
 set(T3DV_PUBLIC_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# The internal headers shared between modules and with tools/, tests/, bench/ and fuzz/
+# (t3dv/internal/*.h): in the build tree's include path, never installed.
+set(T3DV_INTERNAL_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/src/include)
 # Generated public headers: t3dv/version.h (the SDK and format versions, from the project's).
 set(T3DV_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/generated/include)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in ${T3DV_GENERATED_INCLUDE}/t3dv/version.h
@@ -25,6 +28,7 @@ function(t3dv_module name)
   endif()
   add_library(t3dv_${name} OBJECT ${M_SOURCES})
   target_include_directories(t3dv_${name} PUBLIC $<BUILD_INTERFACE:${T3DV_PUBLIC_INCLUDE}>
+                                          $<BUILD_INTERFACE:${T3DV_INTERNAL_INCLUDE}>
                                           $<BUILD_INTERFACE:${T3DV_GENERATED_INCLUDE}>
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(t3dv_${name} PUBLIC ${M_DEPS})
@@ -73,6 +77,7 @@ function(t3dv_aggregate target kind)
     target_sources(${target} PRIVATE $<TARGET_OBJECTS:t3dv_${m}>)
   endforeach()
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${T3DV_PUBLIC_INCLUDE}>
+                                              $<BUILD_INTERFACE:${T3DV_INTERNAL_INCLUDE}>
                                               $<BUILD_INTERFACE:${T3DV_GENERATED_INCLUDE}>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(${target} PUBLIC cxx_std_20)
@@ -109,9 +114,9 @@ endif()
 # Only the stable API is installed (docs/architecture.md "Public API and internals"): the
 # decoder's headers (the C interface, and the C++ decoder with what it includes), and with the
 # encoder the studio API (encoder, mesh I/O, metric, skim transcoding). The headers under
-# include/t3dv/internal/ are the library's own, shared with tools/, tests/, bench/ and fuzz/ in
-# this repository: never installed. tests/consumer/run.sh checks that each installed header
-# compiles on its own against the installed prefix.
+# src/include/t3dv/internal/ are the library's own, shared with tools/, tests/, bench/ and
+# fuzz/ in this repository: never installed. tests/consumer/run.sh checks that each installed
+# header compiles on its own against the installed prefix.
 set(T3DV_DECODER_HEADERS t3dv.h codec_hooks.h container.h decoder.h dictionary.h dictionary_io.h
     format.h index.h mesh.h skim.h status.h stored_dictionary.h)
 set(T3DV_CODEC_HEADERS encoder.h io.h quality.h skim_transcode.h)

@@ -36,6 +36,7 @@ file(COPY /usr/include/xxhash.h DESTINATION ${T3DV_WEB_INCLUDE})
 
 add_executable(t3dv_core ${T3DV_WEB_SOURCES} ${T3DV_SOURCE_ROOT}/web/src/t3dv_web.cpp)
 target_include_directories(t3dv_core PRIVATE ${T3DV_SOURCE_ROOT}/libcodec/include
+                                             ${T3DV_SOURCE_ROOT}/libcodec/src/include
                                              ${T3DV_GENERATED_INCLUDE} ${T3DV_WEB_INCLUDE}
                                              /usr/include/eigen3)
 # Bit-exactness: no FMA contraction (WebAssembly has no fused multiply-add without relaxed
