@@ -4,4 +4,4 @@ t3dv_add_test(test_subdivision SOURCES test_subdivision.cpp
               MODULES core mesh container dictionary codec)
 t3dv_add_test(test_subdivision_codec SOURCES test_subdivision_codec.cpp
               MODULES core mesh container codec io synth quality topology analysis dictionary
-                      fitting encoder)
+                      fitting encoder transcode)

@@ -11,11 +11,11 @@
 #include <mutex>
 #include <thread>
 
-#include "residual_chain.h"
 #include "t3dv/internal/codec_payloads.h"
 #include "t3dv/internal/decoder_access.h"
 #include "t3dv/internal/keyframe_codec.h"
 #include "t3dv/internal/residual.h"
+#include "t3dv/internal/residual_chain.h"
 #include "t3dv/internal/skinning.h"
 #include "t3dv/internal/subdivision.h"
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <numeric>
 
-#include "../core/byte_codec.h"
 #include "t3dv/codec_hooks.h"
+#include "t3dv/internal/byte_codec.h"
 
 namespace t3dv {
 namespace {

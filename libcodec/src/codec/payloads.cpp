@@ -7,8 +7,8 @@
 #include <string>
 #include <tuple>
 
-#include "../core/byte_codec.h"
 #include "t3dv/codec_hooks.h"
+#include "t3dv/internal/byte_codec.h"
 #include "t3dv/internal/codec_payloads.h"
 
 namespace t3dv {

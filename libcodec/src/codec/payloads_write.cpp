@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "../core/byte_codec.h"
+#include "t3dv/internal/byte_codec.h"
 #include "t3dv/internal/codec_payloads.h"
 
 namespace t3dv {

@@ -6,7 +6,7 @@
 #include <limits>
 #include <numeric>
 
-#include "../core/portability.h"
+#include "t3dv/internal/portability.h"
 
 #if T3DV_SSE2
 #include <emmintrin.h>

@@ -1,5 +1,5 @@
 // The residual chain walk (spec/reconstruction.md §4); see residual_chain.h.
-#include "residual_chain.h"
+#include "t3dv/internal/residual_chain.h"
 
 #include <cstring>
 #include <string>

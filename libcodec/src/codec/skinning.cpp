@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "../core/portability.h"
+#include "t3dv/internal/portability.h"
 
 #if T3DV_SSE2
 #include <emmintrin.h>

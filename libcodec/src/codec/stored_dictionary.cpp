@@ -7,8 +7,8 @@
 #include <cstring>
 #include <string>
 
-#include "../core/byte_codec.h"
 #include "t3dv/decoder.h"
+#include "t3dv/internal/byte_codec.h"
 #include "t3dv/internal/decoder_access.h"
 
 namespace t3dv {

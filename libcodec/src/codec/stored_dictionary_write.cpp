@@ -2,7 +2,7 @@
 // the readers are in stored_dictionary.cpp). Encoder side: part of t3dv::codec only.
 #include <string>
 
-#include "../core/byte_codec.h"
+#include "t3dv/internal/byte_codec.h"
 #include "t3dv/stored_dictionary.h"
 
 namespace t3dv {

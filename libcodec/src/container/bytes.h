@@ -1,12 +1,12 @@
 // Overflow-checked arithmetic and range checks for the container code: every size, offset and
 // count read from a file goes through these before it is used. The fields themselves are read
-// and written with the library's byte codec (core/byte_codec.h).
+// and written with the library's byte codec (t3dv/internal/byte_codec.h).
 #pragma once
 
 #include <cstdint>
 #include <optional>
 
-#include "../core/portability.h"
+#include "t3dv/internal/portability.h"
 
 namespace t3dv::container_detail {
 

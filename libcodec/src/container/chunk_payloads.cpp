@@ -3,9 +3,9 @@
 // chunk_payloads_write.cpp.
 #include <algorithm>
 
-#include "../core/byte_codec.h"
 #include "bytes.h"
 #include "t3dv/container.h"
+#include "t3dv/internal/byte_codec.h"
 
 namespace t3dv {
 

@@ -1,8 +1,8 @@
 // Encoders of the payloads the container layer defines: TEXR and the KFRM submesh table (the
 // parsers are in chunk_payloads.cpp). Writer side: part of t3dv::codec only.
-#include "../core/byte_codec.h"
 #include "bytes.h"
 #include "t3dv/container.h"
+#include "t3dv/internal/byte_codec.h"
 
 namespace t3dv {
 

@@ -9,10 +9,10 @@
 #include <limits>
 #include <optional>
 
-#include "../core/byte_codec.h"
 #include "byte_source.h"
 #include "bytes.h"
 #include "t3dv/container.h"
+#include "t3dv/internal/byte_codec.h"
 
 namespace t3dv {
 

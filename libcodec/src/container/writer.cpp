@@ -12,10 +12,10 @@
 #include <cstring>
 #include <map>
 
-#include "../core/byte_codec.h"
-#include "../core/temp_files.h"
 #include "bytes.h"
 #include "t3dv/container.h"
+#include "t3dv/internal/byte_codec.h"
+#include "t3dv/internal/temp_files.h"
 
 namespace t3dv {
 

@@ -3,7 +3,7 @@
 # core (shapes come through the ShapeOracle interface, not the topology module).
 t3dv_module(dictionary
   SOURCES serialize.cpp markov.cpp cycles.cpp
-  DEPS t3dv_core t3dv_mesh)
+  DEPS t3dv_core)
 # dictionary_learn: learning (classes, isolated patterns), annotations, queries, skims,
 # recognition and the payload writer (t3dv::codec only).
 t3dv_module(dictionary_learn EXTENDS dictionary

@@ -4,9 +4,9 @@
 #include <map>
 #include <set>
 
-#include "../core/byte_codec.h"
 #include "runs.h"
 #include "t3dv/dictionary_io.h"
+#include "t3dv/internal/byte_codec.h"
 
 namespace t3dv {
 namespace {

@@ -5,9 +5,9 @@
 #include <map>
 #include <string>
 
-#include "../core/disjoint_sets.h"
 #include "geometry.h"
 #include "kdtree.h"
+#include "t3dv/internal/disjoint_sets.h"
 #include "t3dv/internal/fitting.h"
 
 namespace t3dv {

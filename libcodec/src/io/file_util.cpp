@@ -8,7 +8,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "../core/temp_files.h"
+#include "t3dv/internal/temp_files.h"
 #include "t3dv/io.h"
 
 namespace t3dv {

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <set>
 
-#include "../core/temp_files.h"
+#include "t3dv/internal/temp_files.h"
 #include "t3dv/io.h"
 
 namespace t3dv {

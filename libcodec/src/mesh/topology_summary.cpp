@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "../core/disjoint_sets.h"
+#include "t3dv/internal/disjoint_sets.h"
 #include "t3dv/mesh.h"
 
 namespace t3dv {

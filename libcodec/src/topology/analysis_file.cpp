@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "../core/byte_codec.h"
+#include "t3dv/internal/byte_codec.h"
 
 namespace t3dv {
 namespace {

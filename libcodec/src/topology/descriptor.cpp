@@ -8,7 +8,7 @@
 #include <cstring>
 #include <string>
 
-#include "../core/byte_codec.h"
+#include "t3dv/internal/byte_codec.h"
 #include "t3dv/internal/reeb_descriptor.h"
 
 namespace t3dv {

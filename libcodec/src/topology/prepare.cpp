@@ -4,7 +4,7 @@
 #include <cstring>
 #include <numeric>
 
-#include "../core/disjoint_sets.h"
+#include "t3dv/internal/disjoint_sets.h"
 
 namespace t3dv::topology_detail {
 namespace {

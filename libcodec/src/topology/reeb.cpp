@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "../core/disjoint_sets.h"
+#include "t3dv/internal/disjoint_sets.h"
 #include "t3dv/internal/topology.h"
 
 namespace t3dv {

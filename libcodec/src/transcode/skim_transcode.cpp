@@ -9,10 +9,10 @@
 #include <filesystem>
 #include <limits>
 
-#include "../codec/residual_chain.h"
-#include "../core/byte_codec.h"
 #include "t3dv/dictionary.h"
+#include "t3dv/internal/byte_codec.h"
 #include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/residual_chain.h"
 #include "t3dv/skim.h"
 #include "t3dv/stored_dictionary.h"
 
