@@ -1,0 +1,375 @@
+// bench_derived_keyframe: what a keyframe would cost if it were derived from the decoder's state
+// instead of coded from scratch (issue 23's format 2.0 question), on an encoded file and its
+// capture. For every frame i that switches to a keyframe not used before, the previous frame's
+// decoded mesh R (the old keyframe's connectivity and UVs, its positions at i − 1) is bound to
+// the Reeb nodes of source frame i − 1 (analyze_mesh, build_skin_binding, as the encoder binds) and
+// fitted onto frame i's surface the encoder's way (fit_node_transforms from the identity and from
+// SIM's start, the better one; skin_as_decoded): that is the prediction a decoder could make from a
+// transform record. The remaining 3D displacement onto the surface (two-sided smoothed
+// closest-point rounds, then each vertex projected) is quantised with a step and coded as zstd byte
+// planes of its residuals against the mean of already-coded neighbours (index order). Printed per
+// switch and in sum: the real keyframe's KFRM + SKIN bytes and its decoded frame's PSNR, against
+// the predicted mesh's PSNR (no displacement) and the derived mesh's bytes and PSNR per step, all
+// by `t3dv metric`'s measure on frame i.
+//   bench_derived_keyframe CAPTURE FILE.t3dv [--steps 0.5,1,2] [--fit-rounds 20] [--smooth 2]
+//                          [--floor DB] [--directions]
+#include <zstd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "t3dv/container.h"
+#include "t3dv/decoder.h"
+#include "t3dv/format.h"
+#include "t3dv/internal/fitting.h"
+#include "t3dv/internal/topology.h"
+#include "t3dv/io.h"
+#include "t3dv/quality.h"
+
+namespace {
+
+using namespace t3dv;
+
+struct Args {
+  std::string capture, file;
+  std::vector<double> steps_mm{0.5, 1.0, 2.0};
+  int fit_rounds = 20;
+  int smooth = 2;
+  std::uint32_t max_switches = 0;
+  double floor_db = 0;
+  bool directions = false;
+  bool two_sided = true;
+  bool project = true;
+  bool sim_start = true;
+};
+
+/// Each vertex's neighbours (shared triangle), sorted, unique.
+std::vector<std::vector<std::uint32_t>> neighbours(const std::vector<Triangle>& tris,
+                                                   std::size_t n) {
+  std::vector<std::vector<std::uint32_t>> nb(n);
+  for (const Triangle& t : tris) {
+    for (int a = 0; a < 3; ++a) {
+      nb[t[a]].push_back(t[(a + 1) % 3]);
+      nb[t[a]].push_back(t[(a + 2) % 3]);
+    }
+  }
+  for (auto& v : nb) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
+  return nb;
+}
+
+/// Jacobi smoothing of a displacement field: each round, half own value, half neighbours' mean.
+void smooth_field(std::vector<Vec3f>& d, const std::vector<std::vector<std::uint32_t>>& nb,
+                  int rounds) {
+  std::vector<Vec3f> next(d.size());
+  for (int r = 0; r < rounds; ++r) {
+    for (std::size_t v = 0; v < d.size(); ++v) {
+      if (nb[v].empty()) {
+        next[v] = d[v];
+        continue;
+      }
+      Vec3f s = Vec3f::Zero();
+      for (std::uint32_t u : nb[v]) s += d[u];
+      next[v] = 0.5f * d[v] + 0.5f * s / float(nb[v].size());
+    }
+    d.swap(next);
+  }
+}
+
+/// The base positions moved onto the target: rounds of a two-sided closest-point displacement
+/// (each vertex toward its closest target point, and each target vertex pulling the nearest
+/// vertex of its closest base triangle, so that target surface no base vertex is nearest to is
+/// covered too), smoothed, then each vertex projected to its closest point.
+std::vector<Vec3f> fit_onto(const Mesh& base, const std::vector<std::vector<std::uint32_t>>& nb,
+                            const Mesh& target_mesh, const SurfaceTarget& target, const Args& a) {
+  std::vector<Vec3f> p = base.positions, d(p.size());
+  std::vector<Vec3f> pull(p.size());
+  std::vector<float> pulls(p.size());
+  for (int r = 0; r < a.fit_rounds; ++r) {
+    for (std::size_t v = 0; v < p.size(); ++v) d[v] = target.closest(p[v]).point - p[v];
+    if (a.two_sided) {
+      Mesh moved = base;
+      moved.positions = p;
+      auto back = SurfaceTarget::build(moved);
+      if (back.ok()) {
+        std::fill(pull.begin(), pull.end(), Vec3f::Zero());
+        std::fill(pulls.begin(), pulls.end(), 0.0f);
+        for (const Vec3f& t : target_mesh.positions) {
+          const SurfaceHit h = back->closest(t);
+          const Triangle& tri = moved.triangles[h.triangle.value()];
+          std::uint32_t best = tri[0];
+          for (std::uint32_t c : tri)
+            if ((p[c] - t).squaredNorm() < (p[best] - t).squaredNorm()) best = c;
+          pull[best] += t - p[best];
+          pulls[best] += 1;
+        }
+        for (std::size_t v = 0; v < p.size(); ++v)
+          if (pulls[v] > 0) d[v] = 0.5f * d[v] + 0.5f * pull[v] / pulls[v];
+      }
+    }
+    smooth_field(d, nb, a.smooth);
+    for (std::size_t v = 0; v < p.size(); ++v) p[v] += d[v];
+  }
+  if (a.project)
+    for (auto& q : p) q = target.closest(q).point;
+  return p;
+}
+
+std::uint16_t zigzag(std::int32_t v) {
+  return std::uint16_t((std::uint32_t(v) << 1) ^ std::uint32_t(v >> 31));
+}
+
+/// zstd-19 bytes of the quantised displacements' residuals against the rounded mean of the
+/// lower-index neighbours' codes (three coordinates, low and high byte planes).
+std::size_t coded_bytes(const std::vector<std::array<std::int32_t, 3>>& q,
+                        const std::vector<std::vector<std::uint32_t>>& nb) {
+  const std::size_t n = q.size();
+  std::vector<std::uint8_t> planes(6 * n);
+  for (std::size_t v = 0; v < n; ++v) {
+    for (int c = 0; c < 3; ++c) {
+      std::int64_t sum = 0, count = 0;
+      for (std::uint32_t u : nb[v]) {
+        if (u >= v) break;
+        sum += q[u][c];
+        ++count;
+      }
+      const auto pred = count ? std::int32_t(std::llround(double(sum) / double(count))) : 0;
+      const std::uint16_t z = zigzag(std::clamp(q[v][c] - pred, -32768, 32767));
+      planes[std::size_t(2 * c) * n + v] = std::uint8_t(z & 255);
+      planes[std::size_t(2 * c + 1) * n + v] = std::uint8_t(z >> 8);
+    }
+  }
+  std::vector<std::uint8_t> out(ZSTD_compressBound(planes.size()));
+  const std::size_t r = ZSTD_compress(out.data(), out.size(), planes.data(), planes.size(), 19);
+  return ZSTD_isError(r) ? 0 : r;
+}
+
+double psnr_of(const Mesh& ref, const Mesh& test) {
+  auto m = compare_meshes(ref, test);
+  return m.ok() ? m->psnr_db : std::nan("");
+}
+
+int fail(const Status& s) {
+  std::fprintf(stderr, "bench_derived_keyframe: %s\n", s.to_string().c_str());
+  return 1;
+}
+
+/// The prediction of frame i from the previous frame's decoded mesh: bound as the encoder binds
+/// a keyframe (its positions to the Reeb nodes of the source frame they reconstruct), fitted
+/// onto frame i from two starts as the encoder has (no motion, and SIM's matched nodes between
+/// the two frames' Reeb graphs), skinned as the decoder skins with the better fit.
+struct Prediction {
+  Mesh mesh;
+  std::size_t bones = 0;
+};
+
+Result<Prediction> predict(const Mesh& rest, const Mesh& previous_source, const Mesh& source,
+                           const SurfaceTarget& target, const Args& a) {
+  T3DV_ASSIGN_OR_RETURN(ReebGraph graph, analyze_mesh(previous_source));
+  T3DV_ASSIGN_OR_RETURN(SkinBinding binding,
+                        build_skin_binding(rest.positions, previous_source, graph));
+  // FitOptions holds spans: the normals and adjacency must outlive the fit.
+  const std::vector<Vec3f> rest_normals = vertex_normals(rest);
+  const BoneAdjacency adjacency = bone_adjacency(graph);
+  FitOptions fo;
+  fo.rest_normals = rest_normals;
+  fo.adjacency = adjacency;
+  const std::vector<RigidTransform> identity(binding.bone_count());
+  T3DV_ASSIGN_OR_RETURN(FrameFit fit,
+                        fit_node_transforms(rest.positions, binding, target, identity, fo));
+  if (a.sim_start) {
+    T3DV_ASSIGN_OR_RETURN(ReebGraph graph_i, analyze_mesh(source));
+    const SimResult sim = compare_reeb_graphs(graph, graph_i);
+    const std::vector<RigidTransform> start = initial_transforms(graph, graph_i, sim.pairs);
+    T3DV_ASSIGN_OR_RETURN(FrameFit from_sim,
+                          fit_node_transforms(rest.positions, binding, target, start, fo));
+    if (from_sim.mean_error < fit.mean_error) fit = std::move(from_sim);
+  }
+  Prediction p{rest, binding.bone_count()};
+  p.mesh.positions = skin_as_decoded(rest.positions, binding, fit.transforms);
+  return p;
+}
+
+/// One quantisation step's derived mesh: its coded bytes and PSNR against the source frame.
+struct StepResult {
+  double bytes = 0, psnr = 0, ref_to_test = 0, test_to_ref = 0;
+};
+
+StepResult measure_step(const Mesh& base, const std::vector<Vec3f>& fitted,
+                        const std::vector<std::vector<std::uint32_t>>& nb, const Mesh& source,
+                        double step_mm) {
+  const auto step = float(step_mm * 1e-3);
+  std::vector<std::array<std::int32_t, 3>> q(fitted.size());
+  Mesh derived = base;
+  for (std::size_t v = 0; v < fitted.size(); ++v) {
+    for (int c = 0; c < 3; ++c) {
+      q[v][c] = std::int32_t(std::lround((fitted[v][c] - base.positions[v][c]) / step));
+      derived.positions[v][c] = base.positions[v][c] + float(q[v][c]) * step;
+    }
+  }
+  StepResult r;
+  r.bytes = double(coded_bytes(q, nb));
+  if (auto m = compare_meshes(source, derived); m.ok()) {
+    r.psnr = m->psnr_db;
+    r.ref_to_test = psnr_from_mse(m->mse_ref_to_test);
+    r.test_to_ref = psnr_from_mse(m->mse_test_to_ref);
+  }
+  return r;
+}
+
+/// One switch to a new keyframe: the real keyframe's bytes and PSNR, the prediction's PSNR and
+/// each step's derived result.
+struct Switch {
+  std::uint32_t frame = 0, keyframe = 0;
+  std::size_t vertices = 0, bones = 0;
+  double real_bytes = 0, real_psnr = 0, predicted_psnr = 0;
+  std::vector<StepResult> steps;
+};
+
+Result<Switch> measure_switch(const Capture& cap, std::uint32_t i, const DecodedFrame& prev,
+                              const DecodedFrame& cur, double real_bytes, const Args& a) {
+  T3DV_ASSIGN_OR_RETURN(Mesh source, read_mesh(cap.frame_paths[i]));
+  T3DV_ASSIGN_OR_RETURN(Mesh previous_source, read_mesh(cap.frame_paths[i - 1]));
+  T3DV_ASSIGN_OR_RETURN(SurfaceTarget target, SurfaceTarget::build(source));
+  T3DV_ASSIGN_OR_RETURN(Prediction pred,
+                        predict(prev.to_mesh(), previous_source, source, target, a));
+  const auto nb = neighbours(pred.mesh.triangles, pred.mesh.positions.size());
+  const std::vector<Vec3f> fitted = fit_onto(pred.mesh, nb, source, target, a);
+  Switch s;
+  s.frame = i;
+  s.keyframe = cur.keyframe.value();
+  s.vertices = pred.mesh.positions.size();
+  s.bones = pred.bones;
+  s.real_bytes = real_bytes;
+  s.real_psnr = psnr_of(source, cur.to_mesh());
+  s.predicted_psnr = psnr_of(source, pred.mesh);
+  for (double step : a.steps_mm)
+    s.steps.push_back(measure_step(pred.mesh, fitted, nb, source, step));
+  return s;
+}
+
+void print_switch(const Switch& s, bool directions) {
+  std::printf("%5u %3u %6zu %5zu %7.0f %8.2f %8.2f", s.frame, s.keyframe, s.vertices, s.bones,
+              s.real_bytes, s.real_psnr, s.predicted_psnr);
+  for (const StepResult& r : s.steps) {
+    if (directions) std::printf(" [ref>test %.2f test>ref %.2f]", r.ref_to_test, r.test_to_ref);
+    std::printf("  %8.0f %6.2f", r.bytes, r.psnr);
+  }
+  std::printf("\n");
+}
+
+void print_summary(const std::vector<Switch>& all, const Args& a, double geometry_bytes) {
+  const double n = double(all.size());
+  double real_b = 0, real_db = 0, pred_db = 0;
+  for (const Switch& s : all) {
+    real_b += s.real_bytes;
+    real_db += s.real_psnr;
+    pred_db += s.predicted_psnr;
+  }
+  std::printf("mean of %zu switches: real %.0f B at %.2f dB (predicted %.2f dB)", all.size(),
+              real_b / n, real_db / n, pred_db / n);
+  for (std::size_t k = 0; k < a.steps_mm.size(); ++k) {
+    double b = 0, db = 0;
+    for (const Switch& s : all) {
+      b += s.steps[k].bytes;
+      db += s.steps[k].psnr;
+    }
+    std::printf("; %.2f mm: %.0f B (%.2fx) at %.2f dB", a.steps_mm[k], b / n, b / real_b, db / n);
+  }
+  std::printf("\n");
+  if (!(a.floor_db > 0)) return;
+  // An encoder choosing per switch: derived where it reaches the floor, coded elsewhere.
+  for (std::size_t k = 0; k < a.steps_mm.size(); ++k) {
+    std::size_t taken = 0;
+    double saved = 0;
+    for (const Switch& s : all) {
+      if (s.steps[k].psnr < a.floor_db) continue;
+      ++taken;
+      saved += s.real_bytes - s.steps[k].bytes;
+    }
+    std::printf(
+        "%.2f mm, derived where >= %.2f dB: %zu of %zu switches, %.0f B saved = %.1f %% of "
+        "the file's bytes without textures\n",
+        a.steps_mm[k], a.floor_db, taken, all.size(), saved, 100 * saved / geometry_bytes);
+  }
+}
+
+Result<double> geometry_bytes_of(const ContainerReader& reader) {
+  double b = 0;
+  for (const ChunkInfo& c : reader.chunks()) {
+    if (c.type != format::kChunkTexture) b += double(c.payload_bytes);
+  }
+  return b;
+}
+
+int run(const Args& a) {
+  auto cap = open_capture(a.capture);
+  if (!cap.ok()) return fail(cap.status());
+  auto dec = Decoder::open(a.file);
+  if (!dec.ok()) return fail(dec.status());
+  auto reader = ContainerReader::open(a.file);
+  if (!reader.ok()) return fail(reader.status());
+  const std::uint32_t frames =
+      std::min<std::uint32_t>(dec->frame_count(), std::uint32_t(cap->frame_paths.size()));
+  auto keyframe_bytes = [&](std::uint32_t k) {
+    double b = 0;
+    for (std::uint32_t type : {format::kChunkKeyframe, format::kChunkSkin}) {
+      const std::uint32_t c = reader->find_chunk(type, k);
+      if (c < reader->chunks().size()) b += double(reader->chunks()[c].payload_bytes);
+    }
+    return b;
+  };
+  std::printf("%s: %u frames, %u keyframes\n", a.file.c_str(), frames, dec->keyframe_count());
+  std::printf("frame  kf  verts bones  real B  real dB  pred dB");
+  for (double s : a.steps_mm) std::printf("  %4.2fmm B  dB   ", s);
+  std::printf("\n");
+  std::vector<Switch> all;
+  std::vector<bool> seen(dec->keyframe_count(), false);
+  DecodedFrame prev, cur;
+  for (std::uint32_t i = 0; i < frames; ++i) {
+    if (Status st = dec->decode(FrameIndex(i), cur, false); !st.ok()) return fail(st);
+    const std::uint32_t k = cur.keyframe.value();
+    const bool fresh = !seen[k];
+    seen[k] = true;
+    if (i > 0 && fresh && (a.max_switches == 0 || all.size() < a.max_switches)) {
+      auto s = measure_switch(*cap, i, prev, cur, keyframe_bytes(k), a);
+      if (!s.ok()) return fail(s.status().with_context("frame " + std::to_string(i)));
+      print_switch(*s, a.directions);
+      all.push_back(std::move(s).value());
+    }
+    std::swap(prev, cur);
+  }
+  if (all.empty()) {
+    std::printf("no keyframe switch to a new keyframe\n");
+    return 0;
+  }
+  print_summary(all, a, *geometry_bytes_of(*reader));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  CLI::App app{"cost of keyframes derived from the previous frame's decoded mesh"};
+  app.add_option("capture", a.capture, "the capture the file was encoded from")->required();
+  app.add_option("file", a.file, "the encoded .t3dv")->required();
+  app.add_option("--steps", a.steps_mm, "displacement quantisation steps in mm")->delimiter(',');
+  app.add_option("--fit-rounds", a.fit_rounds, "closest-point rounds")->check(CLI::Range(0, 50));
+  app.add_option("--smooth", a.smooth, "smoothing rounds per fit round")->check(CLI::Range(0, 100));
+  app.add_option("--max-switches", a.max_switches, "stop after N switches (0: all)");
+  app.add_option("--two-sided", a.two_sided, "target vertices pull their nearest base vertex");
+  app.add_option("--project", a.project, "project each vertex to the surface at the end");
+  app.add_option("--sim-start", a.sim_start, "also fit from SIM's start, keep the better");
+  app.add_option("--floor", a.floor_db,
+                 "also sum the switches whose derived PSNR reaches this (e.g. the encode's mean)");
+  app.add_flag("--directions", a.directions, "print each direction's PSNR of the derived mesh");
+  CLI11_PARSE(app, argc, argv);
+  return run(a);
+}
