@@ -1,18 +1,24 @@
 // bench_derived_keyframe: what a keyframe would cost if it were derived from the decoder's state
-// instead of coded from scratch (issue 23's format 2.0 question), on an encoded file and its
-// capture. For every frame i that switches to a keyframe not used before, the previous frame's
-// decoded mesh R (the old keyframe's connectivity and UVs, its positions at i − 1) is bound to
-// the Reeb nodes of source frame i − 1 (analyze_mesh, build_skin_binding, as the encoder binds) and
-// fitted onto frame i's surface the encoder's way (fit_node_transforms from the identity and from
-// SIM's start, the better one; skin_as_decoded): that is the prediction a decoder could make from a
-// transform record. The remaining 3D displacement onto the surface (two-sided smoothed
-// closest-point rounds, then each vertex projected) is quantised with a step and coded as zstd byte
-// planes of its residuals against the mean of already-coded neighbours (index order). Printed per
-// switch and in sum: the real keyframe's KFRM + SKIN bytes and its decoded frame's PSNR, against
-// the predicted mesh's PSNR (no displacement) and the derived mesh's bytes and PSNR per step, all
-// by `t3dv metric`'s measure on frame i.
-//   bench_derived_keyframe CAPTURE FILE.t3dv [--steps 0.5,1,2] [--fit-rounds 20] [--smooth 2]
-//                          [--floor DB] [--directions]
+// instead of coded from scratch (issue 23, docs/format-2.md), on an encoded file and its capture.
+// At every frame i that switches to a keyframe not used before, a prediction of frame i is made
+// from what the decoder holds at frame i − 1 (--base):
+//   frame-inherit  frame i − 1's decoded positions with its keyframe's stored bone ids and weights
+//                  (pivots: the centroids of the vertices each bone dominates), fitted onto frame
+//                  i from no motion: what a record based on a decoded frame can reproduce;
+//   keyframe       frame i − 1's keyframe as stored (rest positions, its binding), fitted from
+//                  the tracked start (per-bone Kabsch onto frame i − 1's decoded positions);
+//   frame          frame i − 1's decoded mesh with a fresh binding (the Reeb nodes of source
+//                  frame i − 1, as the encoder binds a keyframe), fitted from no motion and from
+//                  SIM's start: the best prediction, but the decoder cannot rebuild the binding.
+// Fits are fit_node_transforms, skinning skin_as_decoded. The remaining 3D displacement onto the
+// surface (two-sided smoothed closest-point rounds, then each vertex projected) is quantised with
+// a step and coded as zstd byte planes of its residuals against the mean of already-coded
+// neighbours (index order). Printed per switch and in sum: the real keyframe's KFRM + SKIN bytes
+// and its decoded frame's PSNR, the prediction's PSNR and the derived mesh's bytes and PSNR per
+// step, all by `t3dv metric`'s measure on frame i; with --floor, the bytes an encoder would save
+// deriving only where the derived mesh reaches the floor.
+//   bench_derived_keyframe CAPTURE FILE.t3dv [--base frame-inherit|keyframe|frame]
+//                          [--steps 0.5,1,2] [--fit-rounds 20] [--smooth 2] [--floor DB]
 #include <zstd.h>
 
 #include <CLI/CLI.hpp>
@@ -22,10 +28,14 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/SVD>
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
 #include "t3dv/format.h"
+
+#include "t3dv/internal/codec_payloads.h"
 #include "t3dv/internal/fitting.h"
+#include "t3dv/internal/keyframe_codec.h"
 #include "t3dv/internal/topology.h"
 #include "t3dv/io.h"
 #include "t3dv/quality.h"
@@ -41,6 +51,7 @@ struct Args {
   int smooth = 2;
   std::uint32_t max_switches = 0;
   double floor_db = 0;
+  std::string base = "frame-inherit";
   bool directions = false;
   bool two_sided = true;
   bool project = true;
@@ -196,6 +207,121 @@ Result<Prediction> predict(const Mesh& rest, const Mesh& previous_source, const 
   return p;
 }
 
+/// A keyframe as the file holds it: rest positions and triangles in the canonical decoded layout
+/// (submeshes concatenated) and its skin binding.
+struct StoredKeyframe {
+  Mesh mesh;
+  SkinBinding skin;
+};
+
+Result<StoredKeyframe> load_keyframe(const ContainerReader& reader, std::uint32_t k) {
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> payload, reader.read_keyframe(KeyframeIndex(k)));
+  T3DV_ASSIGN_OR_RETURN(KeyframeChunk chunk, parse_keyframe_chunk(payload, reader.texture_count()));
+  StoredKeyframe kf;
+  for (const SubmeshEntry& e : chunk.submeshes) {
+    T3DV_ASSIGN_OR_RETURN(Mesh sub, decode_keyframe_mesh(e.draco, KeyframeLimits{}));
+    const auto base = std::uint32_t(kf.mesh.positions.size());
+    kf.mesh.positions.insert(kf.mesh.positions.end(), sub.positions.begin(), sub.positions.end());
+    for (const Triangle& t : sub.triangles)
+      kf.mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+  const std::uint32_t c = reader.find_chunk(format::kChunkSkin, k);
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> skin, reader.read_chunk(c));
+  T3DV_ASSIGN_OR_RETURN(kf.skin, parse_skin_chunk(skin, std::uint32_t(kf.mesh.positions.size())));
+  return kf;
+}
+
+/// Per bone, the rigid transform (about its pivot) that best maps the rest positions of the
+/// vertices it dominates onto their decoded positions at the previous frame (Kabsch): the
+/// tracked start the encoder has for the next frame.
+std::vector<RigidTransform> tracked_start(const StoredKeyframe& kf,
+                                          const std::vector<Vec3f>& decoded) {
+  const std::size_t B = kf.skin.bone_count();
+  std::vector<std::vector<std::uint32_t>> owned(B);
+  for (std::uint32_t v = 0; v < kf.mesh.positions.size(); ++v) {
+    int best = 0;
+    for (int k = 1; k < kMaxBonesPerVertex; ++k)
+      if (kf.skin.weights[v][k] > kf.skin.weights[v][best]) best = k;
+    owned[kf.skin.bones[v][best]].push_back(v);
+  }
+  std::vector<RigidTransform> out(B);
+  for (std::size_t b = 0; b < B; ++b) {
+    if (owned[b].size() < 3) continue;
+    Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+    for (std::uint32_t v : owned[b]) {
+      ca += kf.mesh.positions[v].cast<double>();
+      cb += decoded[v].cast<double>();
+    }
+    ca /= double(owned[b].size());
+    cb /= double(owned[b].size());
+    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+    for (std::uint32_t v : owned[b])
+      h +=
+          (kf.mesh.positions[v].cast<double>() - ca) * (decoded[v].cast<double>() - cb).transpose();
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d r = svd.matrixV() * svd.matrixU().transpose();
+    if (r.determinant() < 0) {
+      Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+      fix(2, 2) = -1;
+      r = svd.matrixV() * fix * svd.matrixU().transpose();
+    }
+    // p' = r (p − ca) + cb = r (p − c) + c + t with c the bone's pivot.
+    const Eigen::Vector3d c = kf.skin.bone_pivots[b].cast<double>();
+    out[b].rotation = quat_from_eigen(Eigen::Quaternionf(r.cast<float>()));
+    out[b].translation = (cb - r * ca + r * c - c).cast<float>();
+  }
+  return out;
+}
+
+/// The 2.0 record's prediction: the previous frame's keyframe as stored (rest positions, its
+/// own skin binding), its bones fitted onto frame i from the tracked start, skinned as the
+/// decoder skins.
+Result<Prediction> predict_from_keyframe(const StoredKeyframe& kf,
+                                         const std::vector<Vec3f>& previous_decoded,
+                                         const SurfaceTarget& target) {
+  const std::vector<Vec3f> rest_normals = vertex_normals(kf.mesh);
+  FitOptions fo;
+  fo.rest_normals = rest_normals;  // adjacency: bones sharing a vertex (the graph is not stored)
+  const std::vector<RigidTransform> start = tracked_start(kf, previous_decoded);
+  T3DV_ASSIGN_OR_RETURN(FrameFit fit,
+                        fit_node_transforms(kf.mesh.positions, kf.skin, target, start, fo));
+  Prediction p{kf.mesh, kf.skin.bone_count()};
+  p.mesh.positions = skin_as_decoded(kf.mesh.positions, kf.skin, fit.transforms);
+  return p;
+}
+
+/// The prediction a record based on a decoded frame could make: the previous frame's decoded
+/// positions (its keyframe's vertices and triangles) with the keyframe's stored bone ids and
+/// weights, each bone's pivot moved to the centroid of the vertices it dominates, fitted onto
+/// frame i from no motion and skinned as the decoder skins.
+Result<Prediction> predict_from_frame_inherited(const StoredKeyframe& kf,
+                                                const std::vector<Vec3f>& previous_decoded,
+                                                const SurfaceTarget& target) {
+  StoredKeyframe posed = kf;
+  posed.mesh.positions.assign(previous_decoded.begin(),
+                              previous_decoded.begin() + std::ptrdiff_t(kf.mesh.positions.size()));
+  std::vector<Eigen::Vector3d> sum(kf.skin.bone_count(), Eigen::Vector3d::Zero());
+  std::vector<double> count(kf.skin.bone_count(), 0);
+  for (std::uint32_t v = 0; v < posed.mesh.positions.size(); ++v) {
+    int best = 0;
+    for (int k = 1; k < kMaxBonesPerVertex; ++k)
+      if (kf.skin.weights[v][k] > kf.skin.weights[v][best]) best = k;
+    sum[kf.skin.bones[v][best]] += posed.mesh.positions[v].cast<double>();
+    count[kf.skin.bones[v][best]] += 1;
+  }
+  for (std::size_t b = 0; b < sum.size(); ++b)
+    if (count[b] > 0) posed.skin.bone_pivots[b] = (sum[b] / count[b]).cast<float>();
+  const std::vector<Vec3f> rest_normals = vertex_normals(posed.mesh);
+  FitOptions fo;
+  fo.rest_normals = rest_normals;
+  const std::vector<RigidTransform> identity(posed.skin.bone_count());
+  T3DV_ASSIGN_OR_RETURN(
+      FrameFit fit, fit_node_transforms(posed.mesh.positions, posed.skin, target, identity, fo));
+  Prediction p{posed.mesh, posed.skin.bone_count()};
+  p.mesh.positions = skin_as_decoded(posed.mesh.positions, posed.skin, fit.transforms);
+  return p;
+}
+
 /// One quantisation step's derived mesh: its coded bytes and PSNR against the source frame.
 struct StepResult {
   double bytes = 0, psnr = 0, ref_to_test = 0, test_to_ref = 0;
@@ -232,13 +358,25 @@ struct Switch {
   std::vector<StepResult> steps;
 };
 
-Result<Switch> measure_switch(const Capture& cap, std::uint32_t i, const DecodedFrame& prev,
-                              const DecodedFrame& cur, double real_bytes, const Args& a) {
+Result<Switch> measure_switch(const Capture& cap, const ContainerReader& reader, std::uint32_t i,
+                              const DecodedFrame& prev, const DecodedFrame& cur, double real_bytes,
+                              const Args& a) {
   T3DV_ASSIGN_OR_RETURN(Mesh source, read_mesh(cap.frame_paths[i]));
-  T3DV_ASSIGN_OR_RETURN(Mesh previous_source, read_mesh(cap.frame_paths[i - 1]));
   T3DV_ASSIGN_OR_RETURN(SurfaceTarget target, SurfaceTarget::build(source));
-  T3DV_ASSIGN_OR_RETURN(Prediction pred,
-                        predict(prev.to_mesh(), previous_source, source, target, a));
+  Prediction pred;
+  if (a.base == "keyframe" || a.base == "frame-inherit") {
+    T3DV_ASSIGN_OR_RETURN(StoredKeyframe kf, load_keyframe(reader, prev.keyframe.value()));
+    if (prev.positions.size() < kf.mesh.positions.size())
+      return internal_error("the previous frame has fewer vertices than its keyframe");
+    if (a.base == "keyframe") {
+      T3DV_ASSIGN_OR_RETURN(pred, predict_from_keyframe(kf, prev.positions, target));
+    } else {
+      T3DV_ASSIGN_OR_RETURN(pred, predict_from_frame_inherited(kf, prev.positions, target));
+    }
+  } else {
+    T3DV_ASSIGN_OR_RETURN(Mesh previous_source, read_mesh(cap.frame_paths[i - 1]));
+    T3DV_ASSIGN_OR_RETURN(pred, predict(prev.to_mesh(), previous_source, source, target, a));
+  }
   const auto nb = neighbours(pred.mesh.triangles, pred.mesh.positions.size());
   const std::vector<Vec3f> fitted = fit_onto(pred.mesh, nb, source, target, a);
   Switch s;
@@ -338,7 +476,7 @@ int run(const Args& a) {
     const bool fresh = !seen[k];
     seen[k] = true;
     if (i > 0 && fresh && (a.max_switches == 0 || all.size() < a.max_switches)) {
-      auto s = measure_switch(*cap, i, prev, cur, keyframe_bytes(k), a);
+      auto s = measure_switch(*cap, *reader, i, prev, cur, keyframe_bytes(k), a);
       if (!s.ok()) return fail(s.status().with_context("frame " + std::to_string(i)));
       print_switch(*s, a.directions);
       all.push_back(std::move(s).value());
@@ -367,6 +505,12 @@ int main(int argc, char** argv) {
   app.add_option("--two-sided", a.two_sided, "target vertices pull their nearest base vertex");
   app.add_option("--project", a.project, "project each vertex to the surface at the end");
   app.add_option("--sim-start", a.sim_start, "also fit from SIM's start, keep the better");
+  app.add_option(
+         "--base", a.base,
+         "frame-inherit (default): the previous frame's decoded positions with its keyframe's "
+         "binding; keyframe: that keyframe as stored, tracked start; frame: the previous "
+         "frame's decoded mesh with a fresh binding")
+      ->check(CLI::IsMember({"keyframe", "frame-inherit", "frame"}));
   app.add_option("--floor", a.floor_db,
                  "also sum the switches whose derived PSNR reaches this (e.g. the encode's mean)");
   app.add_flag("--directions", a.directions, "print each direction's PSNR of the derived mesh");
