@@ -16,9 +16,11 @@
 // neighbours (index order). Printed per switch and in sum: the real keyframe's KFRM + SKIN bytes
 // and its decoded frame's PSNR, the prediction's PSNR and the derived mesh's bytes and PSNR per
 // step, all by `t3dv metric`'s measure on frame i; with --floor, the bytes an encoder would save
-// deriving only where the derived mesh reaches the floor.
+// deriving only where the derived mesh reaches the floor; with --follow N, the derived rest and
+// the real keyframe each fitted onto up to N later frames of the run (tracked, no residual).
 //   bench_derived_keyframe CAPTURE FILE.t3dv [--base frame-inherit|keyframe|frame]
 //                          [--steps 0.5,1,2] [--fit-rounds 20] [--smooth 2] [--floor DB]
+//                          [--follow N] [--follow-step MM]
 #include <zstd.h>
 
 #include <CLI/CLI.hpp>
@@ -52,6 +54,8 @@ struct Args {
   std::uint32_t max_switches = 0;
   double floor_db = 0;
   std::string base = "frame-inherit";
+  std::uint32_t follow = 0;
+  double follow_step_mm = 1.0;
   bool directions = false;
   bool two_sided = true;
   bool project = true;
@@ -178,6 +182,7 @@ int fail(const Status& s) {
 struct Prediction {
   Mesh mesh;
   std::size_t bones = 0;
+  SkinBinding skin;  ///< the binding a derived rest would inherit (pivots included)
 };
 
 Result<Prediction> predict(const Mesh& rest, const Mesh& previous_source, const Mesh& source,
@@ -202,7 +207,7 @@ Result<Prediction> predict(const Mesh& rest, const Mesh& previous_source, const 
                           fit_node_transforms(rest.positions, binding, target, start, fo));
     if (from_sim.mean_error < fit.mean_error) fit = std::move(from_sim);
   }
-  Prediction p{rest, binding.bone_count()};
+  Prediction p{rest, binding.bone_count(), binding};
   p.mesh.positions = skin_as_decoded(rest.positions, binding, fit.transforms);
   return p;
 }
@@ -285,9 +290,26 @@ Result<Prediction> predict_from_keyframe(const StoredKeyframe& kf,
   const std::vector<RigidTransform> start = tracked_start(kf, previous_decoded);
   T3DV_ASSIGN_OR_RETURN(FrameFit fit,
                         fit_node_transforms(kf.mesh.positions, kf.skin, target, start, fo));
-  Prediction p{kf.mesh, kf.skin.bone_count()};
+  Prediction p{kf.mesh, kf.skin.bone_count(), kf.skin};
   p.mesh.positions = skin_as_decoded(kf.mesh.positions, kf.skin, fit.transforms);
   return p;
+}
+
+/// `skin` with each bone's pivot moved to the centroid of the vertices it dominates in
+/// `positions`.
+SkinBinding with_centroid_pivots(SkinBinding skin, const std::vector<Vec3f>& positions) {
+  std::vector<Eigen::Vector3d> sum(skin.bone_count(), Eigen::Vector3d::Zero());
+  std::vector<double> count(skin.bone_count(), 0);
+  for (std::uint32_t v = 0; v < positions.size(); ++v) {
+    int best = 0;
+    for (int k = 1; k < kMaxBonesPerVertex; ++k)
+      if (skin.weights[v][k] > skin.weights[v][best]) best = k;
+    sum[skin.bones[v][best]] += positions[v].cast<double>();
+    count[skin.bones[v][best]] += 1;
+  }
+  for (std::size_t b = 0; b < sum.size(); ++b)
+    if (count[b] > 0) skin.bone_pivots[b] = (sum[b] / count[b]).cast<float>();
+  return skin;
 }
 
 /// The prediction a record based on a decoded frame could make: the previous frame's decoded
@@ -300,26 +322,32 @@ Result<Prediction> predict_from_frame_inherited(const StoredKeyframe& kf,
   StoredKeyframe posed = kf;
   posed.mesh.positions.assign(previous_decoded.begin(),
                               previous_decoded.begin() + std::ptrdiff_t(kf.mesh.positions.size()));
-  std::vector<Eigen::Vector3d> sum(kf.skin.bone_count(), Eigen::Vector3d::Zero());
-  std::vector<double> count(kf.skin.bone_count(), 0);
-  for (std::uint32_t v = 0; v < posed.mesh.positions.size(); ++v) {
-    int best = 0;
-    for (int k = 1; k < kMaxBonesPerVertex; ++k)
-      if (kf.skin.weights[v][k] > kf.skin.weights[v][best]) best = k;
-    sum[kf.skin.bones[v][best]] += posed.mesh.positions[v].cast<double>();
-    count[kf.skin.bones[v][best]] += 1;
-  }
-  for (std::size_t b = 0; b < sum.size(); ++b)
-    if (count[b] > 0) posed.skin.bone_pivots[b] = (sum[b] / count[b]).cast<float>();
+  posed.skin = with_centroid_pivots(kf.skin, posed.mesh.positions);
   const std::vector<Vec3f> rest_normals = vertex_normals(posed.mesh);
   FitOptions fo;
   fo.rest_normals = rest_normals;
   const std::vector<RigidTransform> identity(posed.skin.bone_count());
   T3DV_ASSIGN_OR_RETURN(
       FrameFit fit, fit_node_transforms(posed.mesh.positions, posed.skin, target, identity, fo));
-  Prediction p{posed.mesh, posed.skin.bone_count()};
+  Prediction p{posed.mesh, posed.skin.bone_count(), posed.skin};
   p.mesh.positions = skin_as_decoded(posed.mesh.positions, posed.skin, fit.transforms);
   return p;
+}
+
+/// The base moved by the quantised displacement toward `fitted` (codes in `q`).
+std::vector<Vec3f> derived_positions(const std::vector<Vec3f>& base,
+                                     const std::vector<Vec3f>& fitted, double step_mm,
+                                     std::vector<std::array<std::int32_t, 3>>& q) {
+  const auto step = float(step_mm * 1e-3);
+  q.assign(fitted.size(), {});
+  std::vector<Vec3f> out = base;
+  for (std::size_t v = 0; v < fitted.size(); ++v) {
+    for (int c = 0; c < 3; ++c) {
+      q[v][c] = std::int32_t(std::lround((fitted[v][c] - base[v][c]) / step));
+      out[v][c] = base[v][c] + float(q[v][c]) * step;
+    }
+  }
+  return out;
 }
 
 /// One quantisation step's derived mesh: its coded bytes and PSNR against the source frame.
@@ -330,15 +358,9 @@ struct StepResult {
 StepResult measure_step(const Mesh& base, const std::vector<Vec3f>& fitted,
                         const std::vector<std::vector<std::uint32_t>>& nb, const Mesh& source,
                         double step_mm) {
-  const auto step = float(step_mm * 1e-3);
-  std::vector<std::array<std::int32_t, 3>> q(fitted.size());
+  std::vector<std::array<std::int32_t, 3>> q;
   Mesh derived = base;
-  for (std::size_t v = 0; v < fitted.size(); ++v) {
-    for (int c = 0; c < 3; ++c) {
-      q[v][c] = std::int32_t(std::lround((fitted[v][c] - base.positions[v][c]) / step));
-      derived.positions[v][c] = base.positions[v][c] + float(q[v][c]) * step;
-    }
-  }
+  derived.positions = derived_positions(base.positions, fitted, step_mm, q);
   StepResult r;
   r.bytes = double(coded_bytes(q, nb));
   if (auto m = compare_meshes(source, derived); m.ok()) {
@@ -356,11 +378,47 @@ struct Switch {
   std::size_t vertices = 0, bones = 0;
   double real_bytes = 0, real_psnr = 0, predicted_psnr = 0;
   std::vector<StepResult> steps;
+  /// Later frames of the new keyframe's run (--follow), each fitted from the previous one's
+  /// transforms with no residual: the derived rest (at --follow-step) and the real keyframe.
+  std::vector<double> later_derived, later_real;
 };
+
+/// Fits `rest` (bound by `skin`) onto the frames `later` one after the other, each from the
+/// previous fit, and returns each skinned result's PSNR against its source frame.
+Result<std::vector<double>> track(const Mesh& rest, const SkinBinding& skin,
+                                  std::vector<RigidTransform> start,
+                                  const std::vector<std::uint32_t>& later, const Capture& cap) {
+  const std::vector<Vec3f> rest_normals = vertex_normals(rest);
+  FitOptions fo;
+  fo.rest_normals = rest_normals;
+  std::vector<double> psnr;
+  Mesh posed = rest;
+  for (std::uint32_t f : later) {
+    T3DV_ASSIGN_OR_RETURN(Mesh source, read_mesh(cap.frame_paths[f]));
+    T3DV_ASSIGN_OR_RETURN(SurfaceTarget target, SurfaceTarget::build(source));
+    T3DV_ASSIGN_OR_RETURN(FrameFit fit,
+                          fit_node_transforms(rest.positions, skin, target, start, fo));
+    posed.positions = skin_as_decoded(rest.positions, skin, fit.transforms);
+    psnr.push_back(psnr_of(source, posed));
+    start = fit.transforms;
+  }
+  return psnr;
+}
+
+/// The frames after `i` in the new keyframe's run, at most `count`.
+std::vector<std::uint32_t> run_after(const std::vector<std::uint32_t>& keyframe_of, std::uint32_t i,
+                                     std::uint32_t count) {
+  std::vector<std::uint32_t> out;
+  for (std::uint32_t f = i + 1; f < keyframe_of.size() && out.size() < count; ++f) {
+    if (keyframe_of[f] != keyframe_of[i]) break;
+    out.push_back(f);
+  }
+  return out;
+}
 
 Result<Switch> measure_switch(const Capture& cap, const ContainerReader& reader, std::uint32_t i,
                               const DecodedFrame& prev, const DecodedFrame& cur, double real_bytes,
-                              const Args& a) {
+                              const std::vector<std::uint32_t>& keyframe_of, const Args& a) {
   T3DV_ASSIGN_OR_RETURN(Mesh source, read_mesh(cap.frame_paths[i]));
   T3DV_ASSIGN_OR_RETURN(SurfaceTarget target, SurfaceTarget::build(source));
   Prediction pred;
@@ -389,6 +447,22 @@ Result<Switch> measure_switch(const Capture& cap, const ContainerReader& reader,
   s.predicted_psnr = psnr_of(source, pred.mesh);
   for (double step : a.steps_mm)
     s.steps.push_back(measure_step(pred.mesh, fitted, nb, source, step));
+  const std::vector<std::uint32_t> later = run_after(keyframe_of, i, a.follow);
+  if (!later.empty()) {
+    std::vector<std::array<std::int32_t, 3>> q;
+    Mesh derived = pred.mesh;
+    derived.positions = derived_positions(pred.mesh.positions, fitted, a.follow_step_mm, q);
+    // The derived rest is frame i's pose: its start is no motion. The real keyframe starts
+    // from its tracked transforms at frame i (Kabsch onto frame i's decoded positions).
+    // As a rest, its pivots are its bones' centroids (the KDRV would carry them).
+    const SkinBinding skin = with_centroid_pivots(pred.skin, derived.positions);
+    T3DV_ASSIGN_OR_RETURN(
+        s.later_derived,
+        track(derived, skin, std::vector<RigidTransform>(skin.bone_count()), later, cap));
+    T3DV_ASSIGN_OR_RETURN(StoredKeyframe real, load_keyframe(reader, s.keyframe));
+    T3DV_ASSIGN_OR_RETURN(
+        s.later_real, track(real.mesh, real.skin, tracked_start(real, cur.positions), later, cap));
+  }
   return s;
 }
 
@@ -398,6 +472,15 @@ void print_switch(const Switch& s, bool directions) {
   for (const StepResult& r : s.steps) {
     if (directions) std::printf(" [ref>test %.2f test>ref %.2f]", r.ref_to_test, r.test_to_ref);
     std::printf("  %8.0f %6.2f", r.bytes, r.psnr);
+  }
+  if (!s.later_derived.empty()) {
+    double d = 0, r = 0;
+    for (std::size_t k = 0; k < s.later_derived.size(); ++k) {
+      d += s.later_derived[k];
+      r += s.later_real[k];
+    }
+    const double n = double(s.later_derived.size());
+    std::printf("  later %zu: derived %.2f real %.2f", s.later_derived.size(), d / n, r / n);
   }
   std::printf("\n");
 }
@@ -421,6 +504,21 @@ void print_summary(const std::vector<Switch>& all, const Args& a, double geometr
     std::printf("; %.2f mm: %.0f B (%.2fx) at %.2f dB", a.steps_mm[k], b / n, b / real_b, db / n);
   }
   std::printf("\n");
+  double ld = 0, lr = 0;
+  std::size_t ln = 0;
+  for (const Switch& s : all) {
+    for (std::size_t k = 0; k < s.later_derived.size(); ++k) {
+      ld += s.later_derived[k];
+      lr += s.later_real[k];
+      ++ln;
+    }
+  }
+  if (ln > 0) {
+    std::printf(
+        "later frames of the new keyframes' runs (%zu), fitted without residual: derived "
+        "rest (%.2f mm) %.2f dB, real keyframe %.2f dB\n",
+        ln, a.follow_step_mm, ld / double(ln), lr / double(ln));
+  }
   if (!(a.floor_db > 0)) return;
   // An encoder choosing per switch: derived where it reaches the floor, coded elsewhere.
   for (std::size_t k = 0; k < a.steps_mm.size(); ++k) {
@@ -467,6 +565,14 @@ int run(const Args& a) {
   std::printf("frame  kf  verts bones  real B  real dB  pred dB");
   for (double s : a.steps_mm) std::printf("  %4.2fmm B  dB   ", s);
   std::printf("\n");
+  std::vector<std::uint32_t> keyframe_of(frames);
+  if (a.follow > 0) {
+    DecodedFrame f;
+    for (std::uint32_t i = 0; i < frames; ++i) {
+      if (Status st = dec->decode(FrameIndex(i), f, false); !st.ok()) return fail(st);
+      keyframe_of[i] = f.keyframe.value();
+    }
+  }
   std::vector<Switch> all;
   std::vector<bool> seen(dec->keyframe_count(), false);
   DecodedFrame prev, cur;
@@ -476,7 +582,7 @@ int run(const Args& a) {
     const bool fresh = !seen[k];
     seen[k] = true;
     if (i > 0 && fresh && (a.max_switches == 0 || all.size() < a.max_switches)) {
-      auto s = measure_switch(*cap, *reader, i, prev, cur, keyframe_bytes(k), a);
+      auto s = measure_switch(*cap, *reader, i, prev, cur, keyframe_bytes(k), keyframe_of, a);
       if (!s.ok()) return fail(s.status().with_context("frame " + std::to_string(i)));
       print_switch(*s, a.directions);
       all.push_back(std::move(s).value());
@@ -511,6 +617,10 @@ int main(int argc, char** argv) {
          "binding; keyframe: that keyframe as stored, tracked start; frame: the previous "
          "frame's decoded mesh with a fresh binding")
       ->check(CLI::IsMember({"keyframe", "frame-inherit", "frame"}));
+  app.add_option("--follow", a.follow,
+                 "also fit the derived rest and the real keyframe onto up to N later frames of "
+                 "the new keyframe's run (no residual), to compare them as rests");
+  app.add_option("--follow-step", a.follow_step_mm, "the derived rest's step for --follow, mm");
   app.add_option("--floor", a.floor_db,
                  "also sum the switches whose derived PSNR reaches this (e.g. the encode's mean)");
   app.add_flag("--directions", a.directions, "print each direction's PSNR of the derived mesh");
