@@ -236,19 +236,26 @@ Result<StoredKeyframe> load_keyframe(const ContainerReader& reader, std::uint32_
   return kf;
 }
 
+/// The vertices each bone dominates (its largest-weight slot; ties: the lower slot).
+std::vector<std::vector<std::uint32_t>> dominated_vertices(const SkinBinding& skin,
+                                                           std::size_t vertex_count) {
+  std::vector<std::vector<std::uint32_t>> owned(skin.bone_count());
+  for (std::uint32_t v = 0; v < vertex_count; ++v) {
+    int best = 0;
+    for (int k = 1; k < kMaxBonesPerVertex; ++k)
+      if (skin.weights[v][k] > skin.weights[v][best]) best = k;
+    owned[skin.bones[v][best]].push_back(v);
+  }
+  return owned;
+}
+
 /// Per bone, the rigid transform (about its pivot) that best maps the rest positions of the
 /// vertices it dominates onto their decoded positions at the previous frame (Kabsch): the
 /// tracked start the encoder has for the next frame.
 std::vector<RigidTransform> tracked_start(const StoredKeyframe& kf,
                                           const std::vector<Vec3f>& decoded) {
   const std::size_t B = kf.skin.bone_count();
-  std::vector<std::vector<std::uint32_t>> owned(B);
-  for (std::uint32_t v = 0; v < kf.mesh.positions.size(); ++v) {
-    int best = 0;
-    for (int k = 1; k < kMaxBonesPerVertex; ++k)
-      if (kf.skin.weights[v][k] > kf.skin.weights[v][best]) best = k;
-    owned[kf.skin.bones[v][best]].push_back(v);
-  }
+  const auto owned = dominated_vertices(kf.skin, kf.mesh.positions.size());
   std::vector<RigidTransform> out(B);
   for (std::size_t b = 0; b < B; ++b) {
     if (owned[b].size() < 3) continue;
@@ -298,17 +305,13 @@ Result<Prediction> predict_from_keyframe(const StoredKeyframe& kf,
 /// `skin` with each bone's pivot moved to the centroid of the vertices it dominates in
 /// `positions`.
 SkinBinding with_centroid_pivots(SkinBinding skin, const std::vector<Vec3f>& positions) {
-  std::vector<Eigen::Vector3d> sum(skin.bone_count(), Eigen::Vector3d::Zero());
-  std::vector<double> count(skin.bone_count(), 0);
-  for (std::uint32_t v = 0; v < positions.size(); ++v) {
-    int best = 0;
-    for (int k = 1; k < kMaxBonesPerVertex; ++k)
-      if (skin.weights[v][k] > skin.weights[v][best]) best = k;
-    sum[skin.bones[v][best]] += positions[v].cast<double>();
-    count[skin.bones[v][best]] += 1;
+  const auto owned = dominated_vertices(skin, positions.size());
+  for (std::size_t b = 0; b < owned.size(); ++b) {
+    if (owned[b].empty()) continue;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (std::uint32_t v : owned[b]) sum += positions[v].cast<double>();
+    skin.bone_pivots[b] = (sum / double(owned[b].size())).cast<float>();
   }
-  for (std::size_t b = 0; b < sum.size(); ++b)
-    if (count[b] > 0) skin.bone_pivots[b] = (sum[b] / count[b]).cast<float>();
   return skin;
 }
 
