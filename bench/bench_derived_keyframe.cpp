@@ -10,6 +10,9 @@
 //   frame          frame i − 1's decoded mesh with a fresh binding (the Reeb nodes of source
 //                  frame i − 1, as the encoder binds a keyframe), fitted from no motion and from
 //                  SIM's start: the best prediction, but the decoder cannot rebuild the binding.
+//   rest           as keyframe, but the displacement is pulled back to the keyframe's rest
+//                  space (rest + D, skinned by the keyframe's own bones): the derived rest of
+//                  --follow is then tracked from the keyframe's fit at frame i.
 // Fits are fit_node_transforms, skinning skin_as_decoded. The remaining 3D displacement onto the
 // surface (two-sided smoothed closest-point rounds, then each vertex projected) is quantised with
 // a step and coded as zstd byte planes of its residuals against the mean of already-coded
@@ -18,7 +21,7 @@
 // step, all by `t3dv metric`'s measure on frame i; with --floor, the bytes an encoder would save
 // deriving only where the derived mesh reaches the floor; with --follow N, the derived rest and
 // the real keyframe each fitted onto up to N later frames of the run (tracked, no residual).
-//   bench_derived_keyframe CAPTURE FILE.t3dv [--base frame-inherit|keyframe|frame]
+//   bench_derived_keyframe CAPTURE FILE.t3dv [--base frame-inherit|keyframe|frame|rest]
 //                          [--steps 0.5,1,2] [--fit-rounds 20] [--smooth 2] [--floor DB]
 //                          [--follow N] [--follow-step MM]
 #include <zstd.h>
@@ -27,6 +30,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -183,6 +187,7 @@ struct Prediction {
   Mesh mesh;
   std::size_t bones = 0;
   SkinBinding skin;  ///< the binding a derived rest would inherit (pivots included)
+  std::vector<RigidTransform> transforms;  ///< the fit that posed it (rest mode: of the keyframe)
 };
 
 Result<Prediction> predict(const Mesh& rest, const Mesh& previous_source, const Mesh& source,
@@ -207,7 +212,7 @@ Result<Prediction> predict(const Mesh& rest, const Mesh& previous_source, const 
                           fit_node_transforms(rest.positions, binding, target, start, fo));
     if (from_sim.mean_error < fit.mean_error) fit = std::move(from_sim);
   }
-  Prediction p{rest, binding.bone_count(), binding};
+  Prediction p{rest, binding.bone_count(), binding, fit.transforms};
   p.mesh.positions = skin_as_decoded(rest.positions, binding, fit.transforms);
   return p;
 }
@@ -297,7 +302,7 @@ Result<Prediction> predict_from_keyframe(const StoredKeyframe& kf,
   const std::vector<RigidTransform> start = tracked_start(kf, previous_decoded);
   T3DV_ASSIGN_OR_RETURN(FrameFit fit,
                         fit_node_transforms(kf.mesh.positions, kf.skin, target, start, fo));
-  Prediction p{kf.mesh, kf.skin.bone_count(), kf.skin};
+  Prediction p{kf.mesh, kf.skin.bone_count(), kf.skin, fit.transforms};
   p.mesh.positions = skin_as_decoded(kf.mesh.positions, kf.skin, fit.transforms);
   return p;
 }
@@ -332,7 +337,7 @@ Result<Prediction> predict_from_frame_inherited(const StoredKeyframe& kf,
   const std::vector<RigidTransform> identity(posed.skin.bone_count());
   T3DV_ASSIGN_OR_RETURN(
       FrameFit fit, fit_node_transforms(posed.mesh.positions, posed.skin, target, identity, fo));
-  Prediction p{posed.mesh, posed.skin.bone_count(), posed.skin};
+  Prediction p{posed.mesh, posed.skin.bone_count(), posed.skin, fit.transforms};
   p.mesh.positions = skin_as_decoded(posed.mesh.positions, posed.skin, fit.transforms);
   return p;
 }
@@ -374,6 +379,26 @@ StepResult measure_step(const Mesh& base, const std::vector<Vec3f>& fitted,
   return r;
 }
 
+/// measure_step for a displacement carried in rest space: `rest_target` is the rest that skins
+/// onto the fitted surface; the quantised rest is skinned by `transforms` and measured.
+StepResult measure_step_rest(const Mesh& rest, const std::vector<Vec3f>& rest_target,
+                             const SkinBinding& skin, const std::vector<RigidTransform>& transforms,
+                             const std::vector<std::vector<std::uint32_t>>& nb, const Mesh& source,
+                             double step_mm) {
+  std::vector<std::array<std::int32_t, 3>> q;
+  Mesh posed = rest;
+  posed.positions =
+      skin_as_decoded(derived_positions(rest.positions, rest_target, step_mm, q), skin, transforms);
+  StepResult r;
+  r.bytes = double(coded_bytes(q, nb));
+  if (auto m = compare_meshes(source, posed); m.ok()) {
+    r.psnr = m->psnr_db;
+    r.ref_to_test = psnr_from_mse(m->mse_ref_to_test);
+    r.test_to_ref = psnr_from_mse(m->mse_test_to_ref);
+  }
+  return r;
+}
+
 /// One switch to a new keyframe: the real keyframe's bytes and PSNR, the prediction's PSNR and
 /// each step's derived result.
 struct Switch {
@@ -385,6 +410,28 @@ struct Switch {
   /// transforms with no residual: the derived rest (at --follow-step) and the real keyframe.
   std::vector<double> later_derived, later_real;
 };
+
+/// The posed positions `fitted` pulled back to rest space under the skinning of `rest` by
+/// `transforms`: rest + A⁻¹ (fitted − skinned) per vertex, A the blend of the bones' rotations
+/// (linear blend skinning is affine in the rest position, so skinning the result gives `fitted`
+/// up to rounding).
+std::vector<Vec3f> rest_space(const std::vector<Vec3f>& rest, const SkinBinding& skin,
+                              const std::vector<RigidTransform>& transforms,
+                              const std::vector<Vec3f>& skinned, const std::vector<Vec3f>& fitted) {
+  std::vector<Eigen::Matrix3f> rot(transforms.size());
+  for (std::size_t b = 0; b < transforms.size(); ++b) {
+    const Quat q = dequantize_rotation(quantize_rotation(transforms[b].rotation));
+    rot[b] = quat_to_eigen(q).toRotationMatrix();
+  }
+  std::vector<Vec3f> out(rest.size());
+  for (std::size_t v = 0; v < rest.size(); ++v) {
+    Eigen::Matrix3f a = Eigen::Matrix3f::Zero();
+    for (int k = 0; k < kMaxBonesPerVertex; ++k)
+      a += (float(skin.weights[v][k]) / float(kSkinWeightSum)) * rot[skin.bones[v][k]];
+    out[v] = rest[v] + a.inverse() * (fitted[v] - skinned[v]);
+  }
+  return out;
+}
 
 /// Fits `rest` (bound by `skin`) onto the frames `later` one after the other, each from the
 /// previous fit, and returns each skinned result's PSNR against its source frame.
@@ -425,12 +472,15 @@ Result<Switch> measure_switch(const Capture& cap, const ContainerReader& reader,
   T3DV_ASSIGN_OR_RETURN(Mesh source, read_mesh(cap.frame_paths[i]));
   T3DV_ASSIGN_OR_RETURN(SurfaceTarget target, SurfaceTarget::build(source));
   Prediction pred;
-  if (a.base == "keyframe" || a.base == "frame-inherit") {
+  const bool rest_mode = a.base == "rest";
+  std::optional<StoredKeyframe> base_kf;
+  if (a.base == "keyframe" || a.base == "frame-inherit" || rest_mode) {
     T3DV_ASSIGN_OR_RETURN(StoredKeyframe kf, load_keyframe(reader, prev.keyframe.value()));
     if (prev.positions.size() < kf.mesh.positions.size())
       return internal_error("the previous frame has fewer vertices than its keyframe");
-    if (a.base == "keyframe") {
+    if (a.base == "keyframe" || rest_mode) {
       T3DV_ASSIGN_OR_RETURN(pred, predict_from_keyframe(kf, prev.positions, target));
+      base_kf = kf;
     } else {
       T3DV_ASSIGN_OR_RETURN(pred, predict_from_frame_inherited(kf, prev.positions, target));
     }
@@ -448,20 +498,39 @@ Result<Switch> measure_switch(const Capture& cap, const ContainerReader& reader,
   s.real_bytes = real_bytes;
   s.real_psnr = psnr_of(source, cur.to_mesh());
   s.predicted_psnr = psnr_of(source, pred.mesh);
-  for (double step : a.steps_mm)
-    s.steps.push_back(measure_step(pred.mesh, fitted, nb, source, step));
+  // Rest mode: the displacement pulled back to the base keyframe's rest.
+  std::vector<Vec3f> rest_target;
+  if (rest_mode)
+    rest_target = rest_space(base_kf->mesh.positions, pred.skin, pred.transforms,
+                             pred.mesh.positions, fitted);
+  for (double step : a.steps_mm) {
+    s.steps.push_back(rest_mode ? measure_step_rest(base_kf->mesh, rest_target, pred.skin,
+                                                    pred.transforms, nb, source, step)
+                                : measure_step(pred.mesh, fitted, nb, source, step));
+  }
   const std::vector<std::uint32_t> later = run_after(keyframe_of, i, a.follow);
   if (!later.empty()) {
     std::vector<std::array<std::int32_t, 3>> q;
-    Mesh derived = pred.mesh;
-    derived.positions = derived_positions(pred.mesh.positions, fitted, a.follow_step_mm, q);
-    // The derived rest is frame i's pose: its start is no motion. The real keyframe starts
-    // from its tracked transforms at frame i (Kabsch onto frame i's decoded positions).
-    // As a rest, its pivots are its bones' centroids (the KDRV would carry them).
-    const SkinBinding skin = with_centroid_pivots(pred.skin, derived.positions);
-    T3DV_ASSIGN_OR_RETURN(
-        s.later_derived,
-        track(derived, skin, std::vector<RigidTransform>(skin.bone_count()), later, cap));
+    if (rest_mode) {
+      // The base keyframe's rest plus the quantised rest-space displacement, with the base's
+      // binding and pivots, tracked from its fit at frame i.
+      Mesh derived = base_kf->mesh;
+      derived.positions =
+          derived_positions(base_kf->mesh.positions, rest_target, a.follow_step_mm, q);
+      T3DV_ASSIGN_OR_RETURN(s.later_derived,
+                            track(derived, pred.skin, pred.transforms, later, cap));
+    } else {
+      Mesh derived = pred.mesh;
+      derived.positions = derived_positions(pred.mesh.positions, fitted, a.follow_step_mm, q);
+      // The derived rest is frame i's pose: its start is no motion. As a rest, its pivots are
+      // its bones' centroids (the KDRV would carry them).
+      const SkinBinding skin = with_centroid_pivots(pred.skin, derived.positions);
+      T3DV_ASSIGN_OR_RETURN(
+          s.later_derived,
+          track(derived, skin, std::vector<RigidTransform>(skin.bone_count()), later, cap));
+    }
+    // The real keyframe starts from its tracked transforms at frame i (Kabsch onto frame i's
+    // decoded positions).
     T3DV_ASSIGN_OR_RETURN(StoredKeyframe real, load_keyframe(reader, s.keyframe));
     T3DV_ASSIGN_OR_RETURN(
         s.later_real, track(real.mesh, real.skin, tracked_start(real, cur.positions), later, cap));
@@ -618,8 +687,10 @@ int main(int argc, char** argv) {
          "--base", a.base,
          "frame-inherit (default): the previous frame's decoded positions with its keyframe's "
          "binding; keyframe: that keyframe as stored, tracked start; frame: the previous "
-         "frame's decoded mesh with a fresh binding")
-      ->check(CLI::IsMember({"keyframe", "frame-inherit", "frame"}));
+         "frame's decoded mesh with a fresh binding; rest: as keyframe, the displacement carried "
+         "in "
+         "the keyframe's rest space")
+      ->check(CLI::IsMember({"keyframe", "frame-inherit", "frame", "rest"}));
   app.add_option("--follow", a.follow,
                  "also fit the derived rest and the real keyframe onto up to N later frames of "
                  "the new keyframe's run (no residual), to compare them as rests");
