@@ -363,12 +363,10 @@ struct StepResult {
   double bytes = 0, psnr = 0, ref_to_test = 0, test_to_ref = 0;
 };
 
-StepResult measure_step(const Mesh& base, const std::vector<Vec3f>& fitted,
-                        const std::vector<std::vector<std::uint32_t>>& nb, const Mesh& source,
-                        double step_mm) {
-  std::vector<std::array<std::int32_t, 3>> q;
-  Mesh derived = base;
-  derived.positions = derived_positions(base.positions, fitted, step_mm, q);
+/// The coded bytes of the codes `q` and the PSNR of `derived` against the source frame.
+StepResult step_result(const std::vector<std::array<std::int32_t, 3>>& q,
+                       const std::vector<std::vector<std::uint32_t>>& nb, const Mesh& source,
+                       const Mesh& derived) {
   StepResult r;
   r.bytes = double(coded_bytes(q, nb));
   if (auto m = compare_meshes(source, derived); m.ok()) {
@@ -377,6 +375,15 @@ StepResult measure_step(const Mesh& base, const std::vector<Vec3f>& fitted,
     r.test_to_ref = psnr_from_mse(m->mse_test_to_ref);
   }
   return r;
+}
+
+StepResult measure_step(const Mesh& base, const std::vector<Vec3f>& fitted,
+                        const std::vector<std::vector<std::uint32_t>>& nb, const Mesh& source,
+                        double step_mm) {
+  std::vector<std::array<std::int32_t, 3>> q;
+  Mesh derived = base;
+  derived.positions = derived_positions(base.positions, fitted, step_mm, q);
+  return step_result(q, nb, source, derived);
 }
 
 /// measure_step for a displacement carried in rest space: `rest_target` is the rest that skins
@@ -389,14 +396,7 @@ StepResult measure_step_rest(const Mesh& rest, const std::vector<Vec3f>& rest_ta
   Mesh posed = rest;
   posed.positions =
       skin_as_decoded(derived_positions(rest.positions, rest_target, step_mm, q), skin, transforms);
-  StepResult r;
-  r.bytes = double(coded_bytes(q, nb));
-  if (auto m = compare_meshes(source, posed); m.ok()) {
-    r.psnr = m->psnr_db;
-    r.ref_to_test = psnr_from_mse(m->mse_ref_to_test);
-    r.test_to_ref = psnr_from_mse(m->mse_test_to_ref);
-  }
-  return r;
+  return step_result(q, nb, source, posed);
 }
 
 /// One switch to a new keyframe: the real keyframe's bytes and PSNR, the prediction's PSNR and
