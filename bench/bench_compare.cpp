@@ -134,6 +134,7 @@ struct Args {
   int threads = 2;
   std::uint32_t reps = 3;
   double keyframe_error_mm = -1;
+  bool derive_keyframes = false;
   bool json = false, keep = false;
   std::vector<int> qualities, qps;  ///< parse_lists: from qualities_arg and qp_arg
   std::string bd_check;             ///< bd_rate_self_check()'s failure; empty: it passed
@@ -286,6 +287,7 @@ int encode_t3dv_modes(CaptureRun& run) {
     opt.threads = a.threads;
     opt.analysis_path = analysis_path;
     opt.keyframe_error_mm = a.keyframe_error_mm;
+    opt.advanced.derive_keyframes = a.derive_keyframes;
     std::string stage;
     double stage_start = wall_ms();
     auto end_stage = [&] {
@@ -663,6 +665,7 @@ nlohmann::json capture_json(const CaptureRun& run) {
     if (m.t3dv) {
       r["chunk_bytes"] = m.summary.chunk_bytes;
       r["keyframes"] = m.summary.keyframe_count;
+      r["derived_keyframes"] = m.summary.derived_keyframe_count;
       r["classes"] = m.summary.class_count;
       r["encoder_psnr_max_abs_diff_db"] = m.summary_psnr_max_diff;
       r["analysis_wall_ms"] = run.analysis_wall_ms;
@@ -721,12 +724,13 @@ void print_capture_text(const CaptureRun& run) {
   for (const Mode& m : run.modes) {
     if (!m.t3dv) continue;
     std::printf(
-        "%s: encode %.1f ms/frame wall at -j %d; %u classes, %u keyframes; %llu keyframe "
-        "switches in playback (%.2f per second of video); encoder-reported PSNR differs from "
-        "measured by <= %.3f dB\n",
+        "%s: encode %.1f ms/frame wall at -j %d; %u classes, %u keyframes (%u derived); %llu "
+        "keyframe switches in playback (%.2f per second of video); encoder-reported PSNR "
+        "differs from measured by <= %.3f dB\n",
         m.name.c_str(), m.encode_wall_ms_per_frame, a.threads, m.summary.class_count,
-        m.summary.keyframe_count, (unsigned long long)m.play.keyframe_switches,
-        double(m.play.keyframe_switches) / seconds, m.summary_psnr_max_diff);
+        m.summary.keyframe_count, m.summary.derived_keyframe_count,
+        (unsigned long long)m.play.keyframe_switches, double(m.play.keyframe_switches) / seconds,
+        m.summary_psnr_max_diff);
     std::printf("  bytes by chunk: %s\n", chunk_shares(m.summary, m.geometry_bytes).c_str());
     std::printf("  stages (wall s): analyse %.1f (shared)", run.analysis_wall_ms / 1000);
     for (const auto& [name, ms] : m.stage_wall_ms)
@@ -826,6 +830,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_option("--work", a.work_arg, "directory for the encoded files (default: a temp dir)");
   app.add_flag("--keep", a.keep, "keep the encoded files");
+  app.add_flag("--derive-keyframes", a.derive_keyframes,
+               "t3dv encodes derive keyframes (format 2.0 draft)");
   app.add_option("--keyframe-error", a.keyframe_error_mm,
                  "t3dv keyframe simplification bound, mm (0: off; default: the encoder's)")
       ->check(CLI::Range(0.0, 100.0));

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include <Eigen/SVD>
+#include "keyframe_derive.h"
 #include "t3dv/container.h"
 #include "t3dv/decoder.h"
 #include "t3dv/format.h"
@@ -65,80 +66,6 @@ struct Args {
   bool project = true;
   bool sim_start = true;
 };
-
-/// Each vertex's neighbours (shared triangle), sorted, unique.
-std::vector<std::vector<std::uint32_t>> neighbours(const std::vector<Triangle>& tris,
-                                                   std::size_t n) {
-  std::vector<std::vector<std::uint32_t>> nb(n);
-  for (const Triangle& t : tris) {
-    for (int a = 0; a < 3; ++a) {
-      nb[t[a]].push_back(t[(a + 1) % 3]);
-      nb[t[a]].push_back(t[(a + 2) % 3]);
-    }
-  }
-  for (auto& v : nb) {
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-  }
-  return nb;
-}
-
-/// Jacobi smoothing of a displacement field: each round, half own value, half neighbours' mean.
-void smooth_field(std::vector<Vec3f>& d, const std::vector<std::vector<std::uint32_t>>& nb,
-                  int rounds) {
-  std::vector<Vec3f> next(d.size());
-  for (int r = 0; r < rounds; ++r) {
-    for (std::size_t v = 0; v < d.size(); ++v) {
-      if (nb[v].empty()) {
-        next[v] = d[v];
-        continue;
-      }
-      Vec3f s = Vec3f::Zero();
-      for (std::uint32_t u : nb[v]) s += d[u];
-      next[v] = 0.5f * d[v] + 0.5f * s / float(nb[v].size());
-    }
-    d.swap(next);
-  }
-}
-
-/// The base positions moved onto the target: rounds of a two-sided closest-point displacement
-/// (each vertex toward its closest target point, and each target vertex pulling the nearest
-/// vertex of its closest base triangle, so that target surface no base vertex is nearest to is
-/// covered too), smoothed, then each vertex projected to its closest point.
-std::vector<Vec3f> fit_onto(const Mesh& base, const std::vector<std::vector<std::uint32_t>>& nb,
-                            const Mesh& target_mesh, const SurfaceTarget& target, const Args& a) {
-  std::vector<Vec3f> p = base.positions, d(p.size());
-  std::vector<Vec3f> pull(p.size());
-  std::vector<float> pulls(p.size());
-  for (int r = 0; r < a.fit_rounds; ++r) {
-    for (std::size_t v = 0; v < p.size(); ++v) d[v] = target.closest(p[v]).point - p[v];
-    if (a.two_sided) {
-      Mesh moved = base;
-      moved.positions = p;
-      auto back = SurfaceTarget::build(moved);
-      if (back.ok()) {
-        std::fill(pull.begin(), pull.end(), Vec3f::Zero());
-        std::fill(pulls.begin(), pulls.end(), 0.0f);
-        for (const Vec3f& t : target_mesh.positions) {
-          const SurfaceHit h = back->closest(t);
-          const Triangle& tri = moved.triangles[h.triangle.value()];
-          std::uint32_t best = tri[0];
-          for (std::uint32_t c : tri)
-            if ((p[c] - t).squaredNorm() < (p[best] - t).squaredNorm()) best = c;
-          pull[best] += t - p[best];
-          pulls[best] += 1;
-        }
-        for (std::size_t v = 0; v < p.size(); ++v)
-          if (pulls[v] > 0) d[v] = 0.5f * d[v] + 0.5f * pull[v] / pulls[v];
-      }
-    }
-    smooth_field(d, nb, a.smooth);
-    for (std::size_t v = 0; v < p.size(); ++v) p[v] += d[v];
-  }
-  if (a.project)
-    for (auto& q : p) q = target.closest(q).point;
-  return p;
-}
 
 std::uint16_t zigzag(std::int32_t v) {
   return std::uint16_t((std::uint32_t(v) << 1) ^ std::uint32_t(v >> 31));
@@ -488,8 +415,16 @@ Result<Switch> measure_switch(const Capture& cap, const ContainerReader& reader,
     T3DV_ASSIGN_OR_RETURN(Mesh previous_source, read_mesh(cap.frame_paths[i - 1]));
     T3DV_ASSIGN_OR_RETURN(pred, predict(prev.to_mesh(), previous_source, source, target, a));
   }
-  const auto nb = neighbours(pred.mesh.triangles, pred.mesh.positions.size());
-  const std::vector<Vec3f> fitted = fit_onto(pred.mesh, nb, source, target, a);
+  const auto nb =
+      encoder_detail::vertex_neighbours(pred.mesh.triangles, pred.mesh.positions.size());
+  encoder_detail::DeriveOptions fit_options;
+  fit_options.rounds = a.fit_rounds;
+  fit_options.smooth = a.smooth;
+  fit_options.two_sided = a.two_sided;
+  fit_options.project = a.project;
+  T3DV_ASSIGN_OR_RETURN(std::vector<Vec3f> fitted,
+                        encoder_detail::move_onto(pred.mesh.positions, pred.mesh.triangles, source,
+                                                  target, fit_options));
   Switch s;
   s.frame = i;
   s.keyframe = cur.keyframe.value();

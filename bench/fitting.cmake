@@ -7,6 +7,9 @@ endif()
 # bench_derived_keyframe: what keyframes derived from the decoder's state would cost (issue 23).
 if(TARGET t3dv_fitting AND TARGET t3dv_quality)
   add_executable(bench_derived_keyframe ${CMAKE_CURRENT_SOURCE_DIR}/bench_derived_keyframe.cpp)
+  # The displacement fit is the encoder's (keyframe_derive.h, an internal encoder header).
+  target_include_directories(bench_derived_keyframe
+                             PRIVATE ${PROJECT_SOURCE_DIR}/libcodec/src/encoder)
   target_link_libraries(bench_derived_keyframe PRIVATE t3dv::codec CLI11::CLI11
                                                zstd::libzstd_shared)
 endif()

@@ -335,6 +335,62 @@ TEST(Container, PayloadParsersRejectMalformedTables) {
   EXPECT_FALSE(parse_dictionary_summary(std::vector<std::uint8_t>(7)).ok());
 }
 
+// Format 2.0 (spec/t3dv-format-2.md): keyframes are numbered over KFRM and KDRV, the j-th SKIN
+// belongs to the j-th KFRM, KDRV needs a 2.0 file, and a 1.0 file holding one is rejected.
+TEST(Container, DerivedKeyframesNumberAndBelongToVersion2) {
+  TempDir dir;
+  const std::string p = dir.file("v2.t3dv");
+  {
+    WriterOptions o;
+    o.frame_count = 3;
+    auto v1 = ContainerWriter::create(dir.file("v1.t3dv"), o);
+    ASSERT_TRUE(v1.ok());
+    const std::vector<std::uint8_t> kdrv(24, 1);
+    EXPECT_EQ(v1->add_chunk(format::kChunkDerivedKeyframe, kdrv).status().code(),
+              StatusCode::kInvalidArgument);
+    o.version_major = format::kVersionMajorDerived;
+    auto w = ContainerWriter::create(p, o);
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE(w->add_chunk(format::kChunkTexture, sample_texture(0)).ok());
+    ASSERT_TRUE(w->add_chunk(format::kChunkTexture, sample_texture(1)).ok());
+    ASSERT_TRUE(w->add_chunk(format::kChunkKeyframe, sample_keyframe(0)).ok());
+    ASSERT_TRUE(w->add_chunk(format::kChunkDerivedKeyframe, kdrv).ok());
+    ASSERT_TRUE(w->add_chunk(format::kChunkKeyframe, sample_keyframe(1)).ok());
+    ASSERT_TRUE(w->add_chunk(format::kChunkSkin, std::vector<std::uint8_t>(8, 2)).ok());
+    ASSERT_TRUE(w->add_chunk(format::kChunkSkin, std::vector<std::uint8_t>(8, 3)).ok());
+    for (std::uint32_t k = 0; k < 3; ++k) {
+      FrameRecordSpec fr;
+      fr.keyframe = KeyframeIndex(k);
+      ASSERT_TRUE(w->add_frame(fr).ok());
+    }
+    ASSERT_TRUE(w->finish().ok());
+  }
+  auto r = ContainerReader::open(p);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->header().version_major, format::kVersionMajorDerived);
+  ASSERT_EQ(r->keyframe_count(), 3u);
+  EXPECT_EQ(r->chunks()[r->keyframe_chunk(KeyframeIndex(1))].type, format::kChunkDerivedKeyframe);
+  EXPECT_EQ(r->skin_chunk(KeyframeIndex(1)), format::kNone);
+  EXPECT_EQ(r->skin_chunk(KeyframeIndex(0)), r->find_chunk(format::kChunkSkin, 0));
+  EXPECT_EQ(r->skin_chunk(KeyframeIndex(2)), r->find_chunk(format::kChunkSkin, 1));
+  EXPECT_EQ(r->keyframe_chunk(KeyframeIndex(3)), format::kNone);
+  const Status verified = r->verify();
+  EXPECT_TRUE(verified.ok()) << verified.message();
+  // The same bytes saying 1.0: KDRV is then an unknown critical chunk.
+  auto bytes = read_all(p);
+  bytes[8] = std::uint8_t(format::kVersionMajor);
+  reseal(bytes);
+  auto old = ContainerReader::open(std::span<const std::uint8_t>(bytes));
+  ASSERT_FALSE(old.ok());
+  EXPECT_EQ(old.status().code(), StatusCode::kUnsupported);
+  EXPECT_NE(old.status().message().find("unknown critical chunk KDRV"), std::string::npos)
+      << old.status().message();
+  bytes[8] = 3;  // a major this reader does not read
+  reseal(bytes);
+  EXPECT_EQ(ContainerReader::open(std::span<const std::uint8_t>(bytes)).status().code(),
+            StatusCode::kUnsupported);
+}
+
 TEST(Container, TypeRules) {
   EXPECT_TRUE(format::is_critical(format::kChunkKeyframe));
   EXPECT_FALSE(format::is_critical(format::kChunkDictionary));

@@ -386,8 +386,8 @@ inline std::vector<GoldenCase> golden_cases() {
     put_u16(b, 10, 2);
     reseal(b);
     must_reject("draft_major0", b, StatusCode::kUnsupported,
-                "format version 0.2 is not supported (this reader reads major version 1; 0.x "
-                "drafts must be re-encoded)");
+                "format version 0.2 is not supported (this reader reads major versions 1 and "
+                "2; 0.x drafts must be re-encoded)");
   }
   {
     auto b = base;

@@ -80,6 +80,7 @@ int run_encode(EncodeCli& o, const CommonOptions& common) {
     j["frame_count"] = s.frame_count;
     j["class_count"] = s.class_count;
     j["keyframe_count"] = s.keyframe_count;
+    j["derived_keyframe_count"] = s.derived_keyframe_count;
     j["stored_frames"] = s.stored_frames;
     j["residual_frames"] = s.residual_frames;
     j["file_bytes"] = s.file_bytes;
@@ -158,6 +159,9 @@ CommandRegistration reg("encode", [](CLI::App& root, const CommonOptions& common
                   "--quality 0 that of --quality 1: 2 mm)")
       ->check(check::real(0.0, 100.0));
   sub->add_flag("--faststart", o->encoder.faststart, "put the index before the data");
+  sub->add_flag("--derive-keyframes", o->encoder.advanced.derive_keyframes,
+                "derive keyframes from earlier ones where that is cheaper for its quality "
+                "(writes format 2.0 when one is derived: 1.0 players cannot read it)");
   sub->add_flag("--json", o->json, "print a JSON summary");
   return [o, &common]() -> int { return run_encode(*o, common); };
 });

@@ -158,8 +158,14 @@ class ContainerReader {
   std::uint32_t find_chunk(std::uint32_t type, std::uint32_t n = 0) const;
   /// Number of chunks of `type`.
   std::uint32_t count_chunks(std::uint32_t type) const;
-  /// Keyframe k is the k-th KFRM chunk, texture t the t-th TEXR chunk.
+  /// Keyframe k is the k-th KFRM chunk (format 2.0: the k-th KFRM or KDRV chunk), texture t
+  /// the t-th TEXR chunk.
   std::uint32_t keyframe_count() const;
+  /// Index into chunks() of keyframe k's KFRM or KDRV chunk, or kNone when k is out of range.
+  std::uint32_t keyframe_chunk(KeyframeIndex k) const;
+  /// Index into chunks() of a coded keyframe's SKIN chunk (the j-th KFRM's is the j-th SKIN),
+  /// or kNone: k out of range, a derived keyframe (KDRV), or no such SKIN.
+  std::uint32_t skin_chunk(KeyframeIndex k) const;
   std::uint32_t texture_count() const;
   /// Record slots per INDX frame entry (format::kRecordSlots for format 1.0).
   std::uint32_t record_slots() const;
@@ -170,7 +176,8 @@ class ContainerReader {
   /// Reads chunk `chunk`'s payload and checks its XXH3-64. Errors: kInvalidArgument (no such
   /// chunk), kIoError, kCorrupt ("checksum mismatch" naming type and offset).
   Result<std::vector<std::uint8_t>> read_chunk(std::uint32_t chunk) const;
-  /// The payload of keyframe k's KFRM chunk / texture t's TEXR chunk (checksum checked).
+  /// The payload of keyframe k's KFRM (or KDRV) chunk / texture t's TEXR chunk (checksum
+  /// checked).
   Result<std::vector<std::uint8_t>> read_keyframe(KeyframeIndex k) const;
   Result<std::vector<std::uint8_t>> read_texture(std::uint32_t t) const;
   /// The bytes of frame i's record in `slot`, reading only that range; its XXH3-64 from the
@@ -201,6 +208,9 @@ struct WriterOptions {
   std::uint64_t stream_chunk_bytes = 4ull << 20;
   /// The limits the written file must respect (default: the baseline profile).
   DecoderLimits limits = {};
+  /// format::kVersionMajor (1.0), or format::kVersionMajorDerived (2.0: the file may hold KDRV
+  /// chunks, which a 1.0 file may not).
+  std::uint16_t version_major = format::kVersionMajor;
 };
 
 /// Handle of a record appended to a stream; passed to add_frame.

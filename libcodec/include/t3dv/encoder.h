@@ -76,6 +76,13 @@ struct EncoderAdvancedOptions {
   int subdivision_quality = 8;
   double midpoint_step_factor = 2.0;
   std::uint32_t psnr_samples = 8;  ///< frames decoded back and measured for the summary
+  /// Format 2.0 draft (spec/t3dv-format-2.md; `t3dv encode --derive-keyframes`): after the
+  /// tail guard, each keyframe is tried derived from the keyframe before its first run (that
+  /// keyframe skinned to its pose plus a displacement of step derive_step_mm, instead of a
+  /// Draco mesh and a skin binding) and kept where the merge's rate–distortion rule prefers
+  /// it. A file with a derived keyframe is format 2.0, which 1.0 players do not read.
+  bool derive_keyframes = false;
+  double derive_step_mm = 1.0;  ///< (0, 1000]
 };
 
 /// What an encode does: the stable settings (each is a `t3dv encode` option of the same name).
@@ -125,6 +132,7 @@ struct EncodeSummary {
   std::uint32_t frame_count = 0;
   std::uint32_t class_count = 0;
   std::uint32_t keyframe_count = 0;
+  std::uint32_t derived_keyframe_count = 0;  ///< of keyframe_count, KDRV (format 2.0)
   std::uint32_t stored_frames = 0;
   std::uint32_t residual_frames = 0;  ///< frames with a residual record
   std::uint64_t file_bytes = 0;

@@ -20,6 +20,10 @@ inline constexpr std::uint16_t kVersionMajor = 1;
 /// The newest minor version this SDK writes and fully understands. A file with a newer minor
 /// version is accepted: fields and chunks it does not know are skipped by the rules of the spec.
 inline constexpr std::uint16_t kVersionMinor = 0;
+/// Format 2.0 (spec/t3dv-format-2.md, a draft until its conformance vectors exist): 1.0 plus
+/// derived keyframes (KDRV). This SDK reads major 1 and major 2 files; it writes 2.0 only for a
+/// file that holds a KDRV chunk, so that 1.0 players keep reading everything else.
+inline constexpr std::uint16_t kVersionMajorDerived = 2;
 
 /// What a payload parser does with a non-zero reserved field: reject it in a file whose minor
 /// version the reader implements, ignore it in a newer-minor file (which may define it).
@@ -84,6 +88,8 @@ inline constexpr std::uint32_t kChunkDictionary =
 inline constexpr std::uint32_t kChunkSkim = fourcc("skim");     ///< skim tables (ancillary)
 inline constexpr std::uint32_t kChunkIndex = fourcc("INDX");    ///< chunk table + frame index
 inline constexpr std::uint32_t kChunkTrailer = fourcc("TRLR");  ///< trailer, last chunk
+/// Derived keyframe (format 2.0 files only; spec/t3dv-format-2.md).
+inline constexpr std::uint32_t kChunkDerivedKeyframe = fourcc("KDRV");
 
 /// Chunk flags: 1.0 defines none. A chunk with a flag bit this reader does not know is treated
 /// as a chunk of unknown type (critical: error; ancillary: skipped).
@@ -114,6 +120,8 @@ struct BaselineProfile {
   static constexpr std::uint32_t max_chunk_count = 1u << 16;
   static constexpr std::uint32_t max_record_slots = 8;
   static constexpr std::uint32_t max_submeshes = 256;  // per keyframe
+  /// Format 2.0: KDRV links from a derived keyframe back to its coded root.
+  static constexpr std::uint32_t max_derivation_depth = 64;
 };
 
 // --- INDX ---------------------------------------------------------------------------------------

@@ -5,7 +5,7 @@
 t3dv_module(codec
   SOURCES keyframe_codec.cpp rigid_transform.cpp skinning.cpp payloads.cpp residual.cpp
           decoder.cpp residual_chain.cpp stored_dictionary.cpp subdivision.cpp codec_hooks.cpp
-          codec_hooks_library.cpp
+          codec_hooks_library.cpp derived_keyframe.cpp
   DEPS t3dv_core t3dv_mesh t3dv_container t3dv_dictionary draco::draco zstd::libzstd_shared)
 t3dv_module(codec_write EXTENDS codec
   SOURCES keyframe_encode.cpp payloads_write.cpp stored_dictionary_write.cpp

@@ -13,6 +13,7 @@
 
 #include "t3dv/internal/codec_payloads.h"
 #include "t3dv/internal/decoder_access.h"
+#include "t3dv/internal/derived_keyframe.h"
 #include "t3dv/internal/keyframe_codec.h"
 #include "t3dv/internal/residual.h"
 #include "t3dv/internal/residual_chain.h"
@@ -107,7 +108,14 @@ struct Decoder::Impl {
   }
   std::string stream_name;
   Status keyframe_ready(KeyframeIndex k) const;
-  Result<std::shared_ptr<const Keyframe>> load_keyframe(KeyframeIndex k);
+  /// Keyframe k decoded from its chunks; `depth` derived keyframes above it are being loaded
+  /// (a base is loaded, and cached, on the way to its derived keyframe).
+  Result<std::shared_ptr<const Keyframe>> load_keyframe(KeyframeIndex k, std::uint32_t depth = 0);
+  Result<std::shared_ptr<const Keyframe>> load_derived_keyframe(
+      KeyframeIndex k, std::span<const std::uint8_t> payload, std::uint32_t depth);
+  /// The per-frame plans, weld classes and byte count of a keyframe whose rest, triangles and
+  /// binding are set.
+  static std::shared_ptr<const Keyframe> finish_keyframe(std::shared_ptr<Keyframe> kf);
   Status transforms_of(FrameIndex i, const Keyframe& kf, std::vector<RigidTransform>& out,
                        bool* interpolated);
   Status stored_transforms(FrameIndex i, const Keyframe& kf, std::vector<RigidTransform>& out);
@@ -133,9 +141,59 @@ Result<const SubdivisionTopology*> Decoder::Impl::subdivision_of(const Keyframe&
   return kf.subdivision.get();
 }
 
-Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeIndex k) {
+Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_derived_keyframe(
+    KeyframeIndex k, std::span<const std::uint8_t> payload, std::uint32_t depth) {
+  const std::string where = "keyframe " + std::to_string(k.value()) + " (KDRV)";
+  const std::uint32_t base = derived_keyframe_base(payload);
+  if (base == f::kNone) return parse_error(where + ": payload shorter than its prefix");
+  if (base >= k.value())
+    return corrupt(where + ": base keyframe " + std::to_string(base) +
+                   " is not an earlier keyframe");
+  if (depth >= f::BaselineProfile::max_derivation_depth)
+    return limit_exceeded(where + ": more than " +
+                          std::to_string(f::BaselineProfile::max_derivation_depth) +
+                          " derived keyframes back to a coded one");
+  std::shared_ptr<const Keyframe> b;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    b = cached(KeyframeIndex(base));
+  }
+  if (!b) {
+    T3DV_ASSIGN_OR_RETURN(b, load_keyframe(KeyframeIndex(base), depth + 1));
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (!cached(KeyframeIndex(base))) insert(b, false);  // the next keyframe of a chain needs it
+  }
+  auto record = parse_derived_keyframe(payload, std::uint32_t(b->rest.size()),
+                                       std::uint32_t(b->skin.bone_count()), b->triangles);
+  if (!record.ok()) return record.status().with_context(where);
+  auto kf = std::make_shared<Keyframe>();
+  kf->index = k;
+  kf->uvs = b->uvs;
+  kf->triangles = b->triangles;
+  kf->submeshes = b->submeshes;
+  kf->skin = b->skin;
+  kf->skin.bone_pivots = record->pivots;
+  kf->rest.resize(b->rest.size());
+  derived_rest(b->rest, b->skin, *record, kf->rest);
+  return finish_keyframe(std::move(kf));
+}
+
+std::shared_ptr<const Keyframe> Decoder::Impl::finish_keyframe(std::shared_ptr<Keyframe> kf) {
+  kf->skin_plan = make_skin_plan(kf->rest, kf->skin);
+  kf->weld = weld_classes(kf->rest);
+  kf->normal_plan = make_normal_plan(kf->triangles, kf->weld);
+  kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 16 + sizeof(std::uint32_t)) +
+              kf->triangles.size() * sizeof(Triangle) + kf->skin.bone_count() * 12 +
+              kf->skin_plan.bytes() + kf->normal_plan.bytes();
+  return std::shared_ptr<const Keyframe>(std::move(kf));
+}
+
+Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeIndex k,
+                                                                     std::uint32_t depth) {
   const std::string where = "keyframe " + std::to_string(k.value());
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> payload, reader.read_keyframe(k));
+  if (reader.chunks()[reader.keyframe_chunk(k)].type == f::kChunkDerivedKeyframe)
+    return load_derived_keyframe(k, payload, depth);
   auto parsed = parse_keyframe_chunk(payload, reader.texture_count(), options.limits,
                                      format::reserved_rule(reader.header().version_minor));
   if (!parsed.ok()) return parsed.status().with_context(where + " (KFRM)");
@@ -171,19 +229,13 @@ Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_keyframe(KeyframeInd
     for (const Triangle& t : mesh->triangles)
       kf->triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
   }
-  const std::uint32_t skin_chunk = reader.find_chunk(f::kChunkSkin, k.value());
+  const std::uint32_t skin_chunk = reader.skin_chunk(k);
   if (skin_chunk == f::kNone) return corrupt(where + " has no SKIN chunk");
   T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> skin_bytes, reader.read_chunk(skin_chunk));
   auto skin = parse_skin_chunk(skin_bytes, std::uint32_t(kf->rest.size()), options.limits);
   if (!skin.ok()) return skin.status().with_context(where + " (SKIN)");
   kf->skin = std::move(skin).value();
-  kf->skin_plan = make_skin_plan(kf->rest, kf->skin);
-  kf->weld = weld_classes(kf->rest);
-  kf->normal_plan = make_normal_plan(kf->triangles, kf->weld);
-  kf->bytes = kf->rest.size() * (sizeof(Vec3f) + sizeof(Vec2f) + 16 + sizeof(std::uint32_t)) +
-              kf->triangles.size() * sizeof(Triangle) + kf->skin.bone_count() * 12 +
-              kf->skin_plan.bytes() + kf->normal_plan.bytes();
-  return std::shared_ptr<const Keyframe>(std::move(kf));
+  return finish_keyframe(std::move(kf));
 }
 
 std::shared_ptr<const Keyframe> Decoder::Impl::cached(KeyframeIndex k) {
@@ -293,8 +345,25 @@ void Decoder::Impl::queue_prefetch(FrameIndex i) {
 }
 
 Status Decoder::Impl::keyframe_ready(KeyframeIndex k) const {
-  T3DV_RETURN_IF_ERROR(reader.chunk_ready(reader.find_chunk(f::kChunkKeyframe, k.value())));
-  return reader.chunk_ready(reader.find_chunk(f::kChunkSkin, k.value()));
+  // A derived keyframe is ready when its KDRV and its base chain are (format 2.0): bases are
+  // earlier keyframes, so the walk ends; its depth is bounded by the profile.
+  for (std::uint32_t depth = 0;; ++depth) {
+    const std::uint32_t chunk = reader.keyframe_chunk(k);
+    T3DV_RETURN_IF_ERROR(reader.chunk_ready(chunk));
+    if (reader.chunks()[chunk].type != f::kChunkDerivedKeyframe)
+      return reader.chunk_ready(reader.skin_chunk(k));
+    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, reader.read_chunk(chunk));
+    const std::uint32_t base = derived_keyframe_base(bytes);
+    if (base >= k.value())
+      return corrupt("keyframe " + std::to_string(k.value()) + " (KDRV): base keyframe " +
+                     std::to_string(base) + " is not an earlier keyframe");
+    if (depth >= f::BaselineProfile::max_derivation_depth)
+      return limit_exceeded("keyframe " + std::to_string(k.value()) +
+                            " (KDRV): chain deeper "
+                            "than " +
+                            std::to_string(f::BaselineProfile::max_derivation_depth));
+    k = KeyframeIndex(base);
+  }
 }
 
 // What decode(i) reads (spec/t3dv-format.md §6.4): its keyframe's KFRM and SKIN, its transform
@@ -392,9 +461,11 @@ Status check_opened(const ContainerReader& c, const std::string& name) {
     return unsupported(name + ": profile " + std::to_string(c.header().profile));
   if (c.keyframe_count() == 0 && c.header().frame_count > 0)
     return corrupt(name + ": frames but no keyframe (KFRM) chunk");
-  if (c.count_chunks(f::kChunkSkin) != c.keyframe_count())
+  // One SKIN per coded keyframe (KFRM); a derived keyframe (KDRV, format 2.0) has none.
+  const std::uint32_t coded = c.count_chunks(f::kChunkKeyframe);
+  if (c.count_chunks(f::kChunkSkin) != coded)
     return corrupt(name + ": " + std::to_string(c.count_chunks(f::kChunkSkin)) +
-                   " SKIN chunks for " + std::to_string(c.keyframe_count()) + " keyframes");
+                   " SKIN chunks for " + std::to_string(coded) + " coded keyframes (KFRM)");
   return {};
 }
 }  // namespace

@@ -10,6 +10,7 @@
 #include "t3dv/codec_hooks.h"
 #include "t3dv/internal/byte_codec.h"
 #include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/derived_keyframe.h"
 
 namespace t3dv {
 
@@ -296,6 +297,61 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
                                               " bytes, its fields need " +
                                               std::to_string(mid_start + mid_bytes)));
   T3DV_RETURN_IF_ERROR(unpack_values(b.subspan(mid_start), m, mid_start, "midpoint", r.midpoints));
+  return r;
+}
+
+// --- KDRV (format 2.0 draft, docs/format-2.md) -----------------------------------------------
+
+Result<DerivedKeyframeRecord> parse_derived_keyframe(std::span<const std::uint8_t> b,
+                                                     std::uint32_t base_vertex_count,
+                                                     std::uint32_t base_bone_count,
+                                                     std::span<const Triangle> base_triangles) {
+  if (b.size() < kDerivedPrefixBytes)
+    return parse_error(at(0, "derived keyframe of " + std::to_string(b.size()) +
+                                 " bytes is shorter than its prefix"));
+  DerivedKeyframeRecord r;
+  r.base_keyframe = load_u32(b.data());
+  const std::uint32_t n = load_u32(b.data() + 4);
+  r.step = load_f32(b.data() + 8);
+  const std::uint64_t transforms_bytes = load_u32(b.data() + 12);
+  if (n != base_vertex_count)
+    return corrupt("derived keyframe: " + std::to_string(n) + " vertices, its base has " +
+                   std::to_string(base_vertex_count));
+  if (!(r.step > 0.0f && r.step <= kDerivedMaxStep))
+    return corrupt("derived keyframe: step " + std::to_string(r.step) + " is not in (0, " +
+                   std::to_string(kDerivedMaxStep) + "]");
+  const std::uint64_t pivots_at = kDerivedPrefixBytes + transforms_bytes;
+  const std::uint64_t codes_at = pivots_at + 12ull * base_bone_count;
+  if (codes_at > b.size())
+    return parse_error(at(12, "transform record and pivots (" +
+                                  std::to_string(codes_at - kDerivedPrefixBytes) +
+                                  " bytes) run past the payload's end"));
+  auto transforms =
+      parse_transform_record(b.subspan(kDerivedPrefixBytes, transforms_bytes), base_bone_count);
+  if (!transforms.ok()) return transforms.status().with_context("derived keyframe");
+  if (transforms->kind != f::kTransformStored)
+    return corrupt("derived keyframe: its transform record is not a stored one");
+  r.transforms = std::move(transforms).value();
+  r.pivots.resize(base_bone_count);
+  for (std::uint32_t i = 0; i < base_bone_count; ++i) {
+    for (int c = 0; c < 3; ++c) r.pivots[i][c] = load_f32(b.data() + pivots_at + 12 * i + 4 * c);
+    if (!r.pivots[i].allFinite())
+      return corrupt("derived keyframe: pivot of bone " + std::to_string(i) + " is not finite");
+  }
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> raw,
+                        zstd_unpack(b.subspan(codes_at), 6ull * n, codes_at));
+  const LowerNeighbours lower = lower_neighbours(base_triangles, n);
+  r.codes.resize(n);
+  for (std::uint32_t v = 0; v < n; ++v) {
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t lo = std::size_t(2 * c) * n + v, hi = std::size_t(2 * c + 1) * n + v;
+      const std::int64_t code = std::int64_t(predicted_code(lower, r.codes, v, c)) +
+                                unzigzag(std::uint16_t(raw[lo] | raw[hi] << 8));
+      if (code < -kDerivedMaxUnits || code > kDerivedMaxUnits)
+        return corrupt("derived keyframe: code of vertex " + std::to_string(v) + " out of range");
+      r.codes[v][c] = std::int32_t(code);
+    }
+  }
   return r;
 }
 

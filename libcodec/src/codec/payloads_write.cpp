@@ -7,6 +7,7 @@
 
 #include "t3dv/internal/byte_codec.h"
 #include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/derived_keyframe.h"
 
 namespace t3dv {
 
@@ -180,6 +181,59 @@ Result<std::vector<std::uint8_t>> encode_residual_record(const ResidualRecord& r
     w.u32(0);
     w.bytes(mid);
   }
+  return out;
+}
+
+// --- KDRV (format 2.0 draft, docs/format-2.md) -----------------------------------------------
+
+Result<std::vector<std::uint8_t>> encode_derived_keyframe(
+    const DerivedKeyframeRecord& r, std::span<const Triangle> base_triangles) {
+  const std::size_t n = r.codes.size();
+  if (!(r.step > 0.0f && r.step <= kDerivedMaxStep))
+    return invalid_argument("derived keyframe: step " + std::to_string(r.step) + " is not in (0, " +
+                            std::to_string(kDerivedMaxStep) + "]");
+  for (const Triangle& t : base_triangles)
+    for (std::uint32_t v : t)
+      if (v >= n) return invalid_argument("derived keyframe: triangle index out of range");
+  if (r.pivots.size() != r.transforms.bone_count())
+    return invalid_argument("derived keyframe: " + std::to_string(r.pivots.size()) +
+                            " pivots for " + std::to_string(r.transforms.bone_count()) + " bones");
+  for (const Vec3f& p : r.pivots)
+    if (!p.allFinite()) return invalid_argument("derived keyframe: a pivot is not finite");
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> transforms,
+                        encode_transform_record(r.transforms));
+  const LowerNeighbours lower = lower_neighbours(base_triangles, n);
+  std::vector<std::uint8_t> raw(6 * n);
+  for (std::size_t v = 0; v < n; ++v) {
+    for (int c = 0; c < 3; ++c) {
+      const std::int32_t code = r.codes[v][c];
+      if (code < -kDerivedMaxUnits || code > kDerivedMaxUnits)
+        return invalid_argument("derived keyframe: code of vertex " + std::to_string(v) +
+                                " out of range");
+      const std::int64_t d =
+          std::int64_t(code) - predicted_code(lower, r.codes, std::uint32_t(v), c);
+      if (d < -32767 || d > 32767)
+        return invalid_argument("derived keyframe: vertex " + std::to_string(v) +
+                                " differs from its prediction by more than 32767 units");
+      const std::uint16_t z = zigzag(std::int32_t(d));
+      raw[std::size_t(2 * c) * n + v] = std::uint8_t(z & 0xFF);
+      raw[std::size_t(2 * c + 1) * n + v] = std::uint8_t(z >> 8);
+    }
+  }
+  T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> packed, zstd_pack(raw, kSkinZstdLevel));
+  std::vector<std::uint8_t> out;
+  ByteWriter w(out);
+  w.u32(r.base_keyframe);
+  w.u32(std::uint32_t(n));
+  w.f32(r.step);
+  w.u32(std::uint32_t(transforms.size()));
+  w.bytes(transforms);
+  for (const Vec3f& p : r.pivots) {
+    w.f32(p.x());
+    w.f32(p.y());
+    w.f32(p.z());
+  }
+  w.bytes(packed);
   return out;
 }
 

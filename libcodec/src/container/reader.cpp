@@ -47,7 +47,10 @@ RawChunkHeader decode_chunk_header(const std::uint8_t* p) {
   return h;
 }
 
-bool is_known_type(std::uint32_t t) {
+/// Whether a reader of files of major version `major` knows chunk type t (KDRV exists in 2.0
+/// files only: in a 1.0 file it is an unknown critical chunk, as a 1.0 reader sees it).
+bool is_known_type(std::uint32_t t, std::uint16_t major) {
+  if (t == f::kChunkDerivedKeyframe) return major == f::kVersionMajorDerived;
   switch (t) {
     case f::kChunkHeader:
     case f::kChunkKeyframe:
@@ -85,7 +88,10 @@ struct ContainerReader::Impl {
   std::uint64_t file_xxh3 = 0;
   std::uint32_t record_slots = 0;
   std::vector<ChunkInfo> chunks;
-  std::vector<std::uint32_t> keyframe_chunks;
+  std::vector<std::uint32_t> keyframe_chunks;  // KFRM and (2.0) KDRV chunks, in file order
+  // Per keyframe: the ordinal of its SKIN (the j-th KFRM's is the j-th SKIN), kNone if derived.
+  std::vector<std::uint32_t> skin_of_keyframe;
+  std::uint32_t coded_keyframes = 0;
   std::vector<std::uint32_t> texture_chunks;
   // Frame table, flat: frame i's slots are refs[i * record_slots ...].
   std::vector<std::uint32_t> frame_keyframe;
@@ -170,12 +176,13 @@ Status ContainerReader::Impl::read_preamble() {
   }
   header.version_major = load_u16(p + 8);
   header.version_minor = load_u16(p + 10);
-  if (header.version_major != f::kVersionMajor) {
+  if (header.version_major != f::kVersionMajor && header.version_major != f::kVersionMajorDerived) {
     return err(StatusCode::kUnsupported, 8,
                "format version " + std::to_string(header.version_major) + "." +
                    std::to_string(header.version_minor) +
-                   " is not supported (this reader reads major version " +
-                   std::to_string(f::kVersionMajor) +
+                   " is not supported (this reader reads major versions " +
+                   std::to_string(f::kVersionMajor) + " and " +
+                   std::to_string(f::kVersionMajorDerived) +
                    (header.version_major == 0 ? "; 0.x drafts must be re-encoded" : "") + ")");
   }
   return {};
@@ -251,7 +258,7 @@ Status ContainerReader::Impl::read_head() {
     if (h.payload_bytes != f::kHeadPayloadBytes) {
       return chunk_err(StatusCode::kParseError, h.type, at,
                        "payload of " + std::to_string(h.payload_bytes) + " bytes, version " +
-                           std::to_string(f::kVersionMajor) + "." +
+                           std::to_string(header.version_major) + "." +
                            std::to_string(header.version_minor) + " defines " +
                            std::to_string(f::kHeadPayloadBytes));
     }
@@ -503,16 +510,24 @@ Status ContainerReader::Impl::check_chunk_table(bool headers) {
       return err(StatusCode::kParseError, entry_at, entry + ": a second skim chunk");
     }
     // A chunk with flags this reader does not know is a chunk of unknown type.
-    c.known = is_known_type(c.type) && (c.flags & ~f::kKnownChunkFlags) == 0;
+    const bool known_type = is_known_type(c.type, header.version_major);
+    c.known = known_type && (c.flags & ~f::kKnownChunkFlags) == 0;
     if (!c.known && f::is_critical(c.type)) {
       return err(StatusCode::kUnsupported, c.offset,
                  "unknown critical chunk " + f::type_name(c.type) +
-                     (is_known_type(c.type) ? " (unknown flags)" : "") + " at byte " +
+                     (known_type ? " (unknown flags)" : "") + " at byte " +
                      std::to_string(c.offset));
     }
 
     if (headers) T3DV_RETURN_IF_ERROR(check_listed_header(i));
-    if (c.type == f::kChunkKeyframe && c.known) keyframe_chunks.push_back(i);
+    if (c.type == f::kChunkKeyframe && c.known) {
+      skin_of_keyframe.push_back(coded_keyframes++);
+      keyframe_chunks.push_back(i);
+    }
+    if (c.type == f::kChunkDerivedKeyframe && c.known) {
+      skin_of_keyframe.push_back(f::kNone);
+      keyframe_chunks.push_back(i);
+    }
     if (c.type == f::kChunkTexture && c.known) texture_chunks.push_back(i);
     expected_offset = *end;
   }
@@ -526,6 +541,16 @@ Status ContainerReader::Impl::check_chunk_table(bool headers) {
     return err(StatusCode::kParseError, table_at,
                "INDX chunk: the chunk table lists " + std::to_string(index_count) +
                    " INDX chunks (expected 1)");
+  }
+  // A 2.0 file differs from 1.0 only by derived keyframes; one without is not a 2.0 file
+  // (t3dv-format-2.md §1), and 1.0's rule for another major applies to it.
+  if (header.version_major == f::kVersionMajorDerived &&
+      keyframe_chunks.size() == coded_keyframes) {
+    return err(StatusCode::kUnsupported, 8,
+               "format version " + std::to_string(header.version_major) + "." +
+                   std::to_string(header.version_minor) +
+                   " is not supported without a KDRV chunk (a file without derived keyframes "
+                   "is a 1.0 file)");
   }
   // The HEAD and TRLR entries were matched against the chunks read earlier by the loop above.
   return {};
@@ -907,6 +932,15 @@ std::span<const ChunkInfo> ContainerReader::chunks() const {
 }
 std::uint32_t ContainerReader::keyframe_count() const {
   return std::uint32_t(impl_->keyframe_chunks.size());
+}
+std::uint32_t ContainerReader::keyframe_chunk(KeyframeIndex k) const {
+  if (!k.valid() || k.value() >= impl_->keyframe_chunks.size()) return f::kNone;
+  return impl_->keyframe_chunks[k.value()];
+}
+std::uint32_t ContainerReader::skin_chunk(KeyframeIndex k) const {
+  if (!k.valid() || k.value() >= impl_->skin_of_keyframe.size()) return f::kNone;
+  const std::uint32_t j = impl_->skin_of_keyframe[k.value()];
+  return j == f::kNone ? f::kNone : find_chunk(f::kChunkSkin, j);
 }
 std::uint32_t ContainerReader::texture_count() const {
   return std::uint32_t(impl_->texture_chunks.size());

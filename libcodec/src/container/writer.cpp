@@ -48,6 +48,11 @@ std::vector<std::uint8_t> chunk_header(std::uint32_t type, std::uint32_t flags,
   return h;
 }
 
+/// Keyframe k is the k-th KFRM or KDRV chunk (KDRV: format 2.0 only).
+bool is_keyframe_type(std::uint32_t t) {
+  return t == f::kChunkKeyframe || t == f::kChunkDerivedKeyframe;
+}
+
 bool reserved_type(std::uint32_t t) {
   return t == f::kChunkHeader || t == f::kChunkIndex || t == f::kChunkTrailer;
 }
@@ -190,6 +195,9 @@ struct ContainerWriter::Impl {
     if (!f::is_valid_type(type) || reserved_type(type)) {
       return invalid_argument(path + ": cannot add a chunk of type " + f::type_name(type));
     }
+    if (type == f::kChunkDerivedKeyframe && opt.version_major != f::kVersionMajorDerived) {
+      return invalid_argument(path + ": a KDRV chunk needs a format 2.0 file");
+    }
     if (bytes > opt.limits.max_chunk_bytes) {
       return invalid_argument(path + ": " + f::type_name(type) + " payload of " +
                               std::to_string(bytes) + " bytes exceeds the limit of " +
@@ -217,7 +225,7 @@ struct ContainerWriter::Impl {
 
   Status check_frames() const {
     std::uint32_t keyframes = 0;
-    for (const ChunkInfo& c : chunks) keyframes += c.type == f::kChunkKeyframe;
+    for (const ChunkInfo& c : chunks) keyframes += is_keyframe_type(c.type);
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const FrameRecordSpec& fr = frames[i];
       const std::string at = path + ": frame " + std::to_string(i) + ": ";
@@ -470,11 +478,13 @@ std::vector<std::uint32_t> ContainerWriter::Impl::record_first_use() const {
   return first;
 }
 
-/// Per keyframe (KFRM ordinal), the first frame by which it must have arrived: its own first
-/// use, or an earlier one of a later keyframe (order within the type is kept). kNone: never.
+/// Per keyframe (KFRM or KDRV ordinal), the first frame by which it must have arrived: its own
+/// first use, or an earlier one of a later keyframe (order among keyframes is kept, so a derived
+/// keyframe's base, an earlier one, arrives before it). kNone: never.
 std::vector<std::uint32_t> ContainerWriter::Impl::keyframe_first_use() const {
-  const auto it = type_counts.find(f::kChunkKeyframe);
-  std::vector<std::uint32_t> first(it == type_counts.end() ? 0 : it->second, f::kNone);
+  std::uint32_t keyframes = 0;
+  for (const ChunkInfo& c : chunks) keyframes += is_keyframe_type(c.type);
+  std::vector<std::uint32_t> first(keyframes, f::kNone);
   for (std::uint32_t i = 0; i < frames.size(); ++i) {
     const std::uint32_t k = frames[i].keyframe.value();
     first[k] = std::min(first[k], i);  // k < keyframes: check_frames
@@ -549,16 +559,34 @@ Result<std::vector<ContainerWriter::Impl::Placed>> ContainerWriter::Impl::plan_f
   const std::vector<std::uint32_t> key_first = keyframe_first_use();
   const std::vector<std::uint32_t> tex_first = texture_first_use(key_first);
   std::map<std::uint32_t, std::uint32_t> ordinal;
+  std::uint32_t keyframe = 0;
+  std::vector<std::uint32_t> coded_keyframe;  // per KFRM ordinal: its keyframe number
   for (std::uint32_t i = 1; i < chunks.size(); ++i) {
     const ChunkInfo& c = chunks[i];
     const std::uint32_t n = ordinal[c.type]++;
     const Placed p{i, 0, 0, 0, c.payload_bytes};
     if (c.type == f::kChunkTexture) {
       textures[segment_of(tex_first[n])].push_back(p);
-    } else if (c.type == f::kChunkKeyframe) {
-      keyframes[segment_of(key_first[n])].push_back(p);
+    } else if (is_keyframe_type(c.type)) {
+      if (c.type == f::kChunkKeyframe) coded_keyframe.push_back(keyframe);
+      keyframes[segment_of(key_first[keyframe++])].push_back(p);
     } else if (c.type == f::kChunkSkin) {
-      keyframes[segment_of(n < key_first.size() ? key_first[n] : f::kNone)].push_back(p);
+      // The j-th SKIN belongs to the j-th KFRM (a SKIN may precede its KFRM in the chunk list).
+      std::uint32_t k = f::kNone;
+      if (n < coded_keyframe.size()) {
+        k = coded_keyframe[n];
+      } else {
+        std::uint32_t kfrm = 0, number = 0;
+        for (const ChunkInfo& d : chunks) {
+          if (!is_keyframe_type(d.type)) continue;
+          if (d.type == f::kChunkKeyframe && kfrm++ == n) {
+            k = number;
+            break;
+          }
+          ++number;
+        }
+      }
+      keyframes[segment_of(k < key_first.size() ? key_first[k] : f::kNone)].push_back(p);
     } else {
       others.push_back(p);
     }
@@ -703,6 +731,10 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   }
   if (options.profile != f::kProfileBaseline) {
     return invalid_argument(path + ": unknown profile " + std::to_string(options.profile));
+    if (options.version_major != f::kVersionMajor &&
+        options.version_major != f::kVersionMajorDerived)
+      return invalid_argument(path + ": cannot write format version " +
+                              std::to_string(options.version_major) + ".x");
   }
   if (options.frame_count > options.limits.max_frames) {
     return invalid_argument(path + ": " + std::to_string(options.frame_count) +
@@ -726,7 +758,7 @@ Result<ContainerWriter> ContainerWriter::create(const std::string& path,
   pre.reserve(f::kPreambleBytes);
   ByteWriter w(pre);
   w.bytes(f::kSignature);
-  w.u16(f::kVersionMajor);
+  w.u16(options.version_major);
   w.u16(f::kVersionMinor);
   w.u32(std::uint32_t(XXH3_64bits(pre.data(), pre.size())));
   T3DV_RETURN_IF_ERROR(impl->emit(impl->out.fd(), pre, true));
@@ -744,6 +776,8 @@ Result<std::uint32_t> ContainerWriter::add_chunk(std::uint32_t type,
   Status s = m.write_chunk(type, payload);
   if (!s.ok()) return m.fail(s);
   if (m.opt.faststart && type == f::kChunkKeyframe) m.note_keyframe_textures(payload);
+  // A derived keyframe uses its base's textures, which arrive with the (earlier) base.
+  if (m.opt.faststart && type == f::kChunkDerivedKeyframe) m.keyframe_textures.emplace_back();
   return m.type_counts[type]++;
 }
 

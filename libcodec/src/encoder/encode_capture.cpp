@@ -17,6 +17,7 @@
 
 #include "frame_cache.h"
 #include "frame_coding.h"
+#include "keyframe_derive.h"
 #include "keyframe_merge.h"
 #include "keyframes.h"
 #include "segment_trials.h"
@@ -100,6 +101,8 @@ Status check_options(const EncoderOptions& o) {
   if (!(o.advanced.merge_bytes_per_db_frame >= 0) ||
       !std::isfinite(o.advanced.merge_bytes_per_db_frame))
     return invalid_argument("merge bytes per dB must be a finite value >= 0");
+  if (!(o.advanced.derive_step_mm > 0 && o.advanced.derive_step_mm <= 1000))
+    return invalid_argument("derive step must be in (0, 1000] mm");
   return {};
 }
 
@@ -256,27 +259,35 @@ Status compact_keyframes(Encoded& e) {
   std::vector<std::uint32_t> key_map(e.keyframes.size(), format::kNone);
   std::vector<EncodedKeyframe> kept;
   for (std::uint32_t k : e.key_of) key_map[k] = 0;
+  // A derived keyframe's base is kept with it (bases are earlier in the list: derive_keyframes
+  // makes them from keyframes already there).
+  for (std::size_t k = e.keyframes.size(); k-- > 0;)
+    if (key_map[k] == 0 && e.keyframes[k].is_derived()) key_map[e.keyframes[k].derived_from] = 0;
   for (std::size_t k = 0; k < e.keyframes.size(); ++k) {
     if (key_map[k] == format::kNone) continue;
     key_map[k] = std::uint32_t(kept.size());
     kept.push_back(std::move(e.keyframes[k]));
   }
   for (std::uint32_t& k : e.key_of) k = key_map[k];
+  for (EncodedKeyframe& k : kept)
+    if (k.is_derived()) k.derived_from = key_map[k.derived_from];
   e.keyframes = std::move(kept);
-  // Textures: keep those a kept keyframe references, in order.
+  // Textures: keep those a kept coded keyframe references, in order (a derived keyframe uses
+  // its base's).
   std::vector<std::uint32_t> tex_map(e.textures.payloads().size(), format::kNone);
-  std::vector<KeyframeChunk> chunks;
-  for (const auto& k : e.keyframes) {
-    T3DV_ASSIGN_OR_RETURN(KeyframeChunk c,
-                          parse_keyframe_chunk(k.kfrm, std::uint32_t(tex_map.size())));
-    for (const auto& s : c.submeshes)
+  std::vector<KeyframeChunk> chunks(e.keyframes.size());
+  for (std::size_t k = 0; k < e.keyframes.size(); ++k) {
+    if (e.keyframes[k].is_derived()) continue;
+    T3DV_ASSIGN_OR_RETURN(chunks[k],
+                          parse_keyframe_chunk(e.keyframes[k].kfrm, std::uint32_t(tex_map.size())));
+    for (const auto& s : chunks[k].submeshes)
       if (s.texture != format::kNone) tex_map[s.texture] = 0;
-    chunks.push_back(std::move(c));
   }
   std::uint32_t next = 0;
   for (auto& t : tex_map)
     if (t != format::kNone) t = next++;
   for (std::size_t k = 0; k < e.keyframes.size(); ++k) {
+    if (e.keyframes[k].is_derived()) continue;
     for (auto& s : chunks[k].submeshes)
       if (s.texture != format::kNone) s.texture = tex_map[s.texture];
     e.keyframes[k].kfrm = encode_keyframe_chunk(chunks[k]);
@@ -309,6 +320,7 @@ class CaptureEncoder {
     T3DV_RETURN_IF_ERROR(refine());
     T3DV_RETURN_IF_ERROR(merge());
     T3DV_RETURN_IF_ERROR(lift_the_tail());
+    T3DV_RETURN_IF_ERROR(derive_keyframes());
     // No more trials: the per-frame caches (up to 1.5 GB) are not needed by the stages below.
     references_.clear();
     targets_.clear();
@@ -429,7 +441,7 @@ class CaptureEncoder {
   void code_segment(const Segment& seg, std::vector<FrameResult>& out, Coding coding,
                     FirstError& status) {
     const EncodedKeyframe& kf = e_.keyframes[seg.key];
-    const ReebGraph& key_graph = *graphs_[kf.frame.value()];
+    const ReebGraph& key_graph = *graphs_[bones_frame(kf).value()];
     struct Fitted {
       std::uint32_t frame = 0;
       std::optional<Mesh> mesh;  // read only when the frame's target or reference is not cached
@@ -549,9 +561,8 @@ class CaptureEncoder {
     return refine_keyframes(a, o_, new_keyframe_function(), fit_function(), progress_);
   }
 
-  Status merge() {
-    if (o_.merge_rounds <= 0) return {};
-    progress_.stage("merge keyframes", 1);
+  /// The rate–distortion trade of the keyframe trials (merging, deriving).
+  MergeOptions merge_options() const {
     MergeOptions mo;
     mo.bytes_per_db_frame = o_.advanced.merge_bytes_per_db_frame > 0
                                 ? o_.advanced.merge_bytes_per_db_frame
@@ -563,6 +574,13 @@ class CaptureEncoder {
     std::nth_element(psnr.begin(), psnr.begin() + psnr.size() / 2, psnr.end());
     mo.min_psnr_db = std::max(fit_bound(e_.frames, o_), psnr[psnr.size() / 2] - 5.0);
     mo.rounds = o_.merge_rounds;
+    return mo;
+  }
+
+  Status merge() {
+    if (o_.merge_rounds <= 0) return {};
+    progress_.stage("merge keyframes", 1);
+    const MergeOptions mo = merge_options();
     T3DV_RETURN_IF_ERROR(
         merge_keyframes(e_.dict, e_.keyframes, e_.key_of, e_.frames, fit_function(), mo).status());
     progress_.step();
@@ -589,7 +607,105 @@ class CaptureEncoder {
         .status();
   }
 
-  /// 5. Skims with the real interpolation error.
+  static FrameIndex bones_frame(const EncodedKeyframe& kf) {
+    return kf.bones_frame.valid() ? kf.bones_frame : kf.frame;
+  }
+
+  /// The base's fit onto frame r for deriving: from the base's fit at frame p (tracked) and
+  /// from a rigid alignment, the one closer to the surface.
+  Result<FrameResult> fit_for_derivation(std::uint32_t b, std::uint32_t p, FrameIndex r,
+                                         const SurfaceTarget& target) {
+    const EncodedKeyframe& base = e_.keyframes[b];
+    const ReebGraph& key_graph = *graphs_[bones_frame(base).value()];
+    T3DV_ASSIGN_OR_RETURN(FrameResult best,
+                          fit_frame(target, *graphs_[r.value()], base, key_graph, nullptr, o_));
+    if (e_.key_of[p] == b && !e_.frames[p].fitted.empty()) {
+      T3DV_ASSIGN_OR_RETURN(FrameResult tracked, fit_frame(target, *graphs_[r.value()], base,
+                                                           key_graph, &e_.frames[p].fitted, o_));
+      if (tracked.fit_error_mm < best.fit_error_mm) best = std::move(tracked);
+    }
+    return best;
+  }
+
+  /// Tries keyframe k derived from keyframe b (the one frame p, just before k's first frame,
+  /// uses) onto k's own frame, re-codes k's segments against it and keeps it when
+  ///   (B_k + Σ residual bytes before) − (B_derived + Σ residual bytes after) > λ · Σ dB lost
+  /// under merging's λ and floor (no frame below min(floor, its PSNR before)).
+  Result<bool> try_derived(std::uint32_t k, std::uint32_t b, std::uint32_t p,
+                           const MergeOptions& mo) {
+    const FrameIndex r = e_.keyframes[k].frame;
+    T3DV_ASSIGN_OR_RETURN(Mesh source, read_mesh(capture_.frame_paths[r.value()]));
+    T3DV_ASSIGN_OR_RETURN(std::shared_ptr<const SurfaceTarget> target,
+                          targets_.get(r.value(), [&] { return SurfaceTarget::build(source); }));
+    T3DV_ASSIGN_OR_RETURN(FrameResult fit, fit_for_derivation(b, p, r, *target));
+    DeriveOptions dopt;
+    dopt.step_m = float(o_.advanced.derive_step_mm / 1000.0);
+    dopt.threads = o_.threads;
+    T3DV_ASSIGN_OR_RETURN(EncodedKeyframe derived,
+                          derive_keyframe(e_.keyframes[b], b, r, source, *target, fit, dopt));
+    std::vector<Segment> trials;
+    const std::uint32_t d = std::uint32_t(e_.keyframes.size());
+    for (const Segment& s : segments_of(e_.key_of, e_.dict))
+      if (s.key == k) trials.push_back({s.first, s.last, d});
+    e_.keyframes.push_back(std::move(derived));
+    std::vector<FrameResult> out(n_);
+    const Status fitted = fit_segments(trials, out, Coding::kFull);
+    EncodedKeyframe candidate = std::move(e_.keyframes.back());
+    e_.keyframes.pop_back();
+    T3DV_RETURN_IF_ERROR(fitted);
+    const double key_saved =
+        double(e_.keyframes[k].stored_bytes()) - double(candidate.stored_bytes());
+    double residual_saved = 0, db_lost = 0;
+    bool breaks_floor = false;
+    for (const Segment& s : trials) {
+      for (std::uint32_t f = s.first; f <= s.last; ++f) {
+        residual_saved += intra_residual_bytes(e_.frames[f]) - intra_residual_bytes(out[f]);
+        db_lost +=
+            frame_psnr(e_.frames[f], Measure::kOutput) - frame_psnr(out[f], Measure::kOutput);
+        breaks_floor |= out[f].psnr_db < std::min(mo.min_psnr_db, e_.frames[f].psnr_db);
+      }
+    }
+    const double gain = key_saved + residual_saved - mo.bytes_per_db_frame * db_lost;
+    if (breaks_floor || !(gain > 0)) return false;
+    e_.keyframes[k] = std::move(candidate);
+    for (const Segment& s : trials)
+      for (std::uint32_t f = s.first; f <= s.last; ++f) e_.frames[f] = std::move(out[f]);
+    return true;
+  }
+
+  /// Derived keyframes from keyframe k back to its coded root.
+  std::uint32_t derivation_depth(std::uint32_t k) const {
+    std::uint32_t depth = 0;
+    for (; e_.keyframes[k].is_derived(); k = e_.keyframes[k].derived_from) ++depth;
+    return depth;
+  }
+
+  /// 5. (Format 2.0, EncoderAdvancedOptions::derive_keyframes.) Each keyframe after the first,
+  /// in the order frames first use them, tried derived from the keyframe of the frame before
+  /// its first run (an earlier keyframe, which the decoder holds by then).
+  Status derive_keyframes() {
+    if (!o_.advanced.derive_keyframes) return {};
+    const MergeOptions mo = merge_options();
+    const std::vector<std::uint32_t> number =
+        keyframes_in_first_use_order(e_.key_of, e_.keyframes.size());
+    std::vector<std::uint32_t> by_number(number.size());
+    for (std::uint32_t k = 0; k < number.size(); ++k) by_number[number[k]] = k;
+    std::vector<std::uint32_t> first_frame(e_.keyframes.size(), format::kNone);
+    for (std::uint32_t f = n_; f-- > 0;) first_frame[e_.key_of[f]] = f;
+    progress_.stage("derive keyframes", number.size());
+    for (std::uint32_t i = 1; i < by_number.size(); ++i) {
+      const std::uint32_t k = by_number[i];
+      if (first_frame[k] == format::kNone) break;  // unused ones come last
+      const std::uint32_t p = first_frame[k] - 1;
+      // The profile bounds a chain (a seek decodes every link of it).
+      if (derivation_depth(e_.key_of[p]) >= format::BaselineProfile::max_derivation_depth) continue;
+      T3DV_RETURN_IF_ERROR(try_derived(k, e_.key_of[p], p, mo).status());
+      progress_.step();
+    }
+    return {};
+  }
+
+  /// 6. Skims with the real interpolation error.
   Status compute_skim_tables() {
     SkimOptions sopt;
     sopt.max_error = o_.advanced.max_interpolation_error_mm;
@@ -677,6 +793,14 @@ class CaptureEncoder {
     return out;
   }
 
+  /// Whether frame f's residual is stored predicted, `chain_length` records into its chain:
+  /// while the chain is shorter than intra_period and the predicted record is smaller.
+  bool stores_predicted(std::uint32_t chain_length, const ResidualCodings& r,
+                        std::uint32_t f) const {
+    return chain_length < o_.advanced.intra_period && !r.predicted[f].empty() &&
+           r.predicted[f].size() < r.intra[f].size();
+  }
+
   /// Every frame's records: its transforms (or interpolation anchors) and its residual, which
   /// predicts from the previous stored frame's within a run (same step) unless the chain is
   /// intra_period long or intra codes smaller.
@@ -709,8 +833,7 @@ class CaptureEncoder {
           // `predicted` is empty unless the chain's base is valid.
           const std::vector<std::uint8_t>& predicted = residuals.predicted[f];
           const std::vector<std::uint8_t>& intra = residuals.intra[f];
-          const bool use_predicted = chain_length < o_.advanced.intra_period &&
-                                     !predicted.empty() && predicted.size() < intra.size();
+          const bool use_predicted = stores_predicted(chain_length, residuals, f);
           if (!use_predicted) {
             chain_intra = FrameIndex(f);
             chain_length = 0;
@@ -740,13 +863,17 @@ class CaptureEncoder {
     return w.end_stream(resd);
   }
 
-  /// 6. The file: textures, keyframes and their skins, the frames' records, dictionary, skims.
+  /// 7. The file: textures, keyframes and their skins, the frames' records, dictionary, skims.
   Status write(EncodeSummary& summary) {
     progress_.stage("write", n_);
     WriterOptions wo;
     std::tie(wo.fps_num, wo.fps_den) = fps_ratio(capture_.fps);
     wo.frame_count = n_;
     wo.faststart = o_.faststart;
+    // Format 2.0 only when a keyframe is derived: every other file stays readable by 1.0 players.
+    const bool derived = std::any_of(e_.keyframes.begin(), e_.keyframes.end(),
+                                     [](const EncodedKeyframe& k) { return k.is_derived(); });
+    wo.version_major = derived ? format::kVersionMajorDerived : format::kVersionMajor;
     T3DV_ASSIGN_OR_RETURN(ContainerWriter w, ContainerWriter::create(out_path_, wo));
     for (std::size_t t = 0; t < e_.textures.payloads().size(); ++t)
       if (e_.texture_order[t] != format::kNone)
@@ -759,8 +886,18 @@ class CaptureEncoder {
     std::vector<std::uint32_t> write_order(e_.keyframes.size());
     for (std::uint32_t k = 0; k < write_order.size(); ++k) write_order[file_keyframe[k]] = k;
     for (std::uint32_t k : write_order) {
-      T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkKeyframe, e_.keyframes[k].kfrm).status());
-      T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkin, e_.keyframes[k].skin_payload).status());
+      const EncodedKeyframe& kf = e_.keyframes[k];
+      if (kf.is_derived()) {
+        const std::uint32_t base = file_keyframe[kf.derived_from];
+        if (base >= file_keyframe[k])
+          return internal_error("derived keyframe " + std::to_string(file_keyframe[k]) +
+                                " would precede its base " + std::to_string(base));
+        T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> kdrv, derived_payload(kf, base));
+        T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkDerivedKeyframe, kdrv).status());
+        continue;
+      }
+      T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkKeyframe, kf.kfrm).status());
+      T3DV_RETURN_IF_ERROR(w.add_chunk(format::kChunkSkin, kf.skin_payload).status());
     }
     T3DV_ASSIGN_OR_RETURN(const ResidualCodings residuals, code_residuals());
     T3DV_RETURN_IF_ERROR(write_frames(w, file_keyframe, residuals, summary));
@@ -771,12 +908,14 @@ class CaptureEncoder {
     return w.finish();
   }
 
-  /// 7. The summary, from the written file. The sampled check decodes it as a player would:
+  /// 8. The summary, from the written file. The sampled check decodes it as a player would:
   /// one decoder per sample, in parallel; results by index.
   Status summarise(EncodeSummary& summary) const {
     summary.frame_count = n_;
     summary.class_count = e_.dict.class_count();
     summary.keyframe_count = std::uint32_t(e_.keyframes.size());
+    for (const EncodedKeyframe& kf : e_.keyframes)
+      summary.derived_keyframe_count += kf.is_derived();
     T3DV_ASSIGN_OR_RETURN(Decoder dec, Decoder::open(out_path_));
     summary.file_bytes = internal::decoder_container(dec).file_bytes();
     for (const ChunkInfo& c : internal::decoder_container(dec).chunks())

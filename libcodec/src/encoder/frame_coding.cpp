@@ -318,4 +318,14 @@ Status add_residual(const SurfaceTarget& target, const FrameReference& reference
   return residual_skinned(target, reference, kf, options, skinned_positions(kf, r), r);
 }
 
+double intra_residual_bytes(const FrameResult& r) {
+  if (r.residual.empty()) return 0;
+  ResidualRecord rec;
+  rec.kind = format::kResidualIntra;
+  rec.step = r.residual_step;
+  rec.values = r.residual;
+  auto bytes = encode_residual_record(rec);
+  return bytes.ok() ? double(bytes->size()) : 0.0;
+}
+
 }  // namespace t3dv::encoder_detail

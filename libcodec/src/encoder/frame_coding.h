@@ -62,6 +62,10 @@ Status measure_plain(const FrameReference& reference, const EncodedKeyframe& kf,
 Status add_residual(const SurfaceTarget& target, const FrameReference& reference,
                     const EncodedKeyframe& kf, const EncoderOptions& options, FrameResult& r);
 
+/// The bytes of the frame's residual coded as an intra record (0 without residual): the
+/// estimate trials compare residual layers by.
+double intra_residual_bytes(const FrameResult& r);
+
 /// Decoder-exact skinning of `kf` by the transforms of a stored record (or any dequantized
 /// set): bone matrices, then skin_positions.
 void skin_keyframe(const EncodedKeyframe& kf, const std::vector<RigidTransform>& transforms,

@@ -11,16 +11,6 @@ namespace t3dv::encoder_detail {
 
 namespace {
 
-double residual_bytes(const FrameResult& r) {
-  if (r.residual.empty()) return 0;
-  ResidualRecord rec;
-  rec.kind = format::kResidualIntra;
-  rec.step = r.residual_step;
-  rec.values = r.residual;
-  auto bytes = encode_residual_record(rec);
-  return bytes.ok() ? double(bytes->size()) : 0.0;
-}
-
 double capped(double psnr) {
   return std::min(psnr, 100.0);  // identical frames score +inf
 }
@@ -67,7 +57,7 @@ Result<std::size_t> merge_keyframes(const Dictionary& dict,
     std::vector<Segment> trials;
     for (std::uint32_t k = 0; k < nk; ++k) {
       if (users[k] == 0 || votes[k].empty()) continue;
-      const double key_bytes = double(keyframes[k].kfrm.size() + keyframes[k].skin_payload.size());
+      const double key_bytes = double(keyframes[k].stored_bytes());
       // A merge that cannot pay for 1 dB per frame is not worth its trial fit (the losses
       // measured on the sample are several dB per frame wherever a merge is refused).
       if (key_bytes / double(users[k]) < o.bytes_per_db_frame) continue;
@@ -86,14 +76,13 @@ Result<std::size_t> merge_keyframes(const Dictionary& dict,
     std::vector<FrameResult> out(n);
     T3DV_RETURN_IF_ERROR(fit(trials, out, Coding::kFull));
     for (Candidate& c : cands) {
-      double bytes_before =
-          double(keyframes[c.key].kfrm.size() + keyframes[c.key].skin_payload.size());
+      double bytes_before = double(keyframes[c.key].stored_bytes());
       double bytes_after = 0, db_loss = 0;
       bool breaks_bound = false;
       for (const Segment& s : c.trials) {
         for (std::uint32_t f = s.first; f <= s.last; ++f) {
-          bytes_before += residual_bytes(frames[f]);
-          bytes_after += residual_bytes(out[f]);
+          bytes_before += intra_residual_bytes(frames[f]);
+          bytes_after += intra_residual_bytes(out[f]);
           db_loss += capped(frames[f].psnr_db) - capped(out[f].psnr_db);
           // Below the bound a frame may not lose anything; above it, not fall under it.
           const double floor = std::min(o.min_psnr_db, frames[f].psnr_db);

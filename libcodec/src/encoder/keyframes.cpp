@@ -170,6 +170,36 @@ std::vector<FrameIndex> central_frames(const Dictionary& dict,
   return out;
 }
 
+Status bind_keyframe(EncodedKeyframe& kf, const Mesh& mesh, const ReebGraph& graph) {
+  auto skin = build_skin_binding(kf.rest, mesh, graph);
+  if (!skin.ok()) return skin.status().with_context("skin binding");
+  kf.skin = std::move(skin).value();
+  canonicalize_slots(kf.skin);
+  T3DV_ASSIGN_OR_RETURN(kf.skin_payload, encode_skin_chunk(kf.skin));
+  kf.rest_normals.resize(kf.rest.size());
+  weld_normals(kf.rest, kf.triangles, kf.weld, kf.rest_normals);
+  kf.adjacency = bone_adjacency(graph);
+  std::vector<std::vector<std::uint32_t>> dominated(kf.skin.bone_count());
+  for (std::uint32_t v = 0; v < kf.rest.size(); ++v) {
+    if (kf.weld[v] != v) continue;
+    int best = 0;
+    for (int k = 1; k < kMaxBonesPerVertex; ++k)
+      if (kf.skin.weights[v][k] > kf.skin.weights[v][best]) best = k;
+    dominated[kf.skin.bones[v][best]].push_back(v);
+  }
+  kf.bone_samples.assign(dominated.size(), {});
+  for (std::size_t b = 0; b < dominated.size(); ++b) {
+    const auto& d = dominated[b];
+    const std::size_t take = std::min<std::size_t>(32, d.size());
+    for (std::size_t i = 0; i < take; ++i) kf.bone_samples[b].push_back(d[i * d.size() / take]);
+  }
+  // Every 16th weld root: enough to bound interpolation errors, cheap to skin.
+  kf.sample.clear();
+  for (std::uint32_t v = 0; v < kf.rest.size(); ++v)
+    if (kf.weld[v] == v && v % 16 == 0) kf.sample.push_back(v);
+  return {};
+}
+
 Result<PreparedKeyframe> prepare_keyframe(const Mesh& mesh, const std::string& mesh_path,
                                           const ReebGraph& graph, const EncoderOptions& options) {
   PreparedKeyframe prepared;
@@ -231,31 +261,7 @@ Result<PreparedKeyframe> prepare_keyframe(const Mesh& mesh, const std::string& m
     kf.subdivision =
         std::make_shared<const SubdivisionTopology>(subdivision_topology(kf.triangles, kf.weld));
 
-  auto skin = build_skin_binding(kf.rest, mesh, graph);
-  if (!skin.ok()) return skin.status().with_context(mesh_path + ": skin binding");
-  kf.skin = std::move(skin).value();
-  canonicalize_slots(kf.skin);
-  T3DV_ASSIGN_OR_RETURN(kf.skin_payload, encode_skin_chunk(kf.skin));
-  kf.rest_normals.resize(kf.rest.size());
-  weld_normals(kf.rest, kf.triangles, kf.weld, kf.rest_normals);
-  kf.adjacency = bone_adjacency(graph);
-  std::vector<std::vector<std::uint32_t>> dominated(kf.skin.bone_count());
-  for (std::uint32_t v = 0; v < kf.rest.size(); ++v) {
-    if (kf.weld[v] != v) continue;
-    int best = 0;
-    for (int k = 1; k < kMaxBonesPerVertex; ++k)
-      if (kf.skin.weights[v][k] > kf.skin.weights[v][best]) best = k;
-    dominated[kf.skin.bones[v][best]].push_back(v);
-  }
-  kf.bone_samples.resize(dominated.size());
-  for (std::size_t b = 0; b < dominated.size(); ++b) {
-    const auto& d = dominated[b];
-    const std::size_t take = std::min<std::size_t>(32, d.size());
-    for (std::size_t i = 0; i < take; ++i) kf.bone_samples[b].push_back(d[i * d.size() / take]);
-  }
-  // Every 16th weld root: enough to bound interpolation errors, cheap to skin.
-  for (std::uint32_t v = 0; v < kf.rest.size(); ++v)
-    if (kf.weld[v] == v && v % 16 == 0) kf.sample.push_back(v);
+  T3DV_RETURN_IF_ERROR(bind_keyframe(kf, mesh, graph).with_context(mesh_path));
   return prepared;
 }
 

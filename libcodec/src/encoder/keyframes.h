@@ -10,6 +10,7 @@
 #include "t3dv/container.h"
 #include "t3dv/dictionary.h"
 #include "t3dv/encoder.h"
+#include "t3dv/internal/derived_keyframe.h"
 #include "t3dv/internal/skinning.h"
 #include "t3dv/internal/subdivision.h"
 #include "t3dv/internal/topology.h"
@@ -50,6 +51,17 @@ struct EncodedKeyframe {
   std::vector<std::vector<std::uint32_t>> bone_samples;
   /// The level-1 subdivision of the decoded connectivity (only when the encode may use it).
   std::shared_ptr<const SubdivisionTopology> subdivision;
+  /// The frame whose Reeb graph the bones are the nodes of: `frame`, or for a derived keyframe
+  /// its root coded keyframe's frame.
+  FrameIndex bones_frame;
+  /// A derived keyframe (format 2.0 draft): the encoder index of its base and its KDRV payload
+  /// (its base field holds derived_from until the writer renumbers it; kfrm and skin_payload
+  /// are then empty); format::kNone for a coded keyframe.
+  std::uint32_t derived_from = format::kNone;
+  std::vector<std::uint8_t> kdrv;
+  bool is_derived() const { return derived_from != format::kNone; }
+  /// The bytes the keyframe adds to the file: KFRM + SKIN, or KDRV.
+  std::size_t stored_bytes() const { return kfrm.size() + skin_payload.size() + kdrv.size(); }
 };
 
 /// The most central frame of each class: among up to 24 evenly spaced members, the one with
@@ -69,6 +81,11 @@ struct PreparedKeyframe {
   std::vector<std::string> texture_paths;
   std::vector<std::string> material_names;  ///< per submesh, for error messages
 };
+
+/// Binds a keyframe whose rest and weld are set to the Reeb nodes of `graph` (its source frame
+/// `mesh`'s): its skin binding and SKIN payload, rest normals, bone adjacency, bone samples and
+/// vertex sample. Errors: build_skin_binding's ("skin binding: ...").
+Status bind_keyframe(EncodedKeyframe& kf, const Mesh& mesh, const ReebGraph& graph);
 
 /// Encodes frame `mesh` (read from `mesh_path`, with aMRG `graph`) as a keyframe, except its
 /// textures. Thread-safe (touches nothing shared).

@@ -431,6 +431,11 @@ Result<SkimTranscodeSummary> skim_transcode(const std::string& input, const std:
                                             const SkimTranscodeOptions& options) {
   T3DV_RETURN_IF_ERROR(check_options(input, output, options));
   T3DV_ASSIGN_OR_RETURN(ContainerReader in, ContainerReader::open(input, options.limits));
+  // Derived keyframes (format 2.0) would need their base chains kept: not implemented yet.
+  if (in.header().version_major != f::kVersionMajor)
+    return unsupported(input + ": skim transcoding reads format 1.0 files; this is format " +
+                       std::to_string(in.header().version_major) + "." +
+                       std::to_string(in.header().version_minor));
   SkimTranscodeSummary summary;
   Transcoder t(in, input);
   const Status s = t.run(output, options, summary);
