@@ -1,5 +1,6 @@
 """Payloads of the codec's chunks: TEXR (section 5), KFRM (7.1), SKIN (7.2), XFRM (7.3),
-RESD (7.4) and the skim tables (dictionary.md 13.2)."""
+RESD (7.4), the skim tables (dictionary.md 13.2) and the 2.0 draft's KDRV
+(t3dv-format-2.md section 3)."""
 
 import os
 import struct
@@ -15,19 +16,22 @@ from errors import corrupt, limit, parse, unsupported
 F32 = np.float32
 
 
-def zstd_exact(data, size, where):
-    """Decompresses one zstd frame that MUST declare content size `size` and fill `data`."""
+def zstd_exact(data, size, where, kind=corrupt):
+    """Decompresses one zstd frame that MUST declare content size `size` and fill `data`.
+
+    kind: the error of a frame that does not declare exactly `size` or does not fill `data`
+    (corrupt in 1.0's chunks; a parse error for KDRV's displacement, 2.0 section 8)."""
     try:
         params = zstandard.get_frame_parameters(bytes(data[:18]))
     except zstandard.ZstdError as e:
-        raise corrupt(where, f"zstd frame header: {e}")
+        raise kind(where, f"zstd frame header: {e}")
     if params.content_size != size or (size == 0 and params.content_size != 0):
-        raise corrupt(where, f"zstd frame declares {params.content_size} bytes, {size} expected")
+        raise kind(where, f"zstd frame declares {params.content_size} bytes, {size} expected")
     try:
         dobj = zstandard.ZstdDecompressor().decompressobj()
         out = dobj.decompress(bytes(data))
         if not dobj.eof or dobj.unused_data:
-            raise corrupt(where, "zstd frame does not occupy its field exactly")
+            raise kind(where, "zstd frame does not occupy its field exactly")
     except zstandard.ZstdError as e:
         raise corrupt(where, f"zstd: {e}")
     if len(out) != size:
@@ -192,7 +196,8 @@ class Keyframe:
 
 
 def parse_keyframe(f, k, tmpdir):
-    c = f.kfrm[k]
+    """Coded keyframe k (a KFRM chunk: f.keyframes[k], the f.coded[k]-th KFRM)."""
+    c = f.keyframes[k]
     p = f.payload(c)
     w = f.where(c.payload_offset, b"KFRM") + f": keyframe {k}"
     if len(p) < 16:
@@ -265,7 +270,8 @@ def parse_keyframe(f, k, tmpdir):
 
 # --- SKIN --------------------------------------------------------------------------------
 def parse_skin(f, k, vertex_count):
-    c = f.skin[k]
+    """The SKIN of coded keyframe k: the j-th SKIN belongs to the j-th KFRM (2.0 section 2)."""
+    c = f.skin[f.coded[k]]
     p = f.payload(c)
     w = f.where(c.payload_offset, b"SKIN") + f": keyframe {k}"
     if len(p) < 16:
@@ -301,7 +307,11 @@ def parse_skin(f, k, vertex_count):
 def parse_xfrm(f, frame, record, bones):
     """('stored', codes u64[B], translations i32[B,3], step f32) or ('interp', from, to)."""
     b, off = record
-    w = f.where(off, b"XFRM") + f": frame {frame}"
+    return _transform_record(f, b, f.where(off, b"XFRM") + f": frame {frame}", bones)
+
+
+def _transform_record(f, b, w, bones):
+    """An XFRM record's bytes b (also KDRV's transforms, 2.0 section 3.1); w: the error prefix."""
     if len(b) < 16:
         raise parse(w, "record shorter than 16 bytes")
     kind = b[0]
@@ -388,6 +398,72 @@ def parse_resd(f, frame, record, vertex_count, max_midpoints=0):
     if len(b) != q + 16 + mpacked:
         raise parse(w, "record size differs from its fields")
     return kind, F32(step), base, values, (F32(mstep), _zigzag_planes(b[q + 16:], m, w))
+
+
+# --- KDRV (t3dv-format-2.md section 3) -----------------------------------------------------
+def _kdrv_where(f, k, at=0):
+    c = f.keyframes[k]
+    return f.where(c.payload_offset + at, b"KDRV") + f": keyframe {k}"
+
+
+def kdrv_base(f, k):
+    """base_keyframe of derived keyframe k (the fixed prefix, 2.0 section 6), checked < k."""
+    p = f.payload(f.keyframes[k])
+    w = _kdrv_where(f, k)
+    if len(p) < 16:
+        raise parse(w, "payload shorter than 16 bytes")
+    base = struct.unpack_from("<I", p, 0)[0]
+    if base >= k:
+        raise corrupt(w, f"base_keyframe {base} is not below the keyframe's number")
+    return base
+
+
+class Derivation:
+    pass
+
+
+def parse_kdrv(f, k, vertex_count, bones):
+    """The KDRV payload of derived keyframe k whose base has vertex_count V and `bones` B, in the
+    order of the checks of 2.0 section 8: a Derivation with base, step (f32), transforms (a
+    parse_xfrm 'stored' tuple), pivots f32[B, 3] and differences int64[V, 3] (the zigzag d of
+    section 3.2, not range-checked)."""
+    p = f.payload(f.keyframes[k])
+    base = kdrv_base(f, k)
+    w = _kdrv_where(f, k)
+    v, t_bytes = struct.unpack_from("<I", p, 4)[0], struct.unpack_from("<I", p, 12)[0]
+    step = np.frombuffer(p, dtype="<f4", count=1, offset=8)[0]
+    if v != vertex_count:
+        raise corrupt(_kdrv_where(f, k, 4), f"vertex_count {v}, the base keyframe {base} has "
+                      f"{vertex_count}")
+    if not (np.isfinite(step) and step > 0 and step <= 1):
+        raise corrupt(_kdrv_where(f, k, 8), f"step {step} not finite, > 0 and <= 1")
+    end = 16 + t_bytes + 12 * bones  # Python integers: no overflow
+    if end > len(p):
+        raise parse(_kdrv_where(f, k, 12), f"transforms_bytes {t_bytes}: the record and {bones} "
+                    f"pivots run past the payload of {len(p)} bytes")
+    wt = _kdrv_where(f, k, 16) + ": transforms"
+    # every check of an XFRM record applies (a kind-1 record of other than 16 bytes is a parse
+    # error, as in 1.0 section 7.3); a well-formed interpolated record is corrupt here
+    transforms = _transform_record(f, bytes(p[16:16 + t_bytes]), wt, bones)
+    if transforms[0] != "stored":
+        raise corrupt(wt, "an interpolated record (kind 1): a derived keyframe names no frames")
+    pivots = np.frombuffer(bytes(p[16 + t_bytes:end]), dtype="<f4").reshape(bones, 3)
+    if not np.isfinite(pivots).all():
+        bone = int(np.flatnonzero(~np.isfinite(pivots).all(axis=1))[0])
+        raise corrupt(_kdrv_where(f, k, 16 + t_bytes + 12 * bone), f"bone {bone}: non-finite "
+                      "pivot")
+    planes = zstd_exact(p[end:], 6 * vertex_count, _kdrv_where(f, k, end) + ": displacement",
+                        kind=parse)
+    a = np.frombuffer(planes, dtype=np.uint8).reshape(6, vertex_count).astype(np.int64)
+    z = a[0::2] | (a[1::2] << 8)  # planes x lo, x hi, y lo, y hi, z lo, z hi -> [3, V]
+    d = Derivation()
+    d.base = base
+    d.step = F32(step)
+    d.transforms = transforms
+    d.pivots = pivots.astype(np.float32)
+    d.differences = np.ascontiguousarray(((z >> 1) ^ -(z & 1)).T)
+    d.where = w
+    return d
 
 
 # --- skim --------------------------------------------------------------------------------

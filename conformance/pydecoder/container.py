@@ -1,7 +1,10 @@
-"""The .t3dv framing: preamble, chunks, INDX, TRLR (spec/t3dv-format.md sections 1-6, 8, 9).
+"""The .t3dv framing: preamble, chunks, INDX, TRLR (spec/t3dv-format.md sections 1-6, 8, 9),
+for format 1.x and the 2.0 draft (spec/t3dv-format-2.md sections 1, 2, 5 and 7).
 
 Everything section 6.2 lists is checked at open; payload and record checksums are checked when
-those bytes are read (and nothing unverified is ever used)."""
+those bytes are read (and nothing unverified is ever used). A major-1 file is read by
+t3dv-format.md alone: KDRV is then an unknown critical chunk and keyframes are the KFRM chunks;
+in a major-2 file keyframe k is the k-th KFRM or KDRV chunk (2.0 section 2)."""
 
 import mmap
 import struct
@@ -14,7 +17,8 @@ from errors import corrupt, limit, parse, unsupported
 SIGNATURE = bytes([0x89, 0x54, 0x33, 0x44, 0x56, 0x0D, 0x0A, 0x1A])
 END_MARKER = b"T3DVEND\0"
 MAJOR = 1
-MINOR = 0
+MAJOR_2 = 2  # the 2.0 draft: derived keyframes (spec/t3dv-format-2.md)
+MINOR = 0  # the newest minor this reader knows, in either major
 NONE = 0xFFFFFFFF
 U64 = (1 << 64) - 1
 
@@ -27,9 +31,11 @@ MAX_CHUNK_BYTES = 1 << 28
 MAX_CHUNK_COUNT = 65536
 MAX_RECORD_SLOTS = 8
 MAX_SUBMESHES = 256
+MAX_DERIVATION_DEPTH = 64  # 2.0 section 7: KDRV links from a keyframe back to its coded root
 
 KNOWN = {b"HEAD", b"TEXR", b"KFRM", b"SKIN", b"XFRM", b"RESD", b"dict", b"skim", b"INDX",
          b"TRLR"}
+KNOWN_2 = KNOWN | {b"KDRV"}  # KDRV is known in major-2 files only (2.0 section 1)
 SLOT_TYPES = {0: b"XFRM", 1: b"RESD"}
 
 
@@ -52,14 +58,14 @@ def valid_type(t):
 
 
 class Chunk:
-    def __init__(self, index, ctype, flags, offset, payload_bytes, payload_xxh3):
+    def __init__(self, index, ctype, flags, offset, payload_bytes, payload_xxh3, known=KNOWN):
         self.index = index
         self.type = ctype
         self.flags = flags
         self.offset = offset
         self.payload_bytes = payload_bytes
         self.payload_xxh3 = payload_xxh3
-        self.known = ctype in KNOWN and flags == 0
+        self.known = ctype in known and flags == 0
 
     @property
     def payload_offset(self):
@@ -116,8 +122,13 @@ class File:
         if struct.unpack_from("<I", d, 12)[0] != (xxh3(d[0:12]) & 0xFFFFFFFF):
             raise corrupt(self.where(12), "preamble checksum mismatch")
         major, minor = struct.unpack_from("<HH", d, 8)
+        self.major = MAJOR  # read by t3dv-format.md alone unless the file says major 2
         if major != MAJOR:
-            raise unsupported(self.where(8), f"format version {major}.{minor} (this reader: {MAJOR}.x)")
+            if major != MAJOR_2:
+                raise unsupported(self.where(8), f"format version {major}.{minor} (this reader: "
+                                  f"{MAJOR}.x and {MAJOR_2}.x)")
+            self.major = major
+        known_types = KNOWN_2 if self.major == MAJOR_2 else KNOWN
         self.minor = minor
         self.newer = minor > MINOR
 
@@ -210,7 +221,7 @@ class File:
                 raise parse(we, f"invalid chunk type {ctype.hex()}")
             if cbytes > MAX_CHUNK_BYTES:
                 raise limit(we, f"payload of {cbytes} bytes")
-            c = Chunk(i, ctype, cflags, coff, cbytes, 0)
+            c = Chunk(i, ctype, cflags, coff, cbytes, 0, known_types)
             if c.end > size:
                 raise parse(we, "chunk runs past the end of the file")
             if not c.known and 65 <= ctype[0] <= 90:
@@ -244,6 +255,18 @@ class File:
         known = [c for c in ch if c.known]
         self.kfrm = [c for c in known if c.type == b"KFRM"]
         self.skin = [c for c in known if c.type == b"SKIN"]
+        self.kdrv = [c for c in known if c.type == b"KDRV"]  # empty in a major-1 file
+        if self.major == MAJOR_2 and not self.kdrv:
+            raise unsupported(self.where(8), f"format version {major}.{minor} without a KDRV "
+                              "chunk: not a 2.0 file")
+        # keyframe k: the k-th KFRM (or, in a major-2 file, KDRV) chunk in file order; coded[k]
+        # is the KFRM ordinal j of a coded keyframe (its SKIN is the j-th), None for a KDRV
+        self.keyframes = [c for c in known if c.type in (b"KFRM", b"KDRV")]
+        self.coded = []
+        j = 0
+        for c in self.keyframes:
+            self.coded.append(j if c.type == b"KFRM" else None)
+            j += c.type == b"KFRM"
         self.texr = [c for c in known if c.type == b"TEXR"]
         for t in (b"dict", b"skim"):
             if sum(1 for c in known if c.type == t) > 1:
@@ -251,7 +274,7 @@ class File:
         skims = [c for c in known if c.type == b"skim"]
         self.skim_chunk = skims[0] if skims else None
         if len(self.skin) != len(self.kfrm):
-            raise corrupt(path, f"{len(self.skin)} SKIN chunks for {len(self.kfrm)} keyframes")
+            raise corrupt(path, f"{len(self.skin)} SKIN chunks for {len(self.kfrm)} KFRM chunks")
 
         # Frame table (6.2 item 5), vectorised: a frame count may reach 2^20.
         rec = [("chunk", "<u4"), ("bytes", "<u4"), ("offset", "<u8"), ("xxh3", "<u8")]
@@ -270,8 +293,8 @@ class File:
                 raise corrupt(self.where(self.frame_table_offset + fdt.itemsize * i, b"INDX")
                               + f": frame {i}", what(i))
 
-        bad(fr["keyframe"] >= len(self.kfrm), lambda i: f"keyframe reference {fr['keyframe'][i]}"
-            f" out of range (the file has {len(self.kfrm)} keyframes)")
+        bad(fr["keyframe"] >= len(self.keyframes), lambda i: f"keyframe reference "
+            f"{fr['keyframe'][i]} out of range (the file has {len(self.keyframes)} keyframes)")
         if not self.newer:
             bad((fr["flags"] != 0) | (fr["reserved"] != 0),
                 lambda i: "undefined frame flags or non-zero reserved field")

@@ -1,11 +1,13 @@
-"""Decoding one frame (spec/reconstruction.md section 5) with the checks of t3dv-format.md 7."""
+"""Decoding one frame (spec/reconstruction.md section 5) with the checks of t3dv-format.md 7,
+and the derived keyframes of the 2.0 draft (t3dv-format-2.md sections 4 and 5)."""
 
 import numpy as np
 
 import chunks
 import recon
 import subdivision
-from errors import corrupt
+from container import MAX_DERIVATION_DEPTH
+from errors import corrupt, limit
 
 NONE = 0xFFFFFFFF
 
@@ -17,11 +19,66 @@ class Decoder:
         self._keyframes = {}
 
     def keyframe(self, k):
+        """Keyframe k: coded (a KFRM and its SKIN) or derived (a KDRV, 2.0 section 4), with
+        positions (its rest), uvs, triangles, vertex_count and its binding: pivots, ids,
+        weights."""
         if k not in self._keyframes:
+            if self.f.coded[k] is None:
+                return self._derived(k)
             kf = chunks.parse_keyframe(self.f, k, self.tmpdir)
             kf.pivots, kf.ids, kf.weights = chunks.parse_skin(self.f, k, kf.vertex_count)
+            kf.depth = 0
             self._keyframes[k] = kf
         return self._keyframes[k]
+
+    def _derived(self, k):
+        """Derived keyframe k: its chain is followed by base links (each read from its KDRV's
+        fixed prefix) down to a keyframe already decoded or coded, then decoded from there up."""
+        f = self.f
+        chain = [k]
+        b = chunks.kdrv_base(f, k)
+        while b not in self._keyframes and f.coded[b] is None:
+            if len(chain) >= MAX_DERIVATION_DEPTH:
+                raise limit(chunks._kdrv_where(f, k), f"derivation chain deeper than "
+                            f"{MAX_DERIVATION_DEPTH} links")
+            chain.append(b)
+            b = chunks.kdrv_base(f, b)
+        base = self.keyframe(b)
+        if base.depth + len(chain) > MAX_DERIVATION_DEPTH:
+            raise limit(chunks._kdrv_where(f, k), f"derivation chain of "
+                        f"{base.depth + len(chain)} links, more than {MAX_DERIVATION_DEPTH}")
+        for j in reversed(chain):
+            base = self._keyframes[j] = self._derive(j, base)
+        return base
+
+    def _derive(self, k, base):
+        """2.0 section 4: keyframe k from its decoded base."""
+        V, B = base.vertex_count, len(base.pivots)
+        d = chunks.parse_kdrv(self.f, k, V, B)
+        _, q, t = self._dequantized(d.transforms)
+        # steps 1-2: the base's rest skinned about the BASE's pivots with its bone ids, weights
+        M = recon.bone_matrices(q, t, base.pivots)
+        S = recon.skin(M, base.positions, base.ids, base.weights)
+        # steps 3-4: lower neighbours over the base's triangles (the root's: computed once)
+        if not hasattr(base, "lower"):
+            base.lower = recon.lower_neighbours(base.triangles, V)
+        codes, bad = recon.derived_codes(base.lower[0], base.lower[1], d.differences)
+        if bad is not None:
+            v, c, code = bad
+            raise corrupt(d.where, f"vertex {v}, axis {'xyz'[c]}: displacement code {code} "
+                          "outside [-2^24, 2^24]")
+        kf = chunks.Keyframe()
+        kf.positions = recon.derived_rest(S, codes, d.step)
+        # step 5: the base's triangles, UVs and submeshes (the root's), its bone ids and
+        # weights, the KDRV's pivots; weld classes are recomputed from kf.positions when used
+        kf.uvs = base.uvs
+        kf.triangles = base.triangles
+        kf.vertex_count = V
+        kf.pivots, kf.ids, kf.weights = d.pivots, base.ids, base.weights
+        kf.lower = base.lower
+        kf.depth = base.depth + 1
+        kf.base = d.base
+        return kf
 
     def _entry_keyframe(self, i):
         return int(self.f.frames[i]["keyframe"])
@@ -31,6 +88,11 @@ class Decoder:
         x = chunks.parse_xfrm(self.f, i, rec, bones)
         if x[0] != "stored":
             return x
+        return self._dequantized(x)
+
+    def _dequantized(self, x):
+        """A stored record's (q, t): rotations by reconstruction.md 1.1, translations by
+        t3dv-format.md 7.3 (a frame's record, or a KDRV's transforms)."""
         _, codes, trans, step = x
         q = recon.dequantize(codes)
         t = (trans.astype(np.float32) * step).astype(np.float32)

@@ -158,3 +158,55 @@ def interpolate(qa, ta, qb, tb, i, a, b):
     q = slerp(qa, qb, t)
     T = np.stack([s * ta[:, j] + t * tb[:, j] for j in range(3)], axis=1).astype(np.float32)
     return q, T
+
+
+# --- spec/t3dv-format-2.md section 4: the derived rest ------------------------------------------
+def lower_neighbours(triangles, V):
+    """Step 3: L(v), the vertices u < v that are corners of a triangle that also has v as a
+    corner, each once, as CSR arrays (start int64[V + 1], lower int64[...]): L(v) is
+    lower[start[v]:start[v + 1]]."""
+    t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    pairs = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [0, 2]]])
+    hi = pairs.max(axis=1)
+    lo = pairs.min(axis=1)
+    keep = lo < hi  # a triangle's repeated corner is not a neighbour of itself
+    key = np.unique(hi[keep] * np.int64(V) + lo[keep])  # sorted by v, then u; each pair once
+    v, u = key // V, key % V
+    start = np.zeros(V + 1, dtype=np.int64)
+    np.cumsum(np.bincount(v, minlength=V), out=start[1:])
+    return start, u
+
+
+def derived_codes(start, lower, d, bound=1 << 24):
+    """Step 4's integers: code[v][c] = p + d[v][c] with p = floor((2*sum + n) / (2*n)) over L(v)
+    (0 when L(v) is empty), v in increasing order, exact (Python integers). Returns (codes
+    int64[V, 3], None), or (None, (v, c, code)) at the first code with |code| > bound."""
+    V = len(d)
+    st = start.tolist()
+    lo = lower.tolist()
+    dd = d.tolist()
+    code = [None] * V
+    for v in range(V):
+        a, b = st[v], st[v + 1]
+        n = b - a
+        dv = dd[v]
+        if n == 0:
+            cv = dv
+        else:
+            cv = []
+            for c in range(3):
+                s = 0
+                for j in range(a, b):
+                    s += code[lo[j]][c]
+                cv.append((2 * s + n) // (2 * n) + dv[c])  # // floors toward -infinity
+        for c in range(3):
+            if abs(cv[c]) > bound:
+                return None, (v, c, cv[c])
+        code[v] = cv
+    return np.array(code, dtype=np.int64).reshape(V, 3), None
+
+
+def derived_rest(S, codes, step):
+    """Step 4's float32: R_k[v][c] = S[v][c] + float(code[v][c]) * step (|code| <= 2^24, so the
+    conversion is exact), a float32 product, then a float32 sum."""
+    return (S.astype(np.float32) + codes.astype(np.float32) * F32(step)).astype(np.float32)

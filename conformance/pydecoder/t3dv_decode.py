@@ -3,6 +3,7 @@
 
 usage: t3dv_decode.py IN FRAME OUT.ply [--skim L]
 
+Reads format 1.x files and the 2.0 draft's (spec/t3dv-format-2.md: derived keyframes, KDRV).
 Writes frame FRAME of the output timeline (the full timeline, or skim level L's) as a binary
 little-endian PLY (vertex x y z [s t] nx ny nz, faces as uchar/uint lists); the normals are
 those of reconstruction.md section 4 over the output (section 5 item 5). On any defect it prints the
