@@ -259,10 +259,12 @@ Status compact_keyframes(Encoded& e) {
   std::vector<std::uint32_t> key_map(e.keyframes.size(), format::kNone);
   std::vector<EncodedKeyframe> kept;
   for (std::uint32_t k : e.key_of) key_map[k] = 0;
-  // A derived keyframe's base is kept with it (bases are earlier in the list: derive_keyframes
-  // makes them from keyframes already there).
-  for (std::size_t k = e.keyframes.size(); k-- > 0;)
-    if (key_map[k] == 0 && e.keyframes[k].is_derived()) key_map[e.keyframes[k].derived_from] = 0;
+  // A derived keyframe's chain is kept with it (a base may sit anywhere in the list).
+  for (std::size_t k = 0; k < e.keyframes.size(); ++k)
+    for (std::size_t j = k; key_map[k] == 0 && e.keyframes[j].is_derived();) {
+      j = e.keyframes[j].derived_from;
+      key_map[j] = 0;
+    }
   for (std::size_t k = 0; k < e.keyframes.size(); ++k) {
     if (key_map[k] == format::kNone) continue;
     key_map[k] = std::uint32_t(kept.size());
