@@ -6,7 +6,7 @@ t3dv_add_test(test_encoder SOURCES test_encoder.cpp MODULES ${T3DV_ENCODER_TEST_
 t3dv_add_test(test_encoder_properties SOURCES test_encoder_properties.cpp
               MODULES ${T3DV_ENCODER_TEST_MODULES} LABELS slow)
 t3dv_add_test(test_encoder_derived SOURCES test_encoder_derived.cpp
-              MODULES ${T3DV_ENCODER_TEST_MODULES} LABELS slow)
+              MODULES ${T3DV_ENCODER_TEST_MODULES} transcode LABELS slow)
 # The keyframe merge's decision rules, against a stand-in fit (internal encoder header).
 t3dv_add_test(test_keyframe_merge SOURCES test_keyframe_merge.cpp
               MODULES ${T3DV_ENCODER_TEST_MODULES})

@@ -18,6 +18,7 @@
 #include "t3dv/internal/synth.h"
 #include "t3dv/io.h"
 #include "t3dv/quality.h"
+#include "t3dv/skim_transcode.h"
 
 namespace t3dv {
 namespace {
@@ -84,6 +85,43 @@ TEST(Encoder, DerivedKeyframesDecodeAsTheEncoderMeasured) {
     ASSERT_TRUE(rnd->decode(FrameIndex(i), frame).ok()) << i;
     EXPECT_EQ(frame.canonical_bytes(), bytes[i]) << i;
   }
+  // A skim of the frames of derived keyframes only keeps their base chains, though no output
+  // frame uses a base, and decodes as the source; one of coded keyframes' frames only is 1.0.
+  std::vector<FrameIndex> derived_frames, coded_frames;
+  std::uint32_t derived_keys_used = 0;
+  std::vector<bool> seen(reader->keyframe_count(), false);
+  for (std::uint32_t f = 0; f < reader->header().frame_count; ++f) {
+    const KeyframeIndex k = reader->frame(FrameIndex(f)).keyframe;
+    const bool derived =
+        reader->chunks()[reader->keyframe_chunk(k)].type == format::kChunkDerivedKeyframe;
+    (derived ? derived_frames : coded_frames).push_back(FrameIndex(f));
+    if (derived && !seen[k.value()]) ++derived_keys_used;
+    seen[k.value()] = true;
+  }
+  SkimTranscodeOptions only;
+  only.timeline = derived_frames;
+  auto skim = skim_transcode((dir / "d.t3dv").string(), (dir / "skim.t3dv").string(), only);
+  ASSERT_TRUE(skim.ok()) << skim.status().message();
+  EXPECT_GT(skim->keyframes_out, derived_keys_used);  // bases kept
+  auto out = ContainerReader::open((dir / "skim.t3dv").string());
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  EXPECT_EQ(out->header().version_major, format::kVersionMajorDerived);
+  EXPECT_TRUE(out->verify().ok());
+  auto dec = Decoder::open((dir / "skim.t3dv").string(), tiny);
+  ASSERT_TRUE(dec.ok()) << dec.status().message();
+  ASSERT_EQ(dec->frame_count(), derived_frames.size());
+  for (std::uint32_t k = 0; k < derived_frames.size(); ++k) {
+    if (skim->materialised[k]) continue;  // re-quantised transforms: not the source's bits
+    ASSERT_TRUE(dec->decode(FrameIndex(k), frame).ok()) << k;
+    EXPECT_EQ(frame.canonical_bytes(), bytes[derived_frames[k].value()]) << k;
+  }
+  only.timeline = coded_frames;
+  ASSERT_TRUE(skim_transcode((dir / "d.t3dv").string(), (dir / "coded.t3dv").string(), only).ok());
+  auto coded = ContainerReader::open((dir / "coded.t3dv").string());
+  ASSERT_TRUE(coded.ok()) << coded.status().message();
+  EXPECT_EQ(coded->header().version_major, format::kVersionMajor);
+  EXPECT_EQ(coded->count_chunks(format::kChunkDerivedKeyframe), 0u);
+
   // Without the option the same capture is a 1.0 file.
   const EncodeSummary plain = encode(fast_capture(), dir / "p.t3dv");
   EXPECT_EQ(plain.derived_keyframe_count, 0u);

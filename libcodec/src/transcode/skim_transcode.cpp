@@ -12,6 +12,7 @@
 #include "t3dv/dictionary.h"
 #include "t3dv/internal/byte_codec.h"
 #include "t3dv/internal/codec_payloads.h"
+#include "t3dv/internal/derived_keyframe.h"
 #include "t3dv/internal/residual_chain.h"
 #include "t3dv/skim.h"
 #include "t3dv/stored_dictionary.h"
@@ -85,6 +86,10 @@ class Transcoder {
  private:
   Status choose_timeline(const SkimTranscodeOptions& options, SkimTranscodeSummary& summary);
   Status load_keyframes();
+  Status keep_base_chains();
+  bool is_derived(std::uint32_t k) const {
+    return in_.chunks()[in_.keyframe_chunk(KeyframeIndex(k))].type == f::kChunkDerivedKeyframe;
+  }
   Result<std::vector<std::uint8_t>> transform_record(std::uint32_t out_frame, bool* stored,
                                                      bool* materialised);
   Result<std::vector<std::uint8_t>> residual_record(std::uint32_t out_frame,
@@ -101,8 +106,9 @@ class Transcoder {
   std::vector<SkimLevel> src_skims_;
   std::vector<FrameIndex> timeline_;   // per output frame, its source frame
   std::vector<std::uint32_t> out_of_;  // per source frame, its output frame or kCut
-  // Per source keyframe: its output index (kCut: unused), vertex and bone counts.
-  std::vector<std::uint32_t> key_map_, vertices_, bones_, triangles_;
+  // Per source keyframe: its output index (kCut: unused), vertex and bone counts; for a derived
+  // keyframe (format 2.0) its base, else kCut.
+  std::vector<std::uint32_t> key_map_, vertices_, bones_, triangles_, base_;
   // Bound on a subdivided record's midpoints.
   std::uint64_t midpoint_bound(std::uint32_t key) const {
     return residual_midpoint_bound(triangles_[key]);
@@ -158,12 +164,20 @@ Status Transcoder::load_keyframes() {
   triangles_.assign(nk, 0);
   bones_.assign(nk, 0);
   for (FrameIndex s : timeline_) key_map_[in_.frame(s).keyframe.value()] = 0;
+  T3DV_RETURN_IF_ERROR(keep_base_chains());
   texture_map_.assign(in_.texture_count(), kCut);
   std::uint32_t next = 0;
+  // Output numbers follow the source's order, so a base stays earlier than its derived ones.
   for (std::uint32_t k = 0; k < nk; ++k) {
     if (key_map_[k] == kCut) continue;
     key_map_[k] = next++;
     const std::string where = "keyframe " + std::to_string(k);
+    if (base_[k] != kCut) {  // a derived keyframe has its root's mesh and bones
+      vertices_[k] = vertices_[base_[k]];
+      triangles_[k] = triangles_[base_[k]];
+      bones_[k] = bones_[base_[k]];
+      continue;
+    }
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> kfrm, in_.read_keyframe(KeyframeIndex(k)));
     auto table = parse_keyframe_chunk(kfrm, in_.texture_count(), {}, reserved_);
     if (!table.ok()) return table.status().with_context(where + " (KFRM)");
@@ -171,7 +185,7 @@ Status Transcoder::load_keyframes() {
     triangles_[k] = table->triangle_count;
     for (const SubmeshEntry& s : table->submeshes)
       if (s.texture != f::kNone) texture_map_[s.texture] = 0;
-    const std::uint32_t skin_chunk = in_.find_chunk(f::kChunkSkin, k);
+    const std::uint32_t skin_chunk = in_.skin_chunk(KeyframeIndex(k));
     if (skin_chunk == f::kNone) return corrupt(where + " has no SKIN chunk");
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> skin, in_.read_chunk(skin_chunk));
     auto binding = parse_skin_chunk(skin, table->vertex_count);
@@ -181,6 +195,23 @@ Status Transcoder::load_keyframes() {
   next = 0;
   for (auto& t : texture_map_)
     if (t != kCut) t = next++;
+  return {};
+}
+
+Status Transcoder::keep_base_chains() {
+  // A kept derived keyframe needs its whole chain (spec/t3dv-format-2.md §2, §4). Bases are
+  // earlier keyframes, so one pass from the last keyframe down closes the set.
+  base_.assign(key_map_.size(), kCut);
+  for (std::uint32_t k = std::uint32_t(key_map_.size()); k-- > 0;) {
+    if (key_map_[k] == kCut || !is_derived(k)) continue;
+    T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> kdrv, in_.read_keyframe(KeyframeIndex(k)));
+    const std::uint32_t base = derived_keyframe_base(kdrv);
+    if (base >= k)
+      return corrupt("keyframe " + std::to_string(k) + " (KDRV): base keyframe " +
+                     std::to_string(base) + " is not an earlier keyframe");
+    base_[k] = base;
+    key_map_[base] = 0;
+  }
   return {};
 }
 
@@ -342,6 +373,9 @@ Status Transcoder::run(const std::string& output, const SkimTranscodeOptions& op
   wo.fps_den = in_.header().fps_den;
   wo.frame_count = nout;
   wo.faststart = (in_.header().flags & f::kFileFlagFaststart) != 0;
+  // A file without derived keyframes is written as 1.0 (spec/t3dv-format-2.md §1).
+  for (std::uint32_t k = 0; k < key_map_.size(); ++k)
+    if (key_map_[k] != kCut && base_[k] != kCut) wo.version_major = f::kVersionMajorDerived;
   auto created = ContainerWriter::create(output, wo);
   if (!created.ok()) return created.status().with_context(output);
   ContainerWriter w = std::move(created).value();
@@ -358,6 +392,11 @@ Status Transcoder::run(const std::string& output, const SkimTranscodeOptions& op
   for (std::uint32_t k = 0; k < key_map_.size(); ++k) {
     if (key_map_[k] == kCut) continue;
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> kfrm, in_.read_keyframe(KeyframeIndex(k)));
+    if (base_[k] != kCut) {  // only the base's number changes
+      byte_codec::store_u32(kfrm.data(), key_map_[base_[k]]);
+      T3DV_RETURN_IF_ERROR(wrote(w.add_chunk(f::kChunkDerivedKeyframe, kfrm).status()));
+      continue;
+    }
     if (textures_renumbered) {
       // Only the submesh table changes; the Draco bitstreams are copied.
       auto table = parse_keyframe_chunk(kfrm, in_.texture_count(), {}, reserved_);
@@ -368,7 +407,7 @@ Status Transcoder::run(const std::string& output, const SkimTranscodeOptions& op
     }
     T3DV_RETURN_IF_ERROR(wrote(w.add_chunk(f::kChunkKeyframe, kfrm).status()));
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> skin,
-                          in_.read_chunk(in_.find_chunk(f::kChunkSkin, k)));
+                          in_.read_chunk(in_.skin_chunk(KeyframeIndex(k))));
     T3DV_RETURN_IF_ERROR(wrote(w.add_chunk(f::kChunkSkin, skin).status()));
   }
 
@@ -431,11 +470,6 @@ Result<SkimTranscodeSummary> skim_transcode(const std::string& input, const std:
                                             const SkimTranscodeOptions& options) {
   T3DV_RETURN_IF_ERROR(check_options(input, output, options));
   T3DV_ASSIGN_OR_RETURN(ContainerReader in, ContainerReader::open(input, options.limits));
-  // Derived keyframes (format 2.0) would need their base chains kept: not implemented yet.
-  if (in.header().version_major != f::kVersionMajor)
-    return unsupported(input + ": skim transcoding reads format 1.0 files; this is format " +
-                       std::to_string(in.header().version_major) + "." +
-                       std::to_string(in.header().version_minor));
   SkimTranscodeSummary summary;
   Transcoder t(in, input);
   const Status s = t.run(output, options, summary);
