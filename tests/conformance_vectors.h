@@ -15,11 +15,13 @@ namespace t3dv::test {
 inline const std::filesystem::path kVectors =
     std::filesystem::path(T3DV_SOURCE_DIR) / "conformance" / "vectors";
 
-/// Every valid vector's path (the must-reject ones are under reject/), sorted.
+/// Every valid vector's path (the must-reject ones are under reject/, format 2.0's under v2/),
+/// sorted.
 inline std::vector<std::string> valid_vectors() {
   std::vector<std::string> v;
-  for (const auto& e : std::filesystem::directory_iterator(kVectors))
-    if (e.path().extension() == ".t3dv") v.push_back(e.path().string());
+  for (const auto& dir : {kVectors, kVectors / "v2"})  // format 1.0's, then 2.0's (suite 4)
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (e.path().extension() == ".t3dv") v.push_back(e.path().string());
   std::sort(v.begin(), v.end());
   return v;
 }

@@ -190,6 +190,19 @@ TEST(DerivedKeyframe, ParsingRejectsDamage) {
   auto tail = *good;  // bytes after the zstd frame
   tail.push_back(0);
   EXPECT_EQ(code(tail), StatusCode::kParseError);
+  // A reserved byte of the transform record: rejected in a 2.0 file, ignored in a newer minor's.
+  auto reserved = *good;
+  reserved[16 + 1] = 1;
+  EXPECT_EQ(code(reserved), StatusCode::kParseError);
+  EXPECT_TRUE(parse_derived_keyframe(reserved, n, 3, b.triangles, format::Reserved::kIgnore).ok());
+}
+
+TEST(DerivedKeyframe, BaseIsReadFromThePrefixWhateverItsValue) {
+  std::vector<std::uint8_t> prefix(kDerivedPrefixBytes, 0);
+  byte_codec::store_u32(prefix.data(), 0xFFFFFFFFu);  // a value (corrupt later), not "too short"
+  EXPECT_EQ(derived_keyframe_base(prefix), std::optional<std::uint32_t>(0xFFFFFFFFu));
+  prefix.pop_back();
+  EXPECT_FALSE(derived_keyframe_base(prefix).has_value());
 }
 
 }  // namespace

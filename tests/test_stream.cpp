@@ -55,9 +55,16 @@ std::vector<std::uint64_t> needed_bytes(const ContainerReader& r) {
     return *r.read_record(FrameIndex(j), slot);
   };
   for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t k = r.frame(FrameIndex(i)).keyframe.value();
-    use_chunk(i, r.find_chunk(f::kChunkKeyframe, k));
-    use_chunk(i, r.find_chunk(f::kChunkSkin, k));
+    // Keyframe k is the k-th KFRM or KDRV; a derived one needs its base chain, down to a coded
+    // root and the SKIN of that KFRM (spec/t3dv-format-2.md §2, §6).
+    KeyframeIndex k = r.frame(FrameIndex(i)).keyframe;
+    for (;;) {
+      const std::uint32_t c = r.keyframe_chunk(k);
+      use_chunk(i, c);
+      if (chunks[c].type != f::kChunkDerivedKeyframe) break;
+      k = KeyframeIndex(u32_at(*r.read_chunk(c), 0));
+    }
+    use_chunk(i, r.skin_chunk(k));
     const auto xfrm = use_record(i, i, f::kSlotTransforms);
     if (xfrm.size() == 16 && xfrm[0] == f::kTransformInterpolated) {
       use_record(i, u32_at(xfrm, 4), f::kSlotTransforms);
@@ -371,6 +378,24 @@ TEST(Prefetch, DuringAPushStream) {
       ASSERT_TRUE(dec.decode(FrameIndex(next), frame).ok());
       EXPECT_EQ(frame.canonical_bytes(), ref.frames[next]) << next;
     }
+  }
+}
+
+// A chain's depth is its own (spec/t3dv-format-2.md §7), not counted from whatever keyframe of
+// it is cached: r108's frame 0 needs 65 links, its frame 1 keyframe 33 of the same chain.
+TEST(Decoder, DerivationDepthIsTheChainsWhateverIsCached) {
+  const std::string path = (kVectors / "reject" / "r108_kdrv_depth_65.t3dv").string();
+  for (const bool middle_first : {false, true}) {
+    SCOPED_TRACE(middle_first ? "keyframe 33 cached first" : "fresh decoder");
+    auto dec = Decoder::open(path);
+    ASSERT_TRUE(dec.ok()) << dec.status().to_string();
+    DecodedFrame frame;
+    if (middle_first) {
+      ASSERT_TRUE(dec->decode(FrameIndex(1), frame).ok());
+    }
+    const Status deep = dec->decode(FrameIndex(0), frame);
+    EXPECT_EQ(deep.code(), StatusCode::kLimitExceeded) << deep.to_string();
+    EXPECT_TRUE(dec->decode(FrameIndex(1), frame).ok());  // 33 links are within the profile
   }
 }
 

@@ -14,6 +14,7 @@ import numpy as np
 REC = "spec/reconstruction.md"
 FMT = "spec/t3dv-format.md"
 DIC = "spec/dictionary.md"
+FMT2 = "spec/t3dv-format-2.md"
 
 
 class Mutant:
@@ -406,6 +407,70 @@ def _normals_before_displacement(m):
     recon.displace = displace
 
 
+# --- format 2.0 (t3dv-format-2.md): replacements ------------------------------------------------
+def _lower_all_neighbours(m):
+    """Every neighbour of v in the prediction, not only the lower ones: the codes of vertices
+    not yet decoded count as 0 (a decoder that zero-fills its code array)."""
+    recon = m["recon"]
+
+    def lower_neighbours(triangles, V):
+        t = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+        pairs = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [0, 2]]])
+        pairs = np.concatenate([pairs, pairs[:, ::-1]])
+        pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+        key = np.unique(pairs[:, 0] * np.int64(V) + pairs[:, 1])
+        v, u = key // V, key % V
+        start = np.zeros(V + 1, dtype=np.int64)
+        np.cumsum(np.bincount(v, minlength=V), out=start[1:])
+        return start, u
+
+    def derived_codes(start, lower, d, bound=1 << 24):
+        V = len(d)
+        code = np.zeros((V, 3), dtype=np.int64)
+        for v in range(V):
+            nb = lower[start[v]:start[v + 1]]
+            n = len(nb)
+            for c in range(3):
+                s = int(code[nb, c].sum())
+                p = 0 if n == 0 else (2 * s + n) // (2 * n)
+                code[v, c] = p + int(d[v, c])
+                if abs(code[v, c]) > bound:
+                    return None, (v, c, int(code[v, c]))
+        return code, None
+
+    recon.lower_neighbours = lower_neighbours
+    recon.derived_codes = derived_codes
+
+
+def _predict_previous(m):
+    """Each code predicted from the previous vertex's (delta coding in vertex order) instead of
+    the mean of the lower neighbours."""
+    recon = m["recon"]
+
+    def derived_codes(start, lower, d, bound=1 << 24):
+        code = np.cumsum(np.asarray(d, dtype=np.int64), axis=0)
+        bad = np.argwhere(np.abs(code) > bound)
+        if len(bad):
+            v, c = (int(x) for x in bad[0])
+            return None, (v, c, int(code[v, c]))
+        return code, None
+
+    recon.derived_codes = derived_codes
+
+
+def _kdrv_zstd_lenient(m):
+    """The displacement's zstd frame decoded whatever it declares and whatever follows it, its
+    first 6 V bytes used."""
+    import zstandard
+    chunks = m["chunks"]
+
+    def lenient(data, size, where, kind=None):
+        return zstandard.ZstdDecompressor().decompressobj().decompress(bytes(data))[:size]
+
+    chunks._lenient = lenient
+
+
+
 S = "recon"
 MUTANTS = [
     # --- reconstruction.md preamble and 1.1 -----------------------------------------------------
@@ -769,4 +834,142 @@ MUTANTS = [
            r"^(cycles_skim|revisit_skim)",
            [("chunks", "start = g if i == 0 else end + 1 + g", "start = g if i == 0 else end + "
              "g")]),
+
+    # --- format 2.0 (t3dv-format-2.md, derived keyframes) -------------------------------------
+    Mutant("kdrv_predict_half_even", FMT2, "4", "p = 0 if n == 0, else floor((2*sum + n) / "
+           "(2*n)) -- floor toward -inf", "the mean of the lower neighbours rounded half to "
+           "even", r"^kdrv_codes$",
+           [(S, "cv.append((2 * s + n) // (2 * n) + dv[c])",
+             "cv.append(round(__import__('fractions').Fraction(s, n)) + dv[c])")]),
+    Mutant("kdrv_predict_truncate", FMT2, "4", "floor((2*sum + n) / (2*n)) -- floor toward "
+           "-inf", "the division truncated toward zero (C's integer division)",
+           r"^kdrv_codes$",
+           [(S, "cv.append((2 * s + n) // (2 * n) + dv[c])",
+             "cv.append((abs(2 * s + n) // (2 * n)) * (1 if 2 * s + n >= 0 else -1) + dv[c])")]),
+    Mutant("kdrv_predict_half_away", FMT2, "4", "p is the mean of the neighbours' codes rounded "
+           "half up", "the mean rounded half away from zero (lround)", r"^kdrv_codes$",
+           [(S, "cv.append((2 * s + n) // (2 * n) + dv[c])",
+             "cv.append((1 if s >= 0 else -1) * ((2 * abs(s) + n) // (2 * n)) + dv[c])")]),
+    Mutant("kdrv_predict_float32", FMT2, "4", "n = |L(v)|;   sum = ... -- exact integers",
+           "the mean as floor(float32(sum) / float32(n) + 0.5)", r"^kdrv_codes$",
+           [(S, "cv.append((2 * s + n) // (2 * n) + dv[c])",
+             "cv.append(int(np.floor(np.float32(s) / np.float32(n) + np.float32(0.5))) + "
+             "dv[c])")]),
+    Mutant("kdrv_lower_all_neighbours", FMT2, "4", "L(v) is the set of vertices u < v that are "
+           "corners of a triangle of b that also has v as a corner", "every neighbour counted, "
+           "the codes not yet decoded as 0", r"^kdrv_chain$", replace=_lower_all_neighbours),
+    Mutant("kdrv_lower_multiplicity", FMT2, "4", "Each such u counts once, however many "
+           "triangles it shares with v", "u counted once per triangle shared with v",
+           r"^kdrv_chain$",
+           [(S, "key = np.unique(hi[keep] * np.int64(V) + lo[keep])",
+             "key = np.sort(hi[keep] * np.int64(V) + lo[keep])")]),
+    Mutant("kdrv_predict_previous", FMT2, "4", "p ... the mean of the neighbours' codes",
+           "codes predicted from the previous vertex (delta coding)", r"^kdrv_chain$",
+           replace=_predict_previous),
+    Mutant("kdrv_pivots_own_for_derivation", FMT2, "4", "Form the matrix M_n ... about the "
+           "**base's** pivot c = P_b[n], not the KDRV's pivots", "the derivation skinned about "
+           "the KDRV's pivots", r"^kdrv_chain$",
+           [("decoder", "M = recon.bone_matrices(q, t, base.pivots)",
+             "M = recon.bone_matrices(q, t, d.pivots)")]),
+    Mutant("kdrv_pivots_base_for_frames", FMT2, "5", "step 3 uses its pivots, the KDRV's",
+           "the frames of a derived keyframe skinned about its base's pivots", r"^kdrv_chain$",
+           [("decoder", "kf.pivots, kf.ids, kf.weights = d.pivots, base.ids, base.weights",
+             "kf.pivots, kf.ids, kf.weights = base.pivots, base.ids, base.weights")]),
+    Mutant("kdrv_pivots_root_for_derivation", FMT2, "2", "A derived keyframe's B, bone ids and "
+           "weights are its base's. Its pivots are its KDRV's own.", "a derived base's pivots "
+           "taken as its root's SKIN pivots (in the next link's derivation)", r"^kdrv_chain$",
+           [("decoder", "M = recon.bone_matrices(q, t, base.pivots)",
+             "M = recon.bone_matrices(q, t, getattr(base, 'root_pivots', base.pivots))"),
+            ("decoder", "kf.depth = base.depth + 1",
+             "kf.depth = base.depth + 1\n        kf.root_pivots = getattr(base, 'root_pivots', "
+             "base.pivots)")]),
+    Mutant("kdrv_rest_of_root", FMT2, "4", "S = R_b skinned by the matrices M", "a derived "
+           "keyframe's rest built from its root's rest (every link derived from the coded "
+           "keyframe)", r"^kdrv_chain$",
+           [("decoder", "S = recon.skin(M, base.positions, base.ids, base.weights)",
+             "S = recon.skin(M, getattr(base, 'root_rest', base.positions), base.ids, "
+             "base.weights)"),
+            ("decoder", "kf.depth = base.depth + 1",
+             "kf.depth = base.depth + 1\n        kf.root_rest = getattr(base, 'root_rest', "
+             "base.positions)")]),
+    Mutant("kdrv_planes_lows_first", FMT2, "3.2", "six planes of V bytes, in this order: x low "
+           "bytes, x high bytes, y low, y high, z low, z high", "the planes read as x, y, z low "
+           "bytes, then x, y, z high bytes (SKIN's grouping)", r"^kdrv_chain$",
+           [("chunks", "z = a[0::2] | (a[1::2] << 8)", "z = a[0:3] | (a[3:6] << 8)")]),
+    Mutant("kdrv_planes_high_first", FMT2, "3.2", "`low` is byte v of plane 2c and `high` is "
+           "byte v of plane 2c + 1", "the high byte's plane first", r"^kdrv_chain$",
+           [("chunks", "z = a[0::2] | (a[1::2] << 8)", "z = (a[0::2] << 8) | a[1::2]")]),
+    Mutant("kdrv_zigzag_off_by_one", FMT2, "3.2", "d[v][c] = (z >> 1) XOR -(z AND 1)",
+           "an odd z decoded as -(z >> 1)", r"^kdrv_chain$",
+           [("chunks", "d.differences = np.ascontiguousarray(((z >> 1) ^ -(z & 1)).T)",
+             "d.differences = np.ascontiguousarray(np.where(z & 1, -(z >> 1), z >> 1).T)")]),
+    Mutant("kdrv_step_float64", FMT2, "4", "R_k[v][c] = S[v][c] + float(code[v][c]) * step -- "
+           "float32 multiply, then add", "product and sum in float64, rounded once (as a fused "
+           "multiply-add would)", r"^kdrv_codes$",
+           [(S, "return (S.astype(np.float32) + codes.astype(np.float32) * F32(step)).astype("
+             "np.float32)", "return (S.astype(np.float64) + codes.astype(np.float64) * "
+             "np.float64(F32(step))).astype(np.float32)")]),
+    Mutant("kdrv_weld_from_base", FMT2, "4", "Its **weld classes** are those of "
+           "`reconstruction.md` §4 computed from R_k as the rest positions, not *b*'s",
+           "a derived keyframe's weld classes copied from its base", r"^(kdrv_chain|r116_.*)$",
+           [("decoder", "kf.lower = base.lower",
+             "kf.lower = base.lower\n        kf.weld = getattr(base, 'weld', None)\n"
+             "        kf.weld = recon.weld_classes(base.positions) if kf.weld is None else "
+             "kf.weld")]),
+    Mutant("kdrv_numbering_kfrm_first", FMT2, "2", "*keyframe k* is the *k*-th chunk of type "
+           "KFRM or KDRV in file order", "keyframes numbered over the KFRM chunks, the KDRV "
+           "chunks after them", r"^kdrv_interleaved$",
+           [("container", "self.keyframes = [c for c in known if c.type in (b\"KFRM\", "
+             "b\"KDRV\")]", "self.keyframes = [c for c in known if c.type == b\"KFRM\"] + "
+             "[c for c in known if c.type == b\"KDRV\"]")]),
+    Mutant("kdrv_skin_by_keyframe", FMT2, "2", "The *j*-th SKIN chunk belongs to the *j*-th "
+           "KFRM chunk, whose keyframe number may be larger than *j*", "SKIN k taken for "
+           "keyframe k", r"^kdrv_interleaved$",
+           [("chunks", "c = f.skin[f.coded[k]]", "c = f.skin[min(k, len(f.skin) - 1)]")]),
+    Mutant("kdrv_skin_per_keyframe", FMT2, "2", "1.0 §7.2's \"one per keyframe\" becomes "
+           "\"one per KFRM\"", "one SKIN per keyframe required (1.0's rule kept)",
+           r"^kdrv_small$",
+           [("container", "if len(self.skin) != len(self.kfrm):",
+             "if len(self.skin) != len(self.keyframes):")]),
+    Mutant("kdrv_code_bound_exclusive", FMT2, "4", "MUST satisfy |code| <= 2^24", "a code of "
+           "exactly +-2^24 rejected", r"^kdrv_codes$",
+           [(S, "if abs(cv[c]) > bound:", "if abs(cv[c]) >= bound:")]),
+    Mutant("kdrv_code_bound_unchecked", FMT2, "4", "A reader MUST reject a code with |code| > "
+           "2^24 as corrupt", "codes not bounded", r"^r107_",
+           [(S, "if abs(cv[c]) > bound:", "if False:")]),
+    Mutant("kdrv_step_upper_unchecked", FMT2, "3.1", "step: MUST be finite, > 0 and <= 1.0",
+           "a step above 1 accepted", r"^r89_",
+           [("chunks", "if not (np.isfinite(step) and step > 0 and step <= 1):",
+             "if not (np.isfinite(step) and step > 0):")]),
+    Mutant("kdrv_step_nan", FMT2, "3.1", "step: MUST be finite", "only step <= 0 and > 1 "
+           "rejected (NaN passes)", r"^r90_",
+           [("chunks", "if not (np.isfinite(step) and step > 0 and step <= 1):",
+             "if step <= 0 or step > 1:")]),
+    Mutant("kdrv_pivot_unchecked", FMT2, "3.1", "pivots: Each MUST be finite", "the KDRV's "
+           "pivots not checked", r"^r10[23]_",
+           [("chunks", "    if not np.isfinite(pivots).all():\n        bone = int(",
+             "    if False:\n        bone = int(")]),
+    Mutant("kdrv_zstd_lenient", FMT2, "3.2", "it MUST declare its content size, and that size "
+           "MUST be exactly 6·V ...; it MUST fill the rest of the payload exactly", "the "
+           "displacement decoded whatever its frame declares or what follows it",
+           r"^r10[456]_",
+           [("chunks", "planes = zstd_exact(p[end:], 6 * vertex_count,",
+             "planes = _lenient(p[end:], 6 * vertex_count,")], replace=_kdrv_zstd_lenient),
+    Mutant("kdrv_in_major1", FMT2, "1", "A reader MUST reject a KDRV chunk in a major-1 file as "
+           "an unknown critical chunk", "KDRV known in every major", r"^r109_",
+           [("container", "known_types = KNOWN_2 if self.major == MAJOR_2 else KNOWN",
+             "known_types = KNOWN_2")]),
+    Mutant("kdrv_major2_without_kdrv", FMT2, "1", "A reader MUST reject a major-2 file that "
+           "holds no KDRV chunk as *unsupported*", "a major-2 file without KDRV read as 1.0",
+           r"^r110_", [("container", "if self.major == MAJOR_2 and not self.kdrv:",
+                        "if False:")]),
+    Mutant("kdrv_depth_unlimited", FMT2, "7", "max_derivation_depth | 64", "chains of any "
+           "depth decoded", r"^r108_",
+           [("decoder", "if len(chain) >= MAX_DERIVATION_DEPTH:", "if False:"),
+            ("decoder", "if base.depth + len(chain) > MAX_DERIVATION_DEPTH:", "if False:")]),
+    Mutant("kdrv_depth_exclusive", FMT2, "7", "max_derivation_depth | 64 (KDRV links from a "
+           "keyframe back to its coded root)", "a chain of exactly 64 links rejected",
+           r"^kdrv_depth64$",
+           [("decoder", "if base.depth + len(chain) > MAX_DERIVATION_DEPTH:",
+             "if base.depth + len(chain) >= MAX_DERIVATION_DEPTH:")]),
 ]

@@ -29,6 +29,7 @@ namespace {
 /// A decoded keyframe: canonical vertices and connectivity, its skin binding and weld classes.
 struct Keyframe {
   KeyframeIndex index;
+  std::uint32_t derivation_depth = 0;  // links back to the coded root (format 2.0 §7)
   std::vector<Vec3f> rest;
   std::vector<Vec2f> uvs;
   std::vector<Triangle> triangles;
@@ -144,30 +145,40 @@ Result<const SubdivisionTopology*> Decoder::Impl::subdivision_of(const Keyframe&
 Result<std::shared_ptr<const Keyframe>> Decoder::Impl::load_derived_keyframe(
     KeyframeIndex k, std::span<const std::uint8_t> payload, std::uint32_t depth) {
   const std::string where = "keyframe " + std::to_string(k.value()) + " (KDRV)";
-  const std::uint32_t base = derived_keyframe_base(payload);
-  if (base == f::kNone) return parse_error(where + ": payload shorter than its prefix");
+  const std::optional<std::uint32_t> base_of = derived_keyframe_base(payload);
+  if (!base_of) return parse_error(where + ": payload shorter than its prefix");
+  const std::uint32_t base = *base_of;
   if (base >= k.value())
     return corrupt(where + ": base keyframe " + std::to_string(base) +
                    " is not an earlier keyframe");
-  if (depth >= f::BaselineProfile::max_derivation_depth)
+  const auto too_deep = [&] {
     return limit_exceeded(where + ": more than " +
                           std::to_string(f::BaselineProfile::max_derivation_depth) +
                           " derived keyframes back to a coded one");
+  };
+  // `depth` bounds the recursion; the chain's own depth (below) is the rule, whatever the cache.
+  if (depth >= f::BaselineProfile::max_derivation_depth) return too_deep();
   std::shared_ptr<const Keyframe> b;
   {
     const std::lock_guard<std::mutex> lock(mutex);
     b = cached(KeyframeIndex(base));
   }
   if (!b) {
-    T3DV_ASSIGN_OR_RETURN(b, load_keyframe(KeyframeIndex(base), depth + 1));
+    auto loaded = load_keyframe(KeyframeIndex(base), depth + 1);
+    // The keyframe asked for names the chain; the link that failed says what is wrong.
+    if (!loaded.ok()) return depth == 0 ? loaded.status().with_context(where) : loaded.status();
+    b = std::move(loaded).value();
     const std::lock_guard<std::mutex> lock(mutex);
     if (!cached(KeyframeIndex(base))) insert(b, false);  // the next keyframe of a chain needs it
   }
+  if (b->derivation_depth >= f::BaselineProfile::max_derivation_depth) return too_deep();
   auto record = parse_derived_keyframe(payload, std::uint32_t(b->rest.size()),
-                                       std::uint32_t(b->skin.bone_count()), b->triangles);
+                                       std::uint32_t(b->skin.bone_count()), b->triangles,
+                                       f::reserved_rule(reader.header().version_minor));
   if (!record.ok()) return record.status().with_context(where);
   auto kf = std::make_shared<Keyframe>();
   kf->index = k;
+  kf->derivation_depth = b->derivation_depth + 1;
   kf->uvs = b->uvs;
   kf->triangles = b->triangles;
   kf->submeshes = b->submeshes;
@@ -353,7 +364,11 @@ Status Decoder::Impl::keyframe_ready(KeyframeIndex k) const {
     if (reader.chunks()[chunk].type != f::kChunkDerivedKeyframe)
       return reader.chunk_ready(reader.skin_chunk(k));
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> bytes, reader.read_chunk(chunk));
-    const std::uint32_t base = derived_keyframe_base(bytes);
+    const std::optional<std::uint32_t> base_of = derived_keyframe_base(bytes);
+    if (!base_of)
+      return parse_error("keyframe " + std::to_string(k.value()) +
+                         " (KDRV): payload shorter than its prefix");
+    const std::uint32_t base = *base_of;
     if (base >= k.value())
       return corrupt("keyframe " + std::to_string(k.value()) + " (KDRV): base keyframe " +
                      std::to_string(base) + " is not an earlier keyframe");

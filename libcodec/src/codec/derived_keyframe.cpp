@@ -61,8 +61,8 @@ void derived_rest(std::span<const Vec3f> base_rest, const SkinBinding& base_skin
   }
 }
 
-std::uint32_t derived_keyframe_base(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() < kDerivedPrefixBytes) return format::kNone;
+std::optional<std::uint32_t> derived_keyframe_base(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() < kDerivedPrefixBytes) return std::nullopt;
   return byte_codec::load_u32(bytes.data());
 }
 

@@ -305,7 +305,8 @@ Result<ResidualRecord> parse_residual_record(std::span<const std::uint8_t> b,
 Result<DerivedKeyframeRecord> parse_derived_keyframe(std::span<const std::uint8_t> b,
                                                      std::uint32_t base_vertex_count,
                                                      std::uint32_t base_bone_count,
-                                                     std::span<const Triangle> base_triangles) {
+                                                     std::span<const Triangle> base_triangles,
+                                                     f::Reserved reserved) {
   if (b.size() < kDerivedPrefixBytes)
     return parse_error(at(0, "derived keyframe of " + std::to_string(b.size()) +
                                  " bytes is shorter than its prefix"));
@@ -326,8 +327,8 @@ Result<DerivedKeyframeRecord> parse_derived_keyframe(std::span<const std::uint8_
     return parse_error(at(12, "transform record and pivots (" +
                                   std::to_string(codes_at - kDerivedPrefixBytes) +
                                   " bytes) run past the payload's end"));
-  auto transforms =
-      parse_transform_record(b.subspan(kDerivedPrefixBytes, transforms_bytes), base_bone_count);
+  auto transforms = parse_transform_record(b.subspan(kDerivedPrefixBytes, transforms_bytes),
+                                           base_bone_count, reserved);
   if (!transforms.ok()) return transforms.status().with_context("derived keyframe");
   if (transforms->kind != f::kTransformStored)
     return corrupt("derived keyframe: its transform record is not a stored one");

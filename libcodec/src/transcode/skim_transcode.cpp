@@ -205,7 +205,11 @@ Status Transcoder::keep_base_chains() {
   for (std::uint32_t k = std::uint32_t(key_map_.size()); k-- > 0;) {
     if (key_map_[k] == kCut || !is_derived(k)) continue;
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> kdrv, in_.read_keyframe(KeyframeIndex(k)));
-    const std::uint32_t base = derived_keyframe_base(kdrv);
+    const std::optional<std::uint32_t> base_of = derived_keyframe_base(kdrv);
+    if (!base_of)
+      return parse_error("keyframe " + std::to_string(k) +
+                         " (KDRV): payload shorter than its prefix");
+    const std::uint32_t base = *base_of;
     if (base >= k)
       return corrupt("keyframe " + std::to_string(k) + " (KDRV): base keyframe " +
                      std::to_string(base) + " is not an earlier keyframe");

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -66,8 +67,9 @@ void derived_rest(std::span<const Vec3f> base_rest, const SkinBinding& base_skin
                   const DerivedKeyframeRecord& record, std::span<Vec3f> out);
 
 /// The record's base keyframe, read from its prefix without checking the record (the decoder
-/// needs the base's triangles to parse it); format::kNone when the prefix is too short.
-std::uint32_t derived_keyframe_base(std::span<const std::uint8_t> bytes);
+/// needs the base's triangles to parse it); none when the prefix is too short. Every u32 is a
+/// value here, 2^32 − 1 included (a base that is not below its keyframe is corrupt).
+std::optional<std::uint32_t> derived_keyframe_base(std::span<const std::uint8_t> bytes);
 
 /// Lays out a record for a base of `base_triangles`: the prefix, the transform record, the
 /// pivots (f32 x, y, z each), then one zstd frame of six planes (x low, x high, y low, y high,
@@ -82,9 +84,11 @@ Result<std::vector<std::uint8_t>> encode_derived_keyframe(const DerivedKeyframeR
 /// `base_triangles`. Errors: kParseError (sizes, the zstd frame), kCorrupt (vertex count
 /// differs from the base's, step not in (0, kDerivedMaxStep], a non-finite pivot, a code beyond
 /// ±kDerivedMaxUnits), parse_transform_record's (bone count differs, not a stored record).
-Result<DerivedKeyframeRecord> parse_derived_keyframe(std::span<const std::uint8_t> bytes,
-                                                     std::uint32_t base_vertex_count,
-                                                     std::uint32_t base_bone_count,
-                                                     std::span<const Triangle> base_triangles);
+/// `reserved` is the file's rule for the transform record's reserved bytes (format::
+/// reserved_rule of its minor version: a newer minor's are ignored).
+Result<DerivedKeyframeRecord> parse_derived_keyframe(
+    std::span<const std::uint8_t> bytes, std::uint32_t base_vertex_count,
+    std::uint32_t base_bone_count, std::span<const Triangle> base_triangles,
+    format::Reserved reserved = format::Reserved::kReject);
 
 }  // namespace t3dv
