@@ -1,8 +1,9 @@
 // Derived keyframes (format 2.0 draft, spec/t3dv-format-2.md) end to end: an encode that
 // derives keyframes writes a 2.0 file whose every frame decodes to exactly what the encoder
-// measured, in order and by random access; without the option the file is 1.0. Label slow: two
-// encodes of a 30k-triangle capture (a derived keyframe follows the surface only on meshes as
-// fine as a studio's: on 4k triangles its own frame loses ~11 dB and none is kept).
+// measured, in order and by random access, for any thread count; a skim of it keeps its chains;
+// without the option the file is 1.0. Label slow: three encodes of a 30k-triangle capture (a
+// derived keyframe follows the surface only on meshes as fine as a studio's: on 4k triangles
+// its own frame loses ~11 dB and none is kept).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -121,6 +122,12 @@ TEST(Encoder, DerivedKeyframesDecodeAsTheEncoderMeasured) {
   ASSERT_TRUE(coded.ok()) << coded.status().message();
   EXPECT_EQ(coded->header().version_major, format::kVersionMajor);
   EXPECT_EQ(coded->count_chunks(format::kChunkDerivedKeyframe), 0u);
+
+  // The derive stage's closest-point queries run in parallel; the file does not depend on it.
+  EncoderOptions one = o;
+  one.threads = 1;
+  encode(fast_capture(), dir / "d1.t3dv", one);
+  EXPECT_EQ(file_bytes(dir / "d1.t3dv"), file_bytes(dir / "d.t3dv"));
 
   // Without the option the same capture is a 1.0 file.
   const EncodeSummary plain = encode(fast_capture(), dir / "p.t3dv");

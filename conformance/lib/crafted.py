@@ -83,6 +83,23 @@ def skin(pivots, ids, weights):
             + packed)
 
 
+
+def record_streams(ctype, recs, split):
+    """Records laid into stream chunks of `ctype`, a new chunk at each index in `split` (and at
+    the first record): the chunks, and per record [chunk, offset, bytes] (None for no record)."""
+    chunks, refs, cur = [], [], None
+    for i, r in enumerate(recs):
+        if cur is None or i in split:
+            cur = Chunk(ctype, 0, b"")
+            chunks.append(cur)
+        if r is None:
+            refs.append(None)
+            continue
+        refs.append([cur, len(cur.payload), len(r)])
+        cur.payload += r
+    return chunks, refs
+
+
 def rebuild(data, frame_count, skin_payload, xfrm, resd, intra, xfrm_split=(), resd_split=()):
     """The file of `data`'s keyframes (keyframe 0 for every frame) with a new SKIN, one XFRM
     record per frame (xfrm[i]) and optional RESD records (resd[i] or None), residual_intra per
@@ -94,21 +111,9 @@ def rebuild(data, frame_count, skin_payload, xfrm, resd, intra, xfrm_split=(), r
     sk = m.of_type(b"SKIN")[0]
     streams = []
 
-    def stream(ctype, recs, split):
-        chunks, refs, cur = [], [], None
-        for i, r in enumerate(recs):
-            if cur is None or i in split:
-                cur = Chunk(ctype, 0, b"")
-                chunks.append(cur)
-            if r is None:
-                refs.append(None)
-                continue
-            refs.append([cur, len(cur.payload), len(r)])
-            cur.payload += r
-        return [c for c in chunks if len(c.payload)], refs
-
-    xc, xr = stream(b"XFRM", xfrm, set(xfrm_split))
-    rc, rr = stream(b"RESD", resd, set(resd_split))
+    xc, xr = record_streams(b"XFRM", xfrm, set(xfrm_split))
+    rc, rr = record_streams(b"RESD", resd, set(resd_split))
+    xc, rc = [c for c in xc if len(c.payload)], [c for c in rc if len(c.payload)]
     # interleave the stream chunks as a writer closing them would
     for a in range(max(len(xc), len(rc))):
         streams += xc[a:a + 1] + rc[a:a + 1]

@@ -192,21 +192,8 @@ def assemble(template, order, frames, head_flags=0, minor=0, skim=None, xfrm_spl
     indx = Chunk(b"INDX", 0, b"")
     trlr = m.of_type(b"TRLR")[0]
 
-    def stream(ctype, recs, split):
-        chunks, refs, cur = [], [], None
-        for i, r in enumerate(recs):
-            if cur is None or i in split:
-                cur = Chunk(ctype, 0, b"")
-                chunks.append(cur)
-            if r is None:
-                refs.append(None)
-                continue
-            refs.append([cur, len(cur.payload), len(r)])
-            cur.payload += r
-        return chunks, refs
-
-    xc, xr = stream(b"XFRM", [f[1] for f in frames], set(xfrm_split))
-    rc, rr = stream(b"RESD", [f[2] for f in frames], set(resd_split))
+    xc, xr = crafted.record_streams(b"XFRM", [f[1] for f in frames], set(xfrm_split))
+    rc, rr = crafted.record_streams(b"RESD", [f[2] for f in frames], set(resd_split))
     segs = []
     for a in range(max(len(xc), len(rc))):
         segs.append([c for c in xc[a:a + 1] + rc[a:a + 1] if len(c.payload)])

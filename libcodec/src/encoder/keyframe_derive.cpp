@@ -4,6 +4,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "t3dv/internal/byte_codec.h"
@@ -50,6 +51,37 @@ void smooth_field(std::vector<Vec3f>& d, const std::vector<std::vector<std::uint
   }
 }
 
+/// Balances the chords: a triangle whose corners lie on a curved surface cuts inside it (the
+/// base's triangulation laid onto a new surface). Each round moves every vertex by the mean
+/// offset from its triangles' sample points (centroid, edge midpoints) to their closest surface
+/// points, a Jacobi step towards the triangles' least-squares fit of the surface.
+template <class Each>
+void balance_chords(std::vector<Vec3f>& p, const std::vector<Triangle>& triangles,
+                    const SurfaceTarget& target, int rounds, const Each& each) {
+  std::vector<std::array<Vec3f, 4>> off(triangles.size());
+  std::vector<Vec3f> acc(p.size());
+  std::vector<float> cnt(p.size());
+  for (int r = 0; r < rounds; ++r) {
+    each(triangles.size(), [&](std::size_t t) {
+      const Triangle& tri = triangles[t];
+      const Vec3f a = p[tri[0]], b = p[tri[1]], c = p[tri[2]];
+      const Vec3f s[4] = {(a + b + c) / 3.0f, 0.5f * (a + b), 0.5f * (b + c), 0.5f * (c + a)};
+      for (int k = 0; k < 4; ++k) off[t][k] = target.closest(s[k]).point - s[k];
+    });
+    std::fill(acc.begin(), acc.end(), Vec3f::Zero());
+    std::fill(cnt.begin(), cnt.end(), 0.0f);
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      const Triangle& tri = triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        acc[tri[k]] += off[t][0] + off[t][1 + k] + off[t][1 + (k + 2) % 3];
+        cnt[tri[k]] += 3;
+      }
+    }
+    for (std::size_t v = 0; v < p.size(); ++v)
+      if (cnt[v] > 0) p[v] += acc[v] / cnt[v];
+  }
+}
+
 }  // namespace
 
 Result<std::vector<Vec3f>> move_onto(std::vector<Vec3f> p, const std::vector<Triangle>& triangles,
@@ -93,6 +125,7 @@ Result<std::vector<Vec3f>> move_onto(std::vector<Vec3f> p, const std::vector<Tri
     for (std::size_t v = 0; v < p.size(); ++v) p[v] += d[v];
   }
   if (o.project) each(p.size(), [&](std::size_t v) { p[v] = target.closest(p[v]).point; });
+  balance_chords(p, triangles, target, o.balance_rounds, each);
   return p;
 }
 

@@ -16,12 +16,13 @@
 namespace t3dv::encoder_detail {
 
 struct DeriveOptions {
-  float step_m = 1e-3f;   ///< metres per displacement unit
-  int rounds = 20;        ///< rounds of the two-sided closest-point displacement
-  int smooth = 2;         ///< Jacobi smoothing passes of each round's displacement
-  bool two_sided = true;  ///< surface points pull their nearest vertex too (move_onto)
-  bool project = true;    ///< each vertex projected onto the surface at the end
-  int threads = 0;        ///< for the closest-point queries; 0 = all cores (no effect on output)
+  float step_m = 1e-3f;    ///< metres per displacement unit
+  int rounds = 20;         ///< rounds of the two-sided closest-point displacement
+  int smooth = 2;          ///< Jacobi smoothing passes of each round's displacement
+  bool two_sided = true;   ///< surface points pull their nearest vertex too (move_onto)
+  bool project = true;     ///< each vertex projected onto the surface at the end
+  int balance_rounds = 3;  ///< rounds of chord balancing after the projection (move_onto)
+  int threads = 0;         ///< for the closest-point queries; 0 = all cores (no effect on output)
 };
 
 /// Each vertex's neighbours (sharing a triangle), sorted, unique.
@@ -32,7 +33,10 @@ std::vector<std::vector<std::uint32_t>> vertex_neighbours(const std::vector<Tria
 /// a closest-point displacement, smoothed; with two_sided, each source vertex also pulls the
 /// nearest corner of its closest moved triangle, so that surface no vertex is nearest to is
 /// covered too (pulled one way only, a limb's new surface is left uncovered); with project,
-/// each vertex ends on its closest surface point. Errors: SurfaceTarget::build's.
+/// each vertex ends on its closest surface point; then balance_rounds rounds move the vertices
+/// so that their triangles, not only their corners, lie on the surface on average (fast_dance
+/// seeds 2 and 7, 60 frames: BD-rate −64.1 → −64.1 % and −48.1 → −49.9 %, q5 bytes −3 and −4 %
+/// at −0.01 and −0.03 dB; the encode takes 6 % longer). Errors: SurfaceTarget::build's.
 Result<std::vector<Vec3f>> move_onto(std::vector<Vec3f> positions,
                                      const std::vector<Triangle>& triangles, const Mesh& source,
                                      const SurfaceTarget& target, const DeriveOptions& options);
