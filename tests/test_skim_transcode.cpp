@@ -271,6 +271,20 @@ TEST(SkimTranscode, EachLevelHasItsTimelineAndDecodesAsTheSource) {
   EXPECT_EQ(*a, *b);
 }
 
+// A newer minor's input (conformance vector newer_minor: version 1.1, non-zero reserved fields in
+// every KFRM, TEXR, XFRM and RESD payload) is read with its reserved fields ignored; the output
+// says 1.0, so they are written as zero: it verifies and decodes as the source.
+TEST(SkimTranscode, ANewerMinorInputGivesAValidOutput) {
+  const fs::path dir = temp_dir("newer_minor");
+  const fs::path in = fs::path(T3DV_SOURCE_DIR) / "conformance" / "vectors" / "newer_minor.t3dv";
+  for (std::uint32_t l = 1; l < 4; ++l) {
+    const fs::path out = dir / ("level" + std::to_string(l) + ".t3dv");
+    const SkimTranscodeSummary s = transcode(in, out, level(l));
+    expect_verifies(out);
+    expect_frames_match(in, out, s);
+  }
+}
+
 TEST(SkimTranscode, DictionaryIsRemappedOntoTheOutput) {
   const fs::path dir = temp_dir("dict");
   const fs::path out = dir / "l2.t3dv";

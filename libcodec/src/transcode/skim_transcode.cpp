@@ -99,8 +99,10 @@ class Transcoder {
   std::vector<FrameIndex> output_level1() const;
 
   const ContainerReader& in_;
-  // Reserved fields of a newer-minor input are ignored (and written as zero).
+  // Reserved fields of a newer-minor input are ignored, and written as zero: the output says
+  // minor 0, whose readers reject them.
   const format::Reserved reserved_ = format::reserved_rule(in_.header().version_minor);
+  bool newer_minor() const { return reserved_ == format::Reserved::kIgnore; }
   std::string name_;
   ParsedDictionary src_;
   std::vector<SkimLevel> src_skims_;
@@ -242,7 +244,7 @@ Result<std::vector<std::uint8_t>> Transcoder::transform_record(std::uint32_t k, 
   *materialised = false;
   if (rec->kind == f::kTransformStored) {
     *stored = true;
-    return bytes;
+    return newer_minor() ? encode_transform_record(*rec) : bytes;  // reserved bytes as zero
   }
   const std::uint32_t a = rec->from.value(), b = rec->to.value();
   if (!(a < src && src < b && b < in_.header().frame_count) ||
@@ -254,9 +256,9 @@ Result<std::vector<std::uint8_t>> Transcoder::transform_record(std::uint32_t k, 
   // interpolation parameter float(k − a') / float(b' − a') is the source's.
   if (out_of_[a] != kCut && out_of_[b] != kCut && out_of_[b] - out_of_[a] == b - a) {
     *stored = false;
-    byte_codec::store_u32(bytes.data() + 4, out_of_[a]);
-    byte_codec::store_u32(bytes.data() + 8, out_of_[b]);
-    return bytes;
+    rec->from = FrameIndex(out_of_[a]);
+    rec->to = FrameIndex(out_of_[b]);
+    return encode_transform_record(*rec);
   }
   // Materialise: spec/reconstruction.md §3 exactly as the decoder evaluates it, then quantised
   // on the earlier anchor's translation step.
@@ -288,13 +290,17 @@ Result<std::vector<std::uint8_t>> Transcoder::residual_record(std::uint32_t k,
   if (!rec.ok()) return rec.status().with_context(frame_at(src) + " (RESD)");
   if (rec->kind == f::kResidualIntra) {
     *residual_intra = FrameIndex(k);
-    return bytes;
+    return newer_minor() ? encode_residual_record(*rec) : bytes;  // reserved bytes as zero
   }
   const std::uint32_t base = rec->base.value();
   if (!(base < src)) return corrupt(frame_at(src) + " (RESD): base frame does not precede it");
   if (out_of_[base] != kCut && new_intra_[out_of_[base]].valid()) {
-    byte_codec::store_u32(bytes.data() + 12, out_of_[base]);
     *residual_intra = new_intra_[out_of_[base]];
+    if (newer_minor()) {
+      rec->base = FrameIndex(out_of_[base]);
+      return encode_residual_record(*rec);
+    }
+    byte_codec::store_u32(bytes.data() + 12, out_of_[base]);
     return bytes;
   }
   // The base was cut: the same integers, intra.
@@ -388,6 +394,8 @@ Status Transcoder::run(const std::string& output, const SkimTranscodeOptions& op
   for (std::uint32_t t = 0; t < texture_map_.size(); ++t) {
     if (texture_map_[t] == kCut) continue;
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> texr, in_.read_texture(t));
+    // The one reserved field of TEXR (spec/t3dv-format.md §5), ignored in a newer minor's input.
+    if (newer_minor() && texr.size() >= 16) std::fill(texr.begin() + 12, texr.begin() + 16, 0);
     T3DV_RETURN_IF_ERROR(wrote(w.add_chunk(f::kChunkTexture, texr).status()));
   }
   bool textures_renumbered = false;
@@ -398,11 +406,16 @@ Status Transcoder::run(const std::string& output, const SkimTranscodeOptions& op
     T3DV_ASSIGN_OR_RETURN(std::vector<std::uint8_t> kfrm, in_.read_keyframe(KeyframeIndex(k)));
     if (base_[k] != kCut) {  // only the base's number changes
       byte_codec::store_u32(kfrm.data(), key_map_[base_[k]]);
+      // The transform record's reserved bytes 1-3 (spec/t3dv-format-2.md §3.1, 1.0 §7.3).
+      if (newer_minor() && kfrm.size() >= kDerivedPrefixBytes + 4)
+        std::fill(kfrm.begin() + kDerivedPrefixBytes + 1, kfrm.begin() + kDerivedPrefixBytes + 4,
+                  std::uint8_t(0));
       T3DV_RETURN_IF_ERROR(wrote(w.add_chunk(f::kChunkDerivedKeyframe, kfrm).status()));
       continue;
     }
-    if (textures_renumbered) {
-      // Only the submesh table changes; the Draco bitstreams are copied.
+    if (textures_renumbered || newer_minor()) {
+      // Only the submesh table changes (renumbered, reserved fields zero); the Draco
+      // bitstreams are copied.
       auto table = parse_keyframe_chunk(kfrm, in_.texture_count(), {}, reserved_);
       if (!table.ok()) return table.status();
       for (SubmeshEntry& s : table->submeshes)
