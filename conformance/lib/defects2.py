@@ -278,6 +278,11 @@ def keyframe_out_of_range(ctx):
         "and KDRV chunks"
 
 
+def _small_vertex_count(ctx):
+    """V of kdrv_small's keyframes (its KDRV's vertex_count, the box's)."""
+    return struct.unpack_from("<I", Model(ctx.small).of_type(b"KDRV")[0].payload, 4)[0]
+
+
 def _small_with(ctx, frames):
     """The small file's chunks with other frames: per frame (keyframe, XFRM record, RESD record
     or None, residual_intra)."""
@@ -297,7 +302,7 @@ def xfrm_bone_count(ctx):
 
 def resd_vertex_count(ctx):
     rng = np.random.default_rng(2102)
-    V = struct.unpack_from("<I", Model(ctx.small).of_type(b"KDRV")[0].payload, 4)[0]
+    V = _small_vertex_count(ctx)
     rec = crafted.residual(0, rng.integers(-500, 501, size=V + 1), 3.0e-5)
     frames = [(1, derived.moderate_record(rng, 4), rec, 0),
               (0, derived.moderate_record(rng, 4), None, NONE)]
@@ -334,7 +339,7 @@ def anchor_base_keyframe(ctx):
 
 def resd_base_base_keyframe(ctx):
     rng = np.random.default_rng(2105)
-    V = struct.unpack_from("<I", Model(ctx.small).of_type(b"KDRV")[0].payload, 4)[0]
+    V = _small_vertex_count(ctx)
     intra = crafted.residual(0, rng.integers(-500, 501, size=V), 3.0e-5)
     pred = crafted.residual(1, rng.integers(-100, 101, size=V), 3.0e-5, 0)
     frames = [(0, derived.moderate_record(rng, 4), intra, 0),
