@@ -629,10 +629,64 @@ class CaptureEncoder {
     return best;
   }
 
+  /// What re-coding some of a keyframe's segments against a candidate changes: the residual
+  /// bytes saved, the dB lost (summed over frames) and whether a frame falls under the floor.
+  struct TrialTally {
+    double residual_saved = 0, db_lost = 0;
+    bool breaks_floor = false;
+
+    /// The keyframe merge's rule: no frame under min(floor, its PSNR before) and
+    ///   key_saved + residual_saved > λ · db_lost.
+    bool pays(double key_saved, const MergeOptions& mo) const {
+      return !breaks_floor && key_saved + residual_saved - mo.bytes_per_db_frame * db_lost > 0;
+    }
+  };
+  void tally(const std::vector<Segment>& segs, const std::vector<FrameResult>& out,
+             const MergeOptions& mo, TrialTally& t) const {
+    for (const Segment& s : segs) {
+      for (std::uint32_t f = s.first; f <= s.last; ++f) {
+        t.residual_saved += intra_residual_bytes(e_.frames[f]) - intra_residual_bytes(out[f]);
+        t.db_lost +=
+            frame_psnr(e_.frames[f], Measure::kOutput) - frame_psnr(out[f], Measure::kOutput);
+        t.breaks_floor |= out[f].psnr_db < std::min(mo.min_psnr_db, e_.frames[f].psnr_db);
+      }
+    }
+  }
+
+  /// Segments longer than this are tried at the keyframe's own frame first (trial_pays).
+  static constexpr std::uint32_t kLongSegmentFrames = 4;
+
+  /// Whether the candidate keyframe (own.front().key) pays, its segments coded into `out` in
+  /// stages, each dropped when the trial does not pay by then: the segment holding k's own
+  /// frame r (a long one tried at r alone before, fitted from no motion as a segment's first
+  /// frame is), then the others. The derived keyframe is closest to its frame at r; frames
+  /// tracked from farther poses lose more.
+  Result<bool> trial_pays(FrameIndex r, const std::vector<Segment>& own,
+                          const std::vector<Segment>& others, double key_saved,
+                          const MergeOptions& mo, std::vector<FrameResult>& out) {
+    auto code = [&](const std::vector<Segment>& segs, TrialTally& t) -> Status {
+      T3DV_RETURN_IF_ERROR(fit_segments(segs, out, Coding::kFull));
+      tally(segs, out, mo, t);
+      return {};
+    };
+    const Segment& first = own.front();
+    if (first.size() > kLongSegmentFrames && first.first <= r.value() && r.value() <= first.last) {
+      TrialTally at_r;
+      T3DV_RETURN_IF_ERROR(code({{r.value(), r.value(), first.key}}, at_r));
+      if (!at_r.pays(key_saved, mo)) return false;
+    }
+    TrialTally t;
+    T3DV_RETURN_IF_ERROR(code(own, t));
+    if (!t.pays(key_saved, mo)) return false;
+    T3DV_RETURN_IF_ERROR(code(others, t));
+    return t.pays(key_saved, mo);
+  }
+
   /// Tries keyframe k derived from keyframe b (the one frame p, just before k's first frame,
-  /// uses) onto k's own frame, re-codes k's segments against it and keeps it when
+  /// uses) onto k's own frame r, re-codes k's segments against it and keeps it when
   ///   (B_k + Σ residual bytes before) − (B_derived + Σ residual bytes after) > λ · Σ dB lost
   /// under merging's λ and floor (no frame below min(floor, its PSNR before)).
+  /// The segments are coded in stages (trial_pays), so that a hopeless trial costs little.
   Result<bool> try_derived(std::uint32_t k, std::uint32_t b, std::uint32_t p,
                            const MergeOptions& mo) {
     const FrameIndex r = e_.keyframes[k].frame;
@@ -645,33 +699,30 @@ class CaptureEncoder {
     dopt.threads = o_.threads;
     T3DV_ASSIGN_OR_RETURN(EncodedKeyframe derived,
                           derive_keyframe(e_.keyframes[b], b, r, source, *target, fit, dopt));
-    std::vector<Segment> trials;
+    const double key_saved =
+        double(e_.keyframes[k].stored_bytes()) - double(derived.stored_bytes());
     const std::uint32_t d = std::uint32_t(e_.keyframes.size());
+    std::vector<Segment> own, others;
     for (const Segment& s : segments_of(e_.key_of, e_.dict))
-      if (s.key == k) trials.push_back({s.first, s.last, d});
+      if (s.key == k)
+        (s.first <= r.value() && r.value() <= s.last ? own : others)
+            .push_back({s.first, s.last, d});
+    if (own.empty()) {  // r is served by another keyframe: k's first segment stands in
+      if (others.empty()) return false;
+      own.push_back(others.front());
+      others.erase(others.begin());
+    }
     e_.keyframes.push_back(std::move(derived));
     std::vector<FrameResult> out(n_);
-    const Status fitted = fit_segments(trials, out, Coding::kFull);
+    const Result<bool> pays = trial_pays(r, own, others, key_saved, mo, out);
     EncodedKeyframe candidate = std::move(e_.keyframes.back());
     e_.keyframes.pop_back();
-    T3DV_RETURN_IF_ERROR(fitted);
-    const double key_saved =
-        double(e_.keyframes[k].stored_bytes()) - double(candidate.stored_bytes());
-    double residual_saved = 0, db_lost = 0;
-    bool breaks_floor = false;
-    for (const Segment& s : trials) {
-      for (std::uint32_t f = s.first; f <= s.last; ++f) {
-        residual_saved += intra_residual_bytes(e_.frames[f]) - intra_residual_bytes(out[f]);
-        db_lost +=
-            frame_psnr(e_.frames[f], Measure::kOutput) - frame_psnr(out[f], Measure::kOutput);
-        breaks_floor |= out[f].psnr_db < std::min(mo.min_psnr_db, e_.frames[f].psnr_db);
-      }
-    }
-    const double gain = key_saved + residual_saved - mo.bytes_per_db_frame * db_lost;
-    if (breaks_floor || !(gain > 0)) return false;
+    T3DV_ASSIGN_OR_RETURN(const bool keep, pays);
+    if (!keep) return false;
     e_.keyframes[k] = std::move(candidate);
-    for (const Segment& s : trials)
-      for (std::uint32_t f = s.first; f <= s.last; ++f) e_.frames[f] = std::move(out[f]);
+    for (const std::vector<Segment>* segs : {&own, &others})
+      for (const Segment& s : *segs)
+        for (std::uint32_t f = s.first; f <= s.last; ++f) e_.frames[f] = std::move(out[f]);
     return true;
   }
 

@@ -59,6 +59,8 @@ template <class Each>
 void balance_chords(std::vector<Vec3f>& p, const std::vector<Triangle>& triangles,
                     const SurfaceTarget& target, int rounds, const Each& each) {
   std::vector<std::array<Vec3f, 4>> off(triangles.size());
+  // Each sample's answer of the round before: a hint only speeds the query up (same answer).
+  std::vector<std::array<TriangleIndex, 4>> hint(triangles.size());
   std::vector<Vec3f> acc(p.size());
   std::vector<float> cnt(p.size());
   for (int r = 0; r < rounds; ++r) {
@@ -66,7 +68,11 @@ void balance_chords(std::vector<Vec3f>& p, const std::vector<Triangle>& triangle
       const Triangle& tri = triangles[t];
       const Vec3f a = p[tri[0]], b = p[tri[1]], c = p[tri[2]];
       const Vec3f s[4] = {(a + b + c) / 3.0f, 0.5f * (a + b), 0.5f * (b + c), 0.5f * (c + a)};
-      for (int k = 0; k < 4; ++k) off[t][k] = target.closest(s[k]).point - s[k];
+      for (int k = 0; k < 4; ++k) {
+        const SurfaceHit h = target.closest(s[k], hint[t][k]);
+        hint[t][k] = h.triangle;
+        off[t][k] = h.point - s[k];
+      }
     });
     std::fill(acc.begin(), acc.end(), Vec3f::Zero());
     std::fill(cnt.begin(), cnt.end(), 0.0f);
@@ -99,14 +105,21 @@ Result<std::vector<Vec3f>> move_onto(std::vector<Vec3f> p, const std::vector<Tri
   auto each = [&](std::size_t n, const auto& body) {
     arena.execute([&] { tbb::parallel_for(std::size_t(0), n, body); });
   };
+  // Each query's answer of the round before, as its hint: the same answer, found sooner.
+  std::vector<TriangleIndex> on_target(p.size()), on_moved(source.positions.size());
   for (int r = 0; r < o.rounds; ++r) {
-    each(p.size(), [&](std::size_t v) { d[v] = target.closest(p[v]).point - p[v]; });
+    each(p.size(), [&](std::size_t v) {
+      const SurfaceHit h = target.closest(p[v], on_target[v]);
+      on_target[v] = h.triangle;
+      d[v] = h.point - p[v];
+    });
     if (o.two_sided) {
       moved.positions = p;
       T3DV_ASSIGN_OR_RETURN(SurfaceTarget back, SurfaceTarget::build(moved));
       each(source.positions.size(), [&](std::size_t i) {
         const Vec3f& t = source.positions[i];
-        const Triangle& tri = triangles[back.closest(t).triangle.value()];
+        on_moved[i] = back.closest(t, on_moved[i]).triangle;
+        const Triangle& tri = triangles[on_moved[i].value()];
         std::uint32_t best = tri[0];
         for (std::uint32_t c : tri)
           if ((p[c] - t).squaredNorm() < (p[best] - t).squaredNorm()) best = c;
@@ -124,7 +137,8 @@ Result<std::vector<Vec3f>> move_onto(std::vector<Vec3f> p, const std::vector<Tri
     smooth_field(d, nb, o.smooth);
     for (std::size_t v = 0; v < p.size(); ++v) p[v] += d[v];
   }
-  if (o.project) each(p.size(), [&](std::size_t v) { p[v] = target.closest(p[v]).point; });
+  if (o.project)
+    each(p.size(), [&](std::size_t v) { p[v] = target.closest(p[v], on_target[v]).point; });
   balance_chords(p, triangles, target, o.balance_rounds, each);
   return p;
 }
