@@ -2,9 +2,10 @@ cmake_minimum_required(VERSION 3.25)
 project(t3dv VERSION 0.1.0 LANGUAGES CXX C
         DESCRIPTION "Content-based compression of 3D video (textured mesh sequences)")
 
-# The .t3dv format version the decoder implements (spec/t3dv-format.md; format.h must agree, a
-# static_assert checks) and the shared decoder library's ABI version (its SOVERSION).
-set(T3DV_FORMAT_VERSION_MAJOR 1)
+# The newest .t3dv format version the decoder implements (spec/t3dv-format-2.md; it reads every
+# major from 1 to this one; format.h must agree, a static_assert checks) and the shared decoder
+# library's ABI version (its SOVERSION).
+set(T3DV_FORMAT_VERSION_MAJOR 2)
 set(T3DV_FORMAT_VERSION_MINOR 0)
 set(T3DV_ABI_VERSION 0)
 

@@ -107,7 +107,7 @@ TEST(CApi, Versions) {
   EXPECT_STREQ(t3dv_version_string(), T3DV_VERSION_STRING);
   std::uint32_t major = 0, minor = 9;
   t3dv_format_version(&major, &minor);
-  EXPECT_EQ(major, format::kVersionMajor);
+  EXPECT_EQ(major, format::kVersionMajorDerived);  // the newest it reads (1.x and 2.x)
   EXPECT_EQ(minor, format::kVersionMinor);
   EXPECT_STREQ(t3dv_status_name(T3DV_ERROR_CORRUPT), "corrupt data");
   EXPECT_STREQ(t3dv_status_name(T3DV_ERROR_OUT_OF_MEMORY), "out of memory");

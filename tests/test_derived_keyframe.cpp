@@ -1,4 +1,4 @@
-// Derived keyframes (format 2.0 draft, spec/t3dv-format-2.md): the KDRV layout's round trip,
+// Derived keyframes (format 2.0, spec/t3dv-format-2.md): the KDRV layout's round trip,
 // the integer predictor, the derived rest's arithmetic, and the checks a parser of untrusted
 // bytes must make.
 #include <gtest/gtest.h>

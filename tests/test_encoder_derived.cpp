@@ -1,4 +1,4 @@
-// Derived keyframes (format 2.0 draft, spec/t3dv-format-2.md) end to end: an encode that
+// Derived keyframes (format 2.0, spec/t3dv-format-2.md) end to end: an encode that
 // derives keyframes writes a 2.0 file whose every frame decodes to exactly what the encoder
 // measured, in order and by random access, for any thread count; a skim of it keeps its chains;
 // without the option the file is 1.0. Label slow: three encodes of a 30k-triangle capture (a

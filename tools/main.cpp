@@ -19,7 +19,8 @@ namespace {
 const char kVersionText[] =
     "t3dv " T3DV_VERSION_STRING "\n"
     "SDK " T3DV_VERSION_STRING " (ABI " T3DV_STR(T3DV_ABI_VERSION) ")\n"
-    ".t3dv format " T3DV_FORMAT_VERSION_STRING " (reads " T3DV_STR(T3DV_FORMAT_VERSION_MAJOR) ".x)";
+    ".t3dv format " T3DV_FORMAT_VERSION_STRING " (reads 1.x and " T3DV_STR(
+        T3DV_FORMAT_VERSION_MAJOR) ".x)";
 }  // namespace
 
 int main(int argc, char** argv) {

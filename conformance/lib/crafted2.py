@@ -1,6 +1,6 @@
 """Hand-built valid vectors of format 2.0 (spec/t3dv-format-2.md; suite 4, conformance/extend2):
 coded keyframes of committed 1.0 vectors with KDRV chunks (derived keyframes) whose transforms,
-pivots, steps and displacement codes are chosen so that each rule of the draft is exercised and
+pivots, steps and displacement codes are chosen so that each rule of 2.0 is exercised and
 each misreading listed in mutants/mutants.py changes a digest of the check frames. Each builder
 is deterministic (seeded) and returns (bytes, check frames). Frame records follow
 spec/t3dv-format.md 7.3-7.4 (lib/crafted.py)."""

@@ -1,5 +1,5 @@
 """The must-reject vectors of format 2.0 (spec/t3dv-format-2.md; suite 4, conformance/extend2):
-one defect each, one per MUST of the draft that a vector can test (its section 8 table and the
+one defect each, one per MUST of 2.0 that a vector can test (its section 8 table and the
 MUSTs of sections 1-7), written with every checksum recomputed (payload, record, INDX, trailer),
 so that a reader must find the defect itself.
 

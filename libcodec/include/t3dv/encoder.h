@@ -76,7 +76,7 @@ struct EncoderAdvancedOptions {
   int subdivision_quality = 8;
   double midpoint_step_factor = 2.0;
   std::uint32_t psnr_samples = 8;  ///< frames decoded back and measured for the summary
-  /// Format 2.0 draft (spec/t3dv-format-2.md; `t3dv encode --derive-keyframes`): after the
+  /// Format 2.0 (spec/t3dv-format-2.md; `t3dv encode --derive-keyframes`): after the
   /// tail guard, each keyframe is tried derived from the keyframe before its first run (that
   /// keyframe skinned to its pose plus a displacement of step derive_step_mm, instead of a
   /// Draco mesh and a skin binding) and kept where the merge's rate–distortion rule prefers

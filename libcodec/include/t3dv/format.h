@@ -20,9 +20,9 @@ inline constexpr std::uint16_t kVersionMajor = 1;
 /// The newest minor version this SDK writes and fully understands. A file with a newer minor
 /// version is accepted: fields and chunks it does not know are skipped by the rules of the spec.
 inline constexpr std::uint16_t kVersionMinor = 0;
-/// Format 2.0 (spec/t3dv-format-2.md, a draft until its conformance vectors exist): 1.0 plus
-/// derived keyframes (KDRV). This SDK reads major 1 and major 2 files; it writes 2.0 only for a
-/// file that holds a KDRV chunk, so that 1.0 players keep reading everything else.
+/// Format 2.0 (spec/t3dv-format-2.md): 1.0 plus derived keyframes (KDRV). This SDK reads
+/// major 1 and major 2 files; it writes 2.0 only for a file that holds a KDRV chunk, so that 1.0
+/// players keep reading everything else.
 inline constexpr std::uint16_t kVersionMajorDerived = 2;
 
 /// What a payload parser does with a non-zero reserved field: reject it in a file whose minor

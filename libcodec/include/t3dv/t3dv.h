@@ -91,10 +91,9 @@ T3DV_API const char* t3dv_status_name(t3dv_status status);
  * T3DV_VERSION, the version of the header compiled against), and as text ("0.1.0"). */
 T3DV_API uint32_t t3dv_version(void);
 T3DV_API const char* t3dv_version_string(void);
-/* The .t3dv format version this decoder implements: it reads files of that major version and
- * any minor version (newer minors under the rules of spec/t3dv-format.md §1). It also reads the
- * files of the format 2.0 draft (spec/t3dv-format-2.md, derived keyframes); this reports 1.0
- * until 2.0 is final. Either pointer may be NULL. */
+/* The newest .t3dv format version this decoder implements, 2.0 (spec/t3dv-format-2.md, derived
+ * keyframes): it reads files of every major version from 1 to that one, of any minor version
+ * (newer minors under the rules of spec/t3dv-format.md §1). Either pointer may be NULL. */
 T3DV_API void t3dv_format_version(uint32_t* major, uint32_t* minor);
 
 /* ---- settings ----------------------------------------------------------------------------- */

@@ -21,7 +21,7 @@ namespace {
 using t3dv::Status;
 using t3dv::StatusCode;
 
-static_assert(T3DV_FORMAT_VERSION_MAJOR == t3dv::format::kVersionMajor &&
+static_assert(T3DV_FORMAT_VERSION_MAJOR == t3dv::format::kVersionMajorDerived &&
                   T3DV_FORMAT_VERSION_MINOR == t3dv::format::kVersionMinor,
               "version.h and format.h disagree on the format version");
 static_assert(sizeof(t3dv::Vec3f) == 3 * sizeof(float) && sizeof(t3dv::Vec2f) == 2 * sizeof(float),

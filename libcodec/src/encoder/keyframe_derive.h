@@ -1,4 +1,4 @@
-// Derived keyframes (format 2.0 draft, docs/format-2.md; t3dv/internal/derived_keyframe.h): a
+// Derived keyframes (format 2.0, docs/format-2.md; t3dv/internal/derived_keyframe.h): a
 // new keyframe built from an earlier one instead of coded from scratch. The base's bones are
 // fitted onto the new keyframe's source frame, the skinned base is moved onto that frame's
 // surface, and the move is pulled back into the base's rest space and quantised. The result

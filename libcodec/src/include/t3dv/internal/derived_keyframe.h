@@ -1,10 +1,10 @@
 // Internal: not installed, may change in any commit (docs/architecture.md "Public API and
 // internals"); used by the library, tools/, tests/, bench/ and fuzz/ of this repository.
 //
-// Derived keyframes, the format 2.0 draft of docs/format-2.md: a keyframe whose rest positions
-// are an earlier keyframe's (its base) skinned to a new pose by a stored transform set, plus a
-// quantised displacement. Its pivots are its own; everything else of it (the connectivity, UVs,
-// submeshes, textures, bone ids and weights) is the base's, so it costs a transform record and
+// Derived keyframes, format 2.0 (spec/t3dv-format-2.md, docs/format-2.md): a keyframe whose rest
+// positions are an earlier keyframe's (its base) skinned to a new pose by a stored transform set,
+// plus a quantised displacement. Its pivots are its own; everything else of it (the connectivity,
+// UVs, submeshes, textures, bone ids and weights) is the base's, so it costs a transform record and
 // a zstd frame of displacement codes instead of a Draco mesh and a SKIN. The decoder needs only
 // skinning, the integer predictor and the float32 sum below; the encoder's search for the
 // transforms and the displacement lives in src/encoder.
