@@ -167,6 +167,11 @@ TEST(Encoder, BadCapturesFailBeforeAnyFileAppears) {
     k.keyframe_error_mm = bad;
     expect_fails(good, k, "keyframe error must be");
   }
+  for (double bad : {-1.0, 101.0, std::nan("")}) {
+    EncoderOptions c;
+    c.advanced.coarse_keyframe_factor = bad;
+    expect_fails(good, c, "coarse keyframe factor must be in [0, 100]");
+  }
 }
 
 TEST(Encoder, SimplifiedKeyframesCostLessAndStayClose) {

@@ -1,7 +1,8 @@
 // The encoder's properties that take several encodes of a small synth capture (label slow, not
 // run under the sanitizers): residuals never make a frame worse, the tail guard lifts frames far
 // under the mean, the output is deterministic across thread counts, store level 1
-// interpolates, and labels.json only changes the dictionary chunk.
+// interpolates, labels.json only changes the dictionary chunk, and only keyframes serving few
+// frames are tried coarser.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -95,6 +96,54 @@ TEST(Encoder, DeterministicForAnyThreadCount) {
   encode(small_capture(), dir / "j1.t3dv", one);
   encode(small_capture(), dir / "j2.t3dv", two);
   EXPECT_EQ(file_bytes(dir / "j1.t3dv"), file_bytes(dir / "j2.t3dv"));
+}
+
+TEST(Encoder, OnlyKeyframesServingFewFramesAreTriedCoarser) {
+  // The trial changes keyframes only (the frames' assignment stays): one serving more than
+  // coarse_keyframe_frames frames is the same KFRM as with the trial off, one serving fewer has
+  // at most as many vertices, and some got coarser (the premise: the trial has work here).
+  const fs::path dir = temp_dir("coarse");
+  EncoderOptions off;
+  off.advanced.coarse_keyframe_factor = 0;
+  encode(small_capture(), dir / "off.t3dv", off);
+  auto reader_off = ContainerReader::open((dir / "off.t3dv").string());
+  ASSERT_TRUE(reader_off.ok()) << reader_off.status().message();
+  auto served = [](const ContainerReader& r) {
+    std::vector<std::uint32_t> n(r.keyframe_count());
+    for (std::uint32_t f = 0; f < r.header().frame_count; ++f)
+      ++n[r.frame(FrameIndex(f)).keyframe.value()];
+    return n;
+  };
+  const std::vector<std::uint32_t> n_off = served(*reader_off);
+  std::vector<std::uint32_t> sorted = n_off;
+  std::sort(sorted.begin(), sorted.end());
+  EncoderOptions on;
+  on.advanced.coarse_keyframe_factor = 4;
+  on.advanced.coarse_keyframe_frames = sorted[sorted.size() / 2];  // both branches are taken
+  encode(small_capture(), dir / "on.t3dv", on);
+  auto reader_on = ContainerReader::open((dir / "on.t3dv").string());
+  ASSERT_TRUE(reader_on.ok()) << reader_on.status().message();
+  ASSERT_EQ(served(*reader_on), n_off);
+  auto vertices = [](const ContainerReader& r, std::uint32_t k) {
+    auto bytes = r.read_keyframe(KeyframeIndex(k));
+    EXPECT_TRUE(bytes.ok());
+    auto chunk = parse_keyframe_chunk(*bytes, r.texture_count());
+    EXPECT_TRUE(chunk.ok());
+    return chunk.ok() ? chunk->vertex_count : 0;
+  };
+  std::uint32_t coarser = 0;
+  for (std::uint32_t k = 0; k < n_off.size(); ++k) {
+    if (n_off[k] > on.advanced.coarse_keyframe_frames) {
+      EXPECT_EQ(reader_on->read_keyframe(KeyframeIndex(k)).value(),
+                reader_off->read_keyframe(KeyframeIndex(k)).value())
+          << k;
+    } else {
+      EXPECT_LE(vertices(*reader_on, k), vertices(*reader_off, k)) << k;
+      coarser += vertices(*reader_on, k) < vertices(*reader_off, k);
+    }
+  }
+  EXPECT_GT(coarser, 0u);
+  fs::remove_all(dir);
 }
 
 TEST(Encoder, PaperModeKeyframesTakeQualityOnesBound) {

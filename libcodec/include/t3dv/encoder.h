@@ -76,6 +76,14 @@ struct EncoderAdvancedOptions {
   int subdivision_quality = 8;
   double midpoint_step_factor = 2.0;
   std::uint32_t psnr_samples = 8;  ///< frames decoded back and measured for the summary
+  /// After the tail guard (quality >= 1), each keyframe serving at most coarse_keyframe_frames
+  /// frames is tried again simplified at coarse_keyframe_factor × its simplification bound
+  /// (keyframe_error_mm) and kept where the keyframe merge's rate–distortion rule prefers it.
+  /// Such a keyframe is exact at its own frame, far above the capture's mean; a coarser one
+  /// trades that margin for ~30 % of its bytes (bench/README.md, "Coarser keyframes where they
+  /// serve few frames"). A factor <= 1 or 0 frames: off.
+  double coarse_keyframe_factor = 2.0;       ///< [0, 100]
+  std::uint32_t coarse_keyframe_frames = 3;  ///< keyframes serving more frames are not tried
   /// Format 2.0 (spec/t3dv-format-2.md; `t3dv encode --derive-keyframes`): after the
   /// tail guard, each keyframe is tried derived from the keyframe before its first run (that
   /// keyframe skinned to its pose plus a displacement of step derive_step_mm, instead of a

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -103,6 +105,8 @@ Status check_options(const EncoderOptions& o) {
     return invalid_argument("merge bytes per dB must be a finite value >= 0");
   if (!(o.advanced.derive_step_mm > 0 && o.advanced.derive_step_mm <= 1000))
     return invalid_argument("derive step must be in (0, 1000] mm");
+  if (!(o.advanced.coarse_keyframe_factor >= 0 && o.advanced.coarse_keyframe_factor <= 100))
+    return invalid_argument("coarse keyframe factor must be in [0, 100]");
   return {};
 }
 
@@ -322,6 +326,7 @@ class CaptureEncoder {
     T3DV_RETURN_IF_ERROR(refine());
     T3DV_RETURN_IF_ERROR(merge());
     T3DV_RETURN_IF_ERROR(lift_the_tail());
+    T3DV_RETURN_IF_ERROR(coarsen_keyframes());
     T3DV_RETURN_IF_ERROR(derive_keyframes());
     // No more trials: the per-frame caches (up to 1.5 GB) are not needed by the stages below.
     references_.clear();
@@ -699,8 +704,15 @@ class CaptureEncoder {
     dopt.threads = o_.threads;
     T3DV_ASSIGN_OR_RETURN(EncodedKeyframe derived,
                           derive_keyframe(e_.keyframes[b], b, r, source, *target, fit, dopt));
+    return try_replacement(k, std::move(derived), mo);
+  }
+
+  /// Tries `candidate` in place of keyframe k: re-codes k's segments against it and keeps it
+  /// (and the re-coded frames) when trial_pays.
+  Result<bool> try_replacement(std::uint32_t k, EncodedKeyframe candidate, const MergeOptions& mo) {
+    const FrameIndex r = e_.keyframes[k].frame;
     const double key_saved =
-        double(e_.keyframes[k].stored_bytes()) - double(derived.stored_bytes());
+        double(e_.keyframes[k].stored_bytes()) - double(candidate.stored_bytes());
     const std::uint32_t d = std::uint32_t(e_.keyframes.size());
     std::vector<Segment> own, others;
     for (const Segment& s : segments_of(e_.key_of, e_.dict))
@@ -712,10 +724,10 @@ class CaptureEncoder {
       own.push_back(others.front());
       others.erase(others.begin());
     }
-    e_.keyframes.push_back(std::move(derived));
+    e_.keyframes.push_back(std::move(candidate));
     std::vector<FrameResult> out(n_);
     const Result<bool> pays = trial_pays(r, own, others, key_saved, mo, out);
-    EncodedKeyframe candidate = std::move(e_.keyframes.back());
+    candidate = std::move(e_.keyframes.back());
     e_.keyframes.pop_back();
     T3DV_ASSIGN_OR_RETURN(const bool keep, pays);
     if (!keep) return false;
@@ -726,6 +738,34 @@ class CaptureEncoder {
     return true;
   }
 
+  /// 5. (EncoderAdvancedOptions::coarse_keyframe_factor.) Each keyframe serving at most
+  /// coarse_keyframe_frames frames, tried again simplified at the factor times its bound. The
+  /// trials are independent (each re-codes only its own keyframe's frames).
+  Status coarsen_keyframes() {
+    const EncoderAdvancedOptions& a = o_.advanced;
+    if (o_.quality < 1 || !(a.coarse_keyframe_factor > 1) || a.coarse_keyframe_frames == 0 ||
+        !(keyframe_simplify_error(o_) > 0))  // every vertex kept: nothing to coarsen
+      return {};
+    const MergeOptions mo = merge_options();
+    EncoderOptions coarse = o_;
+    coarse.keyframe_error_mm = a.coarse_keyframe_factor * 1000.0 * keyframe_simplify_error(o_);
+    std::vector<std::uint32_t> frames(e_.keyframes.size());
+    for (std::uint32_t f = 0; f < n_; ++f) ++frames[e_.key_of[f]];
+    progress_.stage("coarser keyframes", e_.keyframes.size());
+    for (std::uint32_t k = 0; k < e_.keyframes.size(); ++k) {
+      progress_.step();
+      if (frames[k] == 0 || frames[k] > a.coarse_keyframe_frames) continue;
+      const FrameIndex r = e_.keyframes[k].frame;
+      const std::string& path = capture_.frame_paths[r.value()];
+      T3DV_ASSIGN_OR_RETURN(Mesh mesh, read_mesh(path));
+      T3DV_ASSIGN_OR_RETURN(EncodedKeyframe candidate,
+                            encode_keyframe(mesh, path, *graphs_[r.value()], coarse, e_.textures));
+      candidate.frame = r;
+      T3DV_RETURN_IF_ERROR(try_replacement(k, std::move(candidate), mo).status());
+    }
+    return {};
+  }
+
   /// Derived keyframes from keyframe k back to its coded root.
   std::uint32_t derivation_depth(std::uint32_t k) const {
     std::uint32_t depth = 0;
@@ -733,7 +773,7 @@ class CaptureEncoder {
     return depth;
   }
 
-  /// 5. (Format 2.0, EncoderAdvancedOptions::derive_keyframes.) Each keyframe after the first,
+  /// 6. (Format 2.0, EncoderAdvancedOptions::derive_keyframes.) Each keyframe after the first,
   /// in the order frames first use them, tried derived from the keyframe of the frame before
   /// its first run (an earlier keyframe, which the decoder holds by then).
   Status derive_keyframes() {
@@ -758,7 +798,7 @@ class CaptureEncoder {
     return {};
   }
 
-  /// 6. Skims with the real interpolation error.
+  /// 7. Skims with the real interpolation error.
   Status compute_skim_tables() {
     SkimOptions sopt;
     sopt.max_error = o_.advanced.max_interpolation_error_mm;
@@ -916,7 +956,7 @@ class CaptureEncoder {
     return w.end_stream(resd);
   }
 
-  /// 7. The file: textures, keyframes and their skins, the frames' records, dictionary, skims.
+  /// 8. The file: textures, keyframes and their skins, the frames' records, dictionary, skims.
   Status write(EncodeSummary& summary) {
     progress_.stage("write", n_);
     WriterOptions wo;
@@ -961,7 +1001,7 @@ class CaptureEncoder {
     return w.finish();
   }
 
-  /// 8. The summary, from the written file. The sampled check decodes it as a player would:
+  /// 9. The summary, from the written file. The sampled check decodes it as a player would:
   /// one decoder per sample, in parallel; results by index.
   Status summarise(EncodeSummary& summary) const {
     summary.frame_count = n_;

@@ -70,6 +70,8 @@ void canonicalize_slots(SkinBinding& b) {
   }
 }
 
+}  // namespace
+
 /// The simplification bound of a keyframe, metres (EncoderOptions::keyframe_error_mm). Paper
 /// mode takes the coarsest residual quality's bound: its frames are the skinned keyframes
 /// alone, whose fit error (a millimetre or more on average) dwarfs a finer bound, and a mode
@@ -80,8 +82,6 @@ double keyframe_simplify_error(const EncoderOptions& o) {
   if (o.keyframe_error_mm >= 0) return o.keyframe_error_mm / 1000.0;
   return residual_step_mm(std::max(o.quality, 1)) / 2.0 / 1000.0;
 }
-
-}  // namespace
 
 Result<std::uint32_t> TextureTable::add(const std::string& path) {
   for (std::size_t i = 0; i < paths_.size(); ++i)

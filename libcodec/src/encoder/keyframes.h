@@ -97,6 +97,10 @@ Result<PreparedKeyframe> prepare_keyframe(const Mesh& mesh, const std::string& m
 Result<EncodedKeyframe> finish_keyframe(PreparedKeyframe prepared, TextureTable& textures);
 
 /// prepare_keyframe then finish_keyframe.
+/// The simplification bound of a keyframe, metres (EncoderOptions::keyframe_error_mm, or the
+/// automatic bound of its quality).
+double keyframe_simplify_error(const EncoderOptions& o);
+
 Result<EncodedKeyframe> encode_keyframe(const Mesh& mesh, const std::string& mesh_path,
                                         const ReebGraph& graph, const EncoderOptions& options,
                                         TextureTable& textures);
