@@ -8,8 +8,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -664,8 +662,8 @@ class CaptureEncoder {
   /// Whether the candidate keyframe (own.front().key) pays, its segments coded into `out` in
   /// stages, each dropped when the trial does not pay by then: the segment holding k's own
   /// frame r (a long one tried at r alone before, fitted from no motion as a segment's first
-  /// frame is), then the others. The derived keyframe is closest to its frame at r; frames
-  /// tracked from farther poses lose more.
+  /// frame is), then the others. A candidate (derived, or coarser) is closest to its frame at
+  /// r; frames tracked from farther poses lose more.
   Result<bool> trial_pays(FrameIndex r, const std::vector<Segment>& own,
                           const std::vector<Segment>& others, double key_saved,
                           const MergeOptions& mo, std::vector<FrameResult>& out) {
